@@ -1,0 +1,21 @@
+# The `moretree` subcommands (one file each), the configuration, and the program.
+add_library(more_experiments STATIC
+  cli.cpp
+  cmd_cases.cpp
+  cmd_config.cpp
+  cmd_demo.cpp
+  cmd_info.cpp
+  cmd_sim.cpp
+  config.cpp
+  reports.cpp)
+target_include_directories(more_experiments PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(more_experiments
+  PUBLIC more_sim more_engine more_robot more_nets more_kernels more_notebooks_export
+         nlohmann_json::nlohmann_json cxxopts::cxxopts spdlog::spdlog
+  PRIVATE more_opencv)
+target_compile_definitions(more_experiments PRIVATE MORE_VERSION="${PROJECT_VERSION}"
+                           MORE_GIT_COMMIT="${MORE_GIT_COMMIT}")
+
+add_executable(moretree main.cpp)
+target_link_libraries(moretree PRIVATE more_experiments)
+set_target_properties(moretree PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR})

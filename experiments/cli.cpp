@@ -1,0 +1,122 @@
+#include "experiments/cli.h"
+
+#include <spdlog/spdlog.h>
+
+#include <filesystem>
+#include <fstream>
+#include <iostream>
+#include <opencv2/core.hpp>
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
+#include <sstream>
+
+namespace experiments {
+
+void addCommonOptions(cxxopts::Options& opts) {
+  opts.add_options("common")
+      ("config", "JSON config file applied over the defaults (configs/paper.json holds them)",
+       cxxopts::value<std::string>()->default_value(""))
+      ("set", "override one key, section.key=value (repeatable; see `moretree config show`)",
+       cxxopts::value<std::vector<std::string>>())
+      ("seed", "master seed (overrides the config's seed)", cxxopts::value<uint64_t>())
+      ("v,verbose", "more log output")
+      ("h,help", "print this help");
+}
+
+bool parseOrHelp(cxxopts::Options& opts, int argc, char** argv, cxxopts::ParseResult& out) {
+  out = opts.parse(argc, argv);
+  if (out.count("help")) {
+    std::cout << opts.help() << std::endl;
+    return false;
+  }
+  return true;
+}
+
+Config resolveConfig(const cxxopts::ParseResult& args) {
+  spdlog::set_level(args.count("verbose") ? spdlog::level::debug : spdlog::level::info);
+  std::vector<std::string> sets;
+  if (args.count("set")) sets = args["set"].as<std::vector<std::string>>();
+  Config cfg = loadConfig(args["config"].as<std::string>(), sets);
+  if (args.count("seed")) cfg.seed = args["seed"].as<uint64_t>();
+  return cfg;
+}
+
+namespace {
+template <typename T, typename Conv>
+std::vector<T> parseList(const std::string& text, const std::string& flag, Conv conv) {
+  std::vector<T> out;
+  std::stringstream ss(text);
+  std::string item;
+  while (std::getline(ss, item, ',')) {
+    try {
+      size_t used = 0;
+      T v = conv(item, &used);
+      if (used != item.size()) throw std::invalid_argument(item);
+      out.push_back(v);
+    } catch (const std::exception&) {
+      throw std::invalid_argument("--" + flag + ": '" + item + "' is not a number");
+    }
+  }
+  if (out.empty()) throw std::invalid_argument("--" + flag + ": empty list");
+  return out;
+}
+}  // namespace
+
+std::vector<int> parseIntList(const std::string& text, const std::string& flag) {
+  return parseList<int>(text, flag, [](const std::string& s, size_t* u) { return std::stoi(s, u); });
+}
+
+std::vector<double> parseDoubleList(const std::string& text, const std::string& flag) {
+  return parseList<double>(text, flag,
+                           [](const std::string& s, size_t* u) { return std::stod(s, u); });
+}
+
+std::pair<int, int> parseRange(const std::string& text, const std::string& flag) {
+  const auto dash = text.find('-');
+  if (dash == std::string::npos) {
+    const int v = parseIntList(text, flag).at(0);
+    return {v, v};
+  }
+  const int lo = parseIntList(text.substr(0, dash), flag).at(0);
+  const int hi = parseIntList(text.substr(dash + 1), flag).at(0);
+  if (hi < lo) throw std::invalid_argument("--" + flag + ": '" + text + "' is an empty range");
+  return {lo, hi};
+}
+
+void makeOutputDir(const std::string& dir) {
+  std::error_code ec;
+  std::filesystem::create_directories(dir, ec);
+  if (ec) throw std::runtime_error(dir + ": cannot create output folder: " + ec.message());
+}
+
+void writeText(const std::string& path, const std::string& text) {
+  std::ofstream f(path);
+  if (!f) throw std::runtime_error(path + ": cannot write");
+  f << text;
+  if (!f) throw std::runtime_error(path + ": write failed");
+}
+
+void writeObservation(const sim::Observation& obs, const std::string& dir,
+                      const std::string& prefix) {
+  const int n = obs.size;
+  auto save = [&](const std::string& name, const cv::Mat& img) {
+    const std::string path = dir + "/" + prefix + name;
+    if (!cv::imwrite(path, img)) throw std::runtime_error(path + ": cannot write image");
+  };
+  cv::Mat rgb(n, n, CV_8UC3, const_cast<uint8_t*>(obs.color.data())), bgr;
+  cv::cvtColor(rgb, bgr, cv::COLOR_RGB2BGR);
+  save("color.png", bgr);
+  cv::Mat h(n, n, CV_32F, const_cast<float*>(obs.height.data())), h8, hc;
+  h.convertTo(h8, CV_8U, 255.0 / 0.1);  // 0 .. 0.1 m
+  cv::applyColorMap(h8, hc, cv::COLORMAP_VIRIDIS);
+  save("height.png", hc);
+  cv::Mat m(n, n, CV_8U, const_cast<uint8_t*>(obs.mask.data()));
+  save("mask.png", m);
+  cv::Mat mv, mc;
+  m.convertTo(mv, CV_8U, 23.0);
+  cv::applyColorMap(mv, mc, cv::COLORMAP_JET);
+  mc.setTo(cv::Scalar(0, 0, 0), m == 0);
+  save("mask_vis.png", mc);
+}
+
+}  // namespace experiments

@@ -1,0 +1,42 @@
+// Helpers shared by the subcommands: common flags, config resolution, output folders, images.
+#pragma once
+
+#include <cxxopts.hpp>
+#include <string>
+#include <vector>
+
+#include "experiments/config.h"
+#include "sim/observation.h"
+
+namespace experiments {
+
+/// Adds --config, --set, --seed, --verbose and --help.
+void addCommonOptions(cxxopts::Options& opts);
+
+/// Parses argv; prints help and returns false when --help was given.
+bool parseOrHelp(cxxopts::Options& opts, int argc, char** argv, cxxopts::ParseResult& out);
+
+/// The configuration from --config / --set (and --seed when given); sets the log level.
+Config resolveConfig(const cxxopts::ParseResult& args);
+
+/// Parses "1,2,4" into integers; throws naming the flag.
+std::vector<int> parseIntList(const std::string& text, const std::string& flag);
+
+/// Parses "a,b,c,d" into numbers; throws naming the flag.
+std::vector<double> parseDoubleList(const std::string& text, const std::string& flag);
+
+/// Parses "5-11" (or "7") into [lo, hi]; throws naming the flag.
+std::pair<int, int> parseRange(const std::string& text, const std::string& flag);
+
+/// Creates `dir` (and parents); throws naming it on failure.
+void makeOutputDir(const std::string& dir);
+
+/// Writes color.png, height.png (false colour), mask.png (object id per pixel: 0 none,
+/// 1 target, ...) and mask_vis.png (false colour) with the given name prefix.
+void writeObservation(const sim::Observation& obs, const std::string& dir,
+                      const std::string& prefix = "");
+
+/// Writes text to a file; throws naming the path on failure.
+void writeText(const std::string& path, const std::string& text);
+
+}  // namespace experiments

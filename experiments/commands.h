@@ -1,0 +1,24 @@
+// The `moretree` subcommands: one file each, dispatched by main.cpp.
+#pragma once
+
+#include <string>
+#include <vector>
+
+namespace experiments {
+
+struct Command {
+  const char* name;
+  const char* summary;
+  int (*run)(int argc, char** argv);  ///< argv[0] is the subcommand's name
+};
+
+int runDemo(int argc, char** argv);   // cmd_demo.cpp
+int runSim(int argc, char** argv);    // cmd_sim.cpp
+int runCases(int argc, char** argv);  // cmd_cases.cpp
+int runInfo(int argc, char** argv);   // cmd_info.cpp
+int runConfig(int argc, char** argv); // cmd_config.cpp
+
+/// Every subcommand, in the order `moretree --help` lists them.
+const std::vector<Command>& commands();
+
+}  // namespace experiments

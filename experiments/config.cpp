@@ -1,0 +1,235 @@
+#include "experiments/config.h"
+
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <functional>
+#include <nlohmann/json.hpp>
+#include <sstream>
+
+namespace experiments {
+namespace {
+
+using nlohmann::json;
+
+// One configurable value: its dotted key, where it lives, its valid range and its meaning.
+struct Field {
+  std::string key;
+  enum Kind { Double, Int, UInt64, String } kind;
+  void* ptr;
+  double lo, hi;
+  bool lo_open;                      // lo itself excluded
+  std::vector<std::string> choices;  // for strings
+  std::string doc;
+};
+
+std::vector<Field> fields(Config& c) {
+  std::vector<Field> f;
+  auto d = [&](const std::string& k, double& v, double lo, double hi, bool open, const char* doc) {
+    f.push_back({k, Field::Double, &v, lo, hi, open, {}, doc});
+  };
+  auto i = [&](const std::string& k, int& v, double lo, double hi, const char* doc) {
+    f.push_back({k, Field::Int, &v, lo, hi, false, {}, doc});
+  };
+  f.push_back({"seed", Field::UInt64, &c.seed, 0, 1.8e19, false, {}, "master seed"});
+  sim::SimConfig& s = c.sim;
+  d("sim.time_step", s.time_step, 0, 0.02, true, "seconds per physics step");
+  i("sim.solver_iterations", s.solver_iterations, 1, 200, "solver iterations per step");
+  d("sim.gravity", s.gravity, 0, 20, false, "m/s^2");
+  d("sim.object_mass", s.object_mass, 0, 10, true, "kg per block");
+  d("sim.object_friction", s.object_friction, 0, 2, false, "lateral friction of blocks");
+  d("sim.table_friction", s.table_friction, 0, 2, false, "lateral friction of the table (product-combined)");
+  d("sim.rolling_friction", s.rolling_friction, 0, 1, false, "rolling/spinning friction (published 0.001)");
+  f.push_back({"sim.inertia", Field::String, &s.inertia, 0, 0, false, {"computed", "unit"},
+               "block inertia: computed (uniform block) or unit (published diag(1,1,1))"});
+  d("sim.tip_radius", s.tip_radius, 0.001, 0.05, false, "push tip radius, m");
+  d("sim.tip_height", s.tip_height, 0, 0.04, false, "tip bottom above the table, m");
+  d("sim.tip_friction", s.tip_friction, 0, 2, false, "tip lateral friction");
+  d("sim.push_speed", s.push_speed, 0, 2, true, "tip cruise speed, m/s");
+  d("sim.push_accel", s.push_accel, 0, 50, true, "tip acceleration/deceleration, m/s^2");
+  d("sim.max_push_force", s.max_push_force, 0, 1e4, true, "abort a push above this tip force, N");
+  i("sim.settle_max_steps", s.settle_max_steps, 0, 10000, "cap on settling steps after a push");
+  d("sim.rest_linear", s.rest_linear, 0, 1, true, "rest below this speed, m/s");
+  d("sim.rest_angular", s.rest_angular, 0, 10, true, "rest below this angular speed, rad/s");
+  d("sim.moved_distance", s.moved_distance, 0, 0.1, true, "moved: origin moved more than this, m");
+  d("sim.moved_angle", s.moved_angle, 0, 1, true, "moved: turned more than this, rad");
+  d("sim.gripper_opening", s.gripper_opening, 0.02, 0.2, false, "open finger gap, m");
+  d("sim.finger_thickness", s.finger_thickness, 0, 0.05, true, "finger pad thickness, m");
+  d("sim.finger_width", s.finger_width, 0, 0.05, true, "finger pad width, m");
+  d("sim.finger_length", s.finger_length, 0, 0.1, true, "finger pad vertical length, m");
+  d("sim.grasp_depth", s.grasp_depth, 0, 0.1, false, "fingertips below the target's top, m");
+  d("sim.grasp_force", s.grasp_force, 0, 500, true, "closing force per finger, N");
+  d("sim.grasp_close_speed", s.grasp_close_speed, 0, 1, true, "finger closing speed, m/s");
+  d("sim.grasp_lift", s.grasp_lift, 0, 1, true, "lift height, m");
+  d("sim.grasp_lift_speed", s.grasp_lift_speed, 0, 2, true, "lift speed, m/s");
+  d("sim.finger_friction", s.finger_friction, 0, 2, false, "finger pad friction");
+  i("sim.load_settle_steps", s.load_settle_steps, 0, 10000, "cap on settling steps of a loaded case");
+  sim::CaseGeneratorConfig& g = c.cases;
+  i("cases.min_objects", g.min_objects, 2, 30, "objects per case (target included), at least");
+  i("cases.max_objects", g.max_objects, 2, 30, "objects per case, at most");
+  d("cases.gap", g.gap, 0, 0.01, false, "clearance between placed footprints, m");
+  i("cases.max_attempts", g.max_attempts, 1, 100000, "arrangements tried per case");
+  i("cases.grasp_search.stride", g.grasp_search.stride, 1, 16, "grasp centres every n target pixels");
+  i("cases.grasp_search.angles", g.grasp_search.angles, 1, 64, "grasp orientations over 2 pi");
+  i("cases.grasp_search.max_candidates", g.grasp_search.max_candidates, 1, 100000,
+    "collision-free grasps simulated before an arrangement is judged too loose");
+  return f;
+}
+
+std::string fmtRange(const Field& f) {
+  std::ostringstream o;
+  o << (f.lo_open ? "(" : "[") << f.lo << ", " << f.hi << "]";
+  return o.str();
+}
+
+void setField(const Field& f, const json& v, const std::string& source) {
+  const std::string where = source + ": " + f.key;
+  switch (f.kind) {
+    case Field::String: {
+      if (!v.is_string()) throw ConfigError(where + ": expected a string");
+      const std::string s = v.get<std::string>();
+      bool ok = false;
+      std::string list;
+      for (const auto& c : f.choices) ok |= (c == s), list += (list.empty() ? "" : ", ") + c;
+      if (!ok) throw ConfigError(where + ": '" + s + "' is not one of " + list);
+      *static_cast<std::string*>(f.ptr) = s;
+      return;
+    }
+    default: {
+      if (!v.is_number()) throw ConfigError(where + ": expected a number");
+      const double x = v.get<double>();
+      if (!std::isfinite(x) || x > f.hi || (f.lo_open ? x <= f.lo : x < f.lo))
+        throw ConfigError(where + ": " + v.dump() + " is out of range " + fmtRange(f));
+      if (f.kind != Field::Double && (!v.is_number_integer() && std::floor(x) != x))
+        throw ConfigError(where + ": expected an integer, got " + v.dump());
+      if (f.kind == Field::Double) *static_cast<double*>(f.ptr) = x;
+      if (f.kind == Field::Int) *static_cast<int*>(f.ptr) = static_cast<int>(x);
+      if (f.kind == Field::UInt64)
+        *static_cast<uint64_t*>(f.ptr) = v.is_number_unsigned() ? v.get<uint64_t>() : uint64_t(x);
+      return;
+    }
+  }
+}
+
+json fieldValue(const Field& f) {
+  switch (f.kind) {
+    case Field::Double: return *static_cast<double*>(f.ptr);
+    case Field::Int: return *static_cast<int*>(f.ptr);
+    case Field::UInt64: return *static_cast<uint64_t*>(f.ptr);
+    case Field::String: return *static_cast<std::string*>(f.ptr);
+  }
+  return nullptr;
+}
+
+void checkConsistency(const Config& c, const std::string& source) {
+  if (c.cases.max_objects < c.cases.min_objects)
+    throw ConfigError(source + ": cases.max_objects (" + std::to_string(c.cases.max_objects) +
+                      ") is below cases.min_objects (" + std::to_string(c.cases.min_objects) + ")");
+}
+
+// Walks a JSON object; every leaf must be a known key.
+void applyTree(const json& node, const std::string& prefix, std::vector<Field>& fs,
+               const std::string& source) {
+  if (!node.is_object()) throw ConfigError(source + ": expected a JSON object at '" + prefix + "'");
+  for (auto it = node.begin(); it != node.end(); ++it) {
+    const std::string key = prefix.empty() ? it.key() : prefix + "." + it.key();
+    if (it.key().rfind("_comment", 0) == 0) continue;
+    const Field* match = nullptr;
+    bool is_section = false;
+    for (const Field& f : fs) {
+      if (f.key == key) match = &f;
+      if (f.key.rfind(key + ".", 0) == 0) is_section = true;
+    }
+    if (match) {
+      setField(*match, it.value(), source);
+    } else if (is_section && it.value().is_object()) {
+      applyTree(it.value(), key, fs, source);
+    } else {
+      throw ConfigError(source + ": unknown key '" + key + "'");
+    }
+  }
+}
+
+}  // namespace
+
+void applyJson(Config& cfg, const std::string& text, const std::string& source) {
+  json doc;
+  try {
+    doc = json::parse(text);
+  } catch (const json::parse_error& e) {
+    throw ConfigError(source + ": invalid JSON: " + e.what());
+  }
+  auto fs = fields(cfg);
+  applyTree(doc, "", fs, source);
+  checkConsistency(cfg, source);
+}
+
+Config loadConfig(const std::string& file, const std::vector<std::string>& sets) {
+  Config cfg;
+  if (!file.empty()) {
+    std::ifstream in(file);
+    if (!in) throw ConfigError(file + ": cannot open config file");
+    std::stringstream ss;
+    ss << in.rdbuf();
+    applyJson(cfg, ss.str(), file);
+  }
+  auto fs = fields(cfg);
+  for (const std::string& s : sets) {
+    const auto eq = s.find('=');
+    if (eq == std::string::npos || eq == 0)
+      throw ConfigError("--set '" + s + "': expected section.key=value");
+    const std::string key = s.substr(0, eq), value = s.substr(eq + 1);
+    const Field* match = nullptr;
+    for (const Field& f : fs)
+      if (f.key == key) match = &f;
+    if (!match) throw ConfigError("--set: unknown key '" + key + "'");
+    json v;
+    if (match->kind == Field::String) {
+      v = value;
+    } else {
+      try {
+        v = json::parse(value);
+      } catch (const json::parse_error&) {
+        throw ConfigError("--set " + key + ": '" + value + "' is not a number");
+      }
+    }
+    setField(*match, v, "--set");
+  }
+  checkConsistency(cfg, "--set");
+  return cfg;
+}
+
+std::string configToJson(const Config& cfg) {
+  Config copy = cfg;
+  json doc = json::object();
+  for (const Field& f : fields(copy)) doc[json::json_pointer("/" + [&] {
+                                       std::string p = f.key;
+                                       for (char& ch : p)
+                                         if (ch == '.') ch = '/';
+                                       return p;
+                                     }())] = fieldValue(f);
+  return doc.dump(2) + "\n";
+}
+
+void writeResolvedConfig(const Config& cfg, const std::string& dir) {
+  std::filesystem::create_directories(dir);
+  const std::string path = dir + "/config.json";
+  std::ofstream out(path);
+  if (!out) throw std::runtime_error(path + ": cannot write");
+  out << configToJson(cfg);
+}
+
+std::string describeConfig() {
+  Config c;
+  std::ostringstream o;
+  for (const Field& f : fields(c)) {
+    o << "  " << f.key;
+    for (size_t k = f.key.size(); k < 40; ++k) o << ' ';
+    o << fieldValue(f).dump() << "  " << f.doc;
+    if (f.kind != Field::String) o << " " << fmtRange(f);
+    o << "\n";
+  }
+  return o.str();
+}
+
+}  // namespace experiments

@@ -1,0 +1,45 @@
+// The program's configuration: every module's config struct, loaded from JSON.
+//
+// Defaults live in the structs (they are the paper's values; configs/paper.json repeats them).
+// A file given with --config and then --set section.key=value override them. An unknown key or
+// a value out of range is an error naming it.
+#pragma once
+
+#include <cstdint>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+#include "sim/case_generator.h"
+#include "sim/sim_config.h"
+
+namespace experiments {
+
+struct Config {
+  uint64_t seed = 1;                ///< master seed; threads and worlds derive theirs from it
+  sim::SimConfig sim;               ///< physics, push, grasp
+  sim::CaseGeneratorConfig cases;   ///< `moretree cases generate`
+};
+
+/// A bad configuration: the message names the file and the key.
+class ConfigError : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
+/// Defaults, then `file` (if not empty), then each "section.key=value" of `sets`.
+Config loadConfig(const std::string& file, const std::vector<std::string>& sets);
+
+/// Applies a JSON document (text) on top of `cfg`; `source` names it in errors.
+void applyJson(Config& cfg, const std::string& text, const std::string& source);
+
+/// The resolved configuration as pretty JSON (every key, in the layout of configs/paper.json).
+std::string configToJson(const Config& cfg);
+
+/// Writes configToJson into `dir`/config.json.
+void writeResolvedConfig(const Config& cfg, const std::string& dir);
+
+/// One line per key: "section.key  default  doc", for --help texts.
+std::string describeConfig();
+
+}  // namespace experiments

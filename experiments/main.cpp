@@ -1,0 +1,57 @@
+// moretree: MORE (guided MCTS for object retrieval from clutter) and its tools.
+#include <spdlog/spdlog.h>
+
+#include <cstdio>
+#include <cstring>
+#include <cxxopts.hpp>
+#include <iostream>
+
+#include "experiments/commands.h"
+#include "experiments/config.h"
+#include "sim/scene.h"
+
+namespace experiments {
+
+const std::vector<Command>& commands() {
+  static const std::vector<Command> list = {
+      {"demo", "the main job: generate a case, push in it, write the renders", runDemo},
+      {"sim", "simulator: render | push | bench", runSim},
+      {"cases", "cases: generate | check", runCases},
+      {"config", "configuration: show | keys", runConfig},
+      {"info", "versions and devices of this build", runInfo},
+  };
+  return list;
+}
+
+}  // namespace experiments
+
+namespace {
+
+void usage() {
+  std::printf("usage: moretree <subcommand> [flags]\n\nsubcommands:\n");
+  for (const auto& c : experiments::commands()) std::printf("  %-8s %s\n", c.name, c.summary);
+  std::printf("\n`moretree SUB --help` documents each subcommand's flags and defaults.\n");
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  if (argc < 2 || !std::strcmp(argv[1], "--help") || !std::strcmp(argv[1], "-h")) {
+    usage();
+    return argc < 2 ? 2 : 0;
+  }
+  for (const auto& c : experiments::commands()) {
+    if (std::strcmp(argv[1], c.name) != 0) continue;
+    try {
+      return c.run(argc - 1, argv + 1);
+    } catch (const cxxopts::exceptions::exception& e) {
+      std::fprintf(stderr, "moretree %s: %s\n", c.name, e.what());
+    } catch (const std::exception& e) {
+      std::fprintf(stderr, "moretree %s: error: %s\n", c.name, e.what());
+    }
+    return 1;
+  }
+  std::fprintf(stderr, "moretree: unknown subcommand '%s'\n\n", argv[1]);
+  usage();
+  return 2;
+}

@@ -1,0 +1,34 @@
+#include "sim/random_push.h"
+
+#include <cmath>
+
+namespace sim {
+
+std::optional<Push> randomValidPush(const World& world, std::mt19937_64& rng, double length,
+                                    double border, int tries) {
+  const State s = world.state();
+  const Workspace& ws = world.config().workspace;
+  const double tip = world.config().tip_radius;
+  std::uniform_int_distribution<int> pick(0, s.numObjects() - 1);
+  std::uniform_real_distribution<double> angle(0, 2 * 3.14159265358979323846);
+  for (int t = 0; t < tries; ++t) {
+    const int i = pick(rng);
+    const Pose p = s.pose(i);
+    const ShapeGeometry& g = shapeGeometry(s.scene()->objects[i].shape);
+    const double reach = std::hypot(g.half_extents[0], g.half_extents[1]);
+    const double a = angle(rng);
+    const double dx = std::cos(a), dy = std::sin(a);
+    const double back = reach + tip + 0.004;
+    Push push{p.x - dx * back, p.y - dy * back, 0, 0};
+    push.x1 = push.x0 + dx * length;
+    push.y1 = push.y0 + dy * length;
+    if (push.x0 < ws.x_min + border || push.x0 > ws.x_max - border ||
+        push.y0 < ws.y_min + border || push.y0 > ws.y_max - border)
+      continue;
+    if (world.tipBlocked(push.x0, push.y0)) continue;
+    return push;
+  }
+  return std::nullopt;
+}
+
+}  // namespace sim

@@ -1,0 +1,54 @@
+// Configuration of the physics world, the push and grasp primitives and the renderer.
+// Defaults are the paper's / published code's values (configs/paper.json repeats them).
+#pragma once
+
+#include <string>
+
+#include "sim/workspace.h"
+
+namespace sim {
+
+struct SimConfig {
+  // Physics.
+  double time_step = 1.0 / 240.0;  ///< seconds per step, (0, 0.02]
+  int solver_iterations = 10;      ///< sequential-impulse iterations per step, [1, 200]
+  double gravity = 9.81;           ///< m/s^2, [0, 20]
+  double object_mass = 0.1;        ///< kg per block, (0, 10]
+  double object_friction = 0.5;    ///< lateral friction of blocks, [0, 2]
+  double table_friction = 1.0;     ///< lateral friction of the table (combined by product), [0, 2]
+  double rolling_friction = 0.0;  ///< rolling and spinning friction of blocks (published: 0.001), [0, 1]
+  /// "computed": inertia of a uniform block; "unit": the published diag(1, 1, 1) kg m^2.
+  std::string inertia = "computed";
+
+  // Push primitive.
+  double tip_radius = 0.015;     ///< closed-fingertip push tip radius, m, [0.001, 0.05]
+  double tip_height = 0.01;      ///< height of the tip's bottom above the table, m, [0, 0.04]
+  double tip_friction = 0.5;     ///< lateral friction of the tip, [0, 2]
+  double push_speed = 0.6;       ///< cruise speed of the tip, m/s, (0, 2]
+  double push_accel = 4.5;       ///< tip acceleration and deceleration, m/s^2, (0, 50]
+  double max_push_force = 50.0;  ///< abort a push above this contact force on the tip, N, (0, 1e4]
+  int settle_max_steps = 120;    ///< cap on steps after the tip stops, [0, 10000]
+  double rest_linear = 0.002;    ///< an object rests below this speed, m/s, (0, 1]
+  double rest_angular = 0.05;    ///< and below this angular speed, rad/s, (0, 10]
+  double moved_distance = 0.001; ///< an object "moved" if its origin moved more, m, (0, 0.1]
+  double moved_angle = 0.02;     ///< or it turned more, rad, (0, 1]
+
+  // Grasp primitive (Robotiq 2F-85).
+  double gripper_opening = 0.085;    ///< inner distance of the open fingers, m, [0.02, 0.2]
+  double finger_thickness = 0.02;    ///< finger pad thickness along the closing axis, m, (0, 0.05]
+  double finger_width = 0.022;       ///< finger width across the closing axis, m, (0, 0.05]
+  double finger_length = 0.04;       ///< vertical length of a finger pad, m, (0, 0.1]
+  double grasp_depth = 0.04;         ///< fingertips go this far below the target's top, m, [0, 0.1]
+  double grasp_force = 40.0;         ///< closing force per finger, N, (0, 500]
+  double grasp_close_speed = 0.1;    ///< finger closing speed, m/s, (0, 1]
+  double grasp_lift = 0.2;           ///< lift height, m, (0, 1]
+  double grasp_lift_speed = 0.2;     ///< lift speed, m/s, (0, 2]
+  double finger_friction = 1.0;      ///< lateral friction of the finger pads, [0, 2]
+
+  // Scene load.
+  int load_settle_steps = 240;  ///< cap on steps to let a loaded case come to rest, [0, 10000]
+
+  Workspace workspace;  ///< the workspace square and image grid (fixed by the paper)
+};
+
+}  // namespace sim

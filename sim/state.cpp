@@ -1,0 +1,67 @@
+#include "sim/state.h"
+
+#include <Eigen/Geometry>
+#include <cmath>
+#include <cstring>
+
+namespace sim {
+namespace {
+
+uint64_t hashFloats(const std::vector<float>& v) {
+  uint64_t h = 0xcbf29ce484222325ull ^ v.size();
+  for (float f : v) {
+    uint32_t bits;
+    std::memcpy(&bits, &f, sizeof bits);
+    h ^= bits;
+    h *= 0x100000001b3ull;
+    h ^= h >> 29;
+  }
+  return h;
+}
+
+Eigen::Quaterniond rpyToQuat(const std::array<double, 3>& rpy) {
+  return Eigen::AngleAxisd(rpy[2], Eigen::Vector3d::UnitZ()) *
+         Eigen::AngleAxisd(rpy[1], Eigen::Vector3d::UnitY()) *
+         Eigen::AngleAxisd(rpy[0], Eigen::Vector3d::UnitX());
+}
+
+}  // namespace
+
+State::State(std::shared_ptr<const Scene> scene, std::vector<float> data)
+    : scene_(std::move(scene)), data_(std::move(data)), hash_(hashFloats(data_)) {}
+
+Pose State::pose(int i) const {
+  const float* d = &data_[static_cast<size_t>(i) * kFloatsPerObject];
+  Eigen::Quaterniond q(d[6], d[3], d[4], d[5]);
+  const auto& c = shapeGeometry(scene_->objects[i].shape).centroid;
+  Eigen::Vector3d origin = Eigen::Vector3d(d[0], d[1], d[2]) - q * Eigen::Vector3d(c[0], c[1], 0);
+  return {origin.x(), origin.y(), origin.z(), q.x(), q.y(), q.z(), q.w()};
+}
+
+double State::speed(int i) const {
+  const float* d = &data_[static_cast<size_t>(i) * kFloatsPerObject];
+  return std::sqrt(double(d[7]) * d[7] + double(d[8]) * d[8] + double(d[9]) * d[9]);
+}
+
+Pose scenePose(const ObjectSpec& obj) {
+  Eigen::Quaterniond q = rpyToQuat(obj.rpy);
+  return {obj.position[0], obj.position[1], obj.position[2], q.x(), q.y(), q.z(), q.w()};
+}
+
+State stateFromScene(std::shared_ptr<const Scene> scene) {
+  std::vector<float> data;
+  data.reserve(scene->objects.size() * State::kFloatsPerObject);
+  for (const ObjectSpec& obj : scene->objects) {
+    Eigen::Quaterniond q = rpyToQuat(obj.rpy);
+    const auto& c = shapeGeometry(obj.shape).centroid;
+    Eigen::Vector3d com = Eigen::Vector3d(obj.position[0], obj.position[1], obj.position[2]) +
+                          q * Eigen::Vector3d(c[0], c[1], 0);
+    const double vals[State::kFloatsPerObject] = {com.x(), com.y(), com.z(), q.x(), q.y(),
+                                                  q.z(),   q.w(),   0,       0,     0,
+                                                  0,       0,       0};
+    for (double v : vals) data.push_back(static_cast<float>(v));
+  }
+  return State(std::move(scene), std::move(data));
+}
+
+}  // namespace sim
