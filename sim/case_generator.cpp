@@ -36,7 +36,7 @@ struct Placed {
 std::vector<Polygon> placeParts(ShapeType s, double x, double y, double yaw) {
   const double c = std::cos(yaw), sn = std::sin(yaw);
   std::vector<Polygon> out;
-  for (const Polygon& part : shapeGeometry(s).convex_parts) {
+  for (const Polygon& part : shapeGeometry(s).collision_parts) {
     Polygon p;
     for (const Vec2& v : part) p.push_back({x + c * v[0] - sn * v[1], y + sn * v[0] + c * v[1]});
     out.push_back(std::move(p));
@@ -168,15 +168,17 @@ GeneratedCase generateCase(uint64_t seed, int index, const CaseGeneratorConfig& 
       ok = sim.workspace.contains(p.x, p.y) && std::abs(p.z - 0.0225) < 0.005;
     }
     if (!ok) continue;
-    const Observation obs = renderer.render(rest);
-    GraspSearchResult check = searchTargetGrasps(world, obs, gen.grasp_search, true);
-    if (!check.successes.empty() || !check.exhausted) continue;
-    // Keep the settled poses, so the file is exactly what is simulated.
+    // Keep the settled poses (as the file will hold them), and check what a reader of the
+    // file gets: the written scene, loaded and settled again.
     for (int i = 0; i < rest.numObjects(); ++i) {
       const Pose p = rest.pose(i);
       scene.objects[i].position = {p.x, p.y, p.z};
       scene.objects[i].rpy = quatToRpy(p.qx, p.qy, p.qz, p.qw);
     }
+    Scene written = parseScene(formatScene(scene), "generated", sim.workspace);
+    const State again = world.load(std::make_shared<const Scene>(written));
+    GraspSearchResult check = searchTargetGrasps(world, renderer.render(again), gen.grasp_search, true);
+    if (!check.successes.empty() || !check.exhausted) continue;
     scene.name = "case" + std::to_string(index);
     out.scene = std::move(scene);
     out.attempts = attempt;

@@ -113,24 +113,30 @@ ShapeGeometry build(ShapeType type) {
       // centred on the face, so 0.0492 wide there and 0.0246 deep (bottom at y = -0.0021).
       const double hx = 0.045, hy = 0.0225, r = 0.0246;
       auto arc = [&](double x) { return hy - std::sqrt(std::max(0.0, r * r - x * x)); };
-      // Collision pieces: one per chord of the arc (the arc is concave from the material's
-      // side, so no piece can hold two chords); the end pieces take the legs too.
-      const int strips = 6;
-      std::vector<double> xs;
-      for (int i = 0; i <= strips; ++i) xs.push_back(-r * std::cos(kPi * i / strips));
-      for (int i = 0; i < strips; ++i) {
-        Polygon piece = {{i == 0 ? -hx : xs[i], -hy}, {i == strips - 1 ? hx : xs[i + 1], -hy}};
-        if (i == strips - 1) piece.push_back({hx, hy});
-        piece.push_back({xs[i + 1], arc(xs[i + 1])});
-        piece.push_back({xs[i], arc(xs[i])});
-        if (i == 0) piece.push_back({-hx, hy});
-        g.convex_parts.push_back(piece);
-      }
-      // The render outline follows the arc more finely.
-      xs.clear();
-      for (int i = 0; i <= 24; ++i) xs.push_back(-r * std::cos(kPi * i / 24));
+      // Convex pieces: one per chord of the arc (the arc is concave from the material's
+      // side, so no piece can hold two chords); the end pieces take the legs too. Rendering
+      // follows the arc with 24 chords, collision with 6 (0.8 mm sag, 4x cheaper contacts).
+      auto pieces = [&](int strips) {
+        std::vector<double> xs;
+        for (int i = 0; i <= strips; ++i) xs.push_back(-r * std::cos(kPi * i / strips));
+        std::vector<Polygon> out;
+        for (int i = 0; i < strips; ++i) {
+          Polygon piece = {{i == 0 ? -hx : xs[i], -hy}, {i == strips - 1 ? hx : xs[i + 1], -hy}};
+          if (i == strips - 1) piece.push_back({hx, hy});
+          piece.push_back({xs[i + 1], arc(xs[i + 1])});
+          piece.push_back({xs[i], arc(xs[i])});
+          if (i == 0) piece.push_back({-hx, hy});
+          out.push_back(piece);
+        }
+        return out;
+      };
+      g.convex_parts = pieces(24);
+      g.collision_parts = pieces(6);
       g.outline = {{-hx, -hy}, {hx, -hy}, {hx, hy}};
-      for (int i = int(xs.size()) - 1; i >= 0; --i) g.outline.push_back({xs[i], arc(xs[i])});
+      for (int i = 24; i >= 0; --i) {
+        const double x = -r * std::cos(kPi * i / 24);
+        g.outline.push_back({x, arc(x)});
+      }
       g.outline.push_back({-hx, hy});
       exact_area = 4 * hx * hy - kPi * r * r / 2;
       break;
@@ -141,6 +147,7 @@ ShapeGeometry build(ShapeType type) {
     x0 = std::min(x0, p[0]), x1 = std::max(x1, p[0]);
     y0 = std::min(y0, p[1]), y1 = std::max(y1, p[1]);
   }
+  if (g.collision_parts.empty()) g.collision_parts = g.convex_parts;
   g.half_extents = {(x1 - x0) / 2, (y1 - y0) / 2, kHeight / 2};
   g.area = exact_area;
   // Mass properties from the polygonal outline (uniform density prism).

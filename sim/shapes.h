@@ -39,7 +39,9 @@ struct ShapeGeometry {
   ShapeType type = ShapeType::Cube;
   double height = 0.045;              ///< extent along the shape's z, metres
   Polygon outline;                    ///< footprint outline (CCW), metres
-  std::vector<Polygon> convex_parts;  ///< convex pieces whose union is the footprint
+  std::vector<Polygon> convex_parts;  ///< convex pieces whose union is the footprint (render)
+  std::vector<Polygon> collision_parts;  ///< coarser pieces for physics (same as convex_parts
+                                         ///< except for the concave arch)
   bool is_box = false;                ///< a plain box: half_extents describe it exactly
   bool is_cylinder = false;           ///< a round cylinder of radius `radius` about z
   std::array<double, 3> half_extents{};  ///< bounding-box half sizes, metres

@@ -37,9 +37,10 @@ struct SimConfig {
   double gripper_opening = 0.085;    ///< inner distance of the open fingers, m, [0.02, 0.2]
   double finger_thickness = 0.02;    ///< finger pad thickness along the closing axis, m, (0, 0.05]
   double finger_width = 0.022;       ///< finger width across the closing axis, m, (0, 0.05]
-  double finger_length = 0.04;       ///< vertical length of a finger pad, m, (0, 0.1]
+  double finger_length = 0.06;       ///< vertical length of a finger pad, m (reaching above
+                                     ///< the target: pad and block tops must not meet), (0, 0.1]
   double grasp_depth = 0.04;         ///< fingertips go this far below the target's top, m, [0, 0.1]
-  double grasp_force = 40.0;         ///< closing force per finger, N, (0, 500]
+  double grasp_force = 20.0;         ///< closing force per finger (2F-85: 20 to 235 N), N, (0, 500]
   double grasp_close_speed = 0.1;    ///< finger closing speed, m/s, (0, 1]
   double grasp_lift = 0.2;           ///< lift height, m, (0, 1]
   double grasp_lift_speed = 0.2;     ///< lift speed, m/s, (0, 2]

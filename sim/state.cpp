@@ -32,7 +32,10 @@ State::State(std::shared_ptr<const Scene> scene, std::vector<float> data)
 
 Pose State::pose(int i) const {
   const float* d = &data_[static_cast<size_t>(i) * kFloatsPerObject];
-  Eigen::Quaterniond q(d[6], d[3], d[4], d[5]);
+  Eigen::Matrix3d m;
+  m << d[3], d[4], d[5], d[6], d[7], d[8], d[9], d[10], d[11];
+  Eigen::Quaterniond q(m);
+  q.normalize();
   const auto& c = shapeGeometry(scene_->objects[i].shape).centroid;
   Eigen::Vector3d origin = Eigen::Vector3d(d[0], d[1], d[2]) - q * Eigen::Vector3d(c[0], c[1], 0);
   return {origin.x(), origin.y(), origin.z(), q.x(), q.y(), q.z(), q.w()};
@@ -40,7 +43,7 @@ Pose State::pose(int i) const {
 
 double State::speed(int i) const {
   const float* d = &data_[static_cast<size_t>(i) * kFloatsPerObject];
-  return std::sqrt(double(d[7]) * d[7] + double(d[8]) * d[8] + double(d[9]) * d[9]);
+  return std::sqrt(double(d[12]) * d[12] + double(d[13]) * d[13] + double(d[14]) * d[14]);
 }
 
 Pose scenePose(const ObjectSpec& obj) {
@@ -56,10 +59,11 @@ State stateFromScene(std::shared_ptr<const Scene> scene) {
     const auto& c = shapeGeometry(obj.shape).centroid;
     Eigen::Vector3d com = Eigen::Vector3d(obj.position[0], obj.position[1], obj.position[2]) +
                           q * Eigen::Vector3d(c[0], c[1], 0);
-    const double vals[State::kFloatsPerObject] = {com.x(), com.y(), com.z(), q.x(), q.y(),
-                                                  q.z(),   q.w(),   0,       0,     0,
-                                                  0,       0,       0};
-    for (double v : vals) data.push_back(static_cast<float>(v));
+    const Eigen::Matrix3d m = q.toRotationMatrix();
+    for (double v : {com.x(), com.y(), com.z()}) data.push_back(static_cast<float>(v));
+    for (int r = 0; r < 3; ++r)
+      for (int c = 0; c < 3; ++c) data.push_back(static_cast<float>(m(r, c)));
+    for (int k = 0; k < 6; ++k) data.push_back(0.0f);
   }
   return State(std::move(scene), std::move(data));
 }

@@ -20,7 +20,10 @@ struct Pose {
 /// them (single precision). Cheap to copy (the scene is shared), hashable, comparable.
 class State {
  public:
-  static constexpr int kFloatsPerObject = 13;  // centre of mass xyz, quat xyzw, v, w
+  // Per object: centre of mass xyz, rotation matrix (row-major, 9), linear and angular
+  // velocity. The matrix (not a quaternion) is what Bullet holds, so a restore followed by a
+  // snapshot gives back the same bits.
+  static constexpr int kFloatsPerObject = 18;
 
   State() = default;
   State(std::shared_ptr<const Scene> scene, std::vector<float> data);

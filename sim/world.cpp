@@ -58,11 +58,11 @@ btCollisionShape* makeShape(const ShapeGeometry& g, std::vector<btCollisionShape
   } else if (g.is_cylinder) {
     shape = new btCylinderShapeZ(
         btVector3(btScalar(g.radius), btScalar(g.radius), btScalar(g.height / 2)));
-  } else if (g.convex_parts.size() == 1) {
-    shape = prismHull(g.convex_parts[0], g.height, g.centroid);
+  } else if (g.collision_parts.size() == 1) {
+    shape = prismHull(g.collision_parts[0], g.height, g.centroid);
   } else {
-    auto* compound = new btCompoundShape(true, static_cast<int>(g.convex_parts.size()));
-    for (const Polygon& part : g.convex_parts) {
+    auto* compound = new btCompoundShape(true, static_cast<int>(g.collision_parts.size()));
+    for (const Polygon& part : g.collision_parts) {
       btCollisionShape* child = prismHull(part, g.height, g.centroid);
       owned.push_back(child);
       compound->addChildShape(btTransform::getIdentity(), child);
@@ -149,7 +149,15 @@ struct World::Impl {
     world = std::make_unique<btDiscreteDynamicsWorld>(&dispatcher, broadphase.get(), &solver,
                                                       &collision_config);
     world->setGravity(btVector3(0, 0, btScalar(-cfg.gravity)));
-    world->getSolverInfo().m_numIterations = cfg.solver_iterations;
+    btContactSolverInfo& info = world->getSolverInfo();
+    info.m_numIterations = cfg.solver_iterations;
+    // Resolve every penetration with split impulses, so that correcting the overlap a moving
+    // tip makes never adds real velocity (the blocks would otherwise outrun the tip).
+    info.m_splitImpulse = 1;
+    info.m_splitImpulsePenetrationThreshold = 1e30f;
+    // Friction in both tangent directions: with one (Bullet's default, along the sliding
+    // velocity) a squeezed block slides freely across the pads and squirts out of a grasp.
+    info.m_solverMode |= SOLVER_USE_2_FRICTION_DIRECTIONS;
     for (int i = 0; i < kNumShapes; ++i)
       shapes[i] = makeShape(shapeGeometry(static_cast<ShapeType>(i)), owned_shapes);
 
@@ -247,9 +255,10 @@ struct World::Impl {
     for (size_t i = 0; i < bodies.size(); ++i) {
       const float* v = &d[i * State::kFloatsPerObject];
       btRigidBody* b = bodies[i].get();
-      btTransform t(btQuaternion(v[3], v[4], v[5], v[6]), btVector3(v[0], v[1], v[2]));
+      btTransform t(btMatrix3x3(v[3], v[4], v[5], v[6], v[7], v[8], v[9], v[10], v[11]),
+                    btVector3(v[0], v[1], v[2]));
       b->setCenterOfMassTransform(t);
-      btVector3 lin(v[7], v[8], v[9]), ang(v[10], v[11], v[12]);
+      btVector3 lin(v[12], v[13], v[14]), ang(v[15], v[16], v[17]);
       b->setLinearVelocity(lin);
       b->setAngularVelocity(ang);
       b->setInterpolationLinearVelocity(lin);
@@ -267,13 +276,14 @@ struct World::Impl {
     d.reserve(bodies.size() * State::kFloatsPerObject);
     for (const auto& b : bodies) {
       const btTransform& t = b->getCenterOfMassTransform();
-      btQuaternion q = t.getRotation();
+      const btMatrix3x3& m = t.getBasis();
       const btVector3& p = t.getOrigin();
       const btVector3& v = b->getLinearVelocity();
       const btVector3& w = b->getAngularVelocity();
-      for (btScalar x : {p.x(), p.y(), p.z(), q.x(), q.y(), q.z(), q.w(), v.x(), v.y(), v.z(),
-                         w.x(), w.y(), w.z()})
-        d.push_back(x);
+      for (btScalar x : {p.x(), p.y(), p.z()}) d.push_back(x);
+      for (int r = 0; r < 3; ++r)
+        for (int c = 0; c < 3; ++c) d.push_back(m[r][c]);
+      for (btScalar x : {v.x(), v.y(), v.z(), w.x(), w.y(), w.z()}) d.push_back(x);
     }
     return State(scene, std::move(d));
   }
@@ -430,32 +440,23 @@ GraspReport World::Impl::grasp(const Grasp& g) {
     rep.outcome = GraspOutcome::CollisionOnDescent;
     return rep;
   }
-  const double half_len = cfg.finger_length / 2, palm_gap = 0.02;
-  const btQuaternion rot(btVector3(0, 0, 1), btScalar(g.theta));
+  // Two finger pads, servoed every step: along the closing axis a constant force (the
+  // gripper's force limit) with the closing speed as a cap; across it and vertically a stiff
+  // velocity servo to the hand's pose, which holds still while closing and then lifts.
+  const double half_len = cfg.finger_length / 2;
   const btVector3 axis(btScalar(std::cos(g.theta)), btScalar(std::sin(g.theta)), 0);
+  const btVector3 across(-axis.y(), axis.x(), 0);
+  const btVector3 up(0, 0, 1);
   const btVector3 centre(btScalar(g.x), btScalar(g.y), btScalar(z0 + half_len));
-  const btVector3 palm_start = centre + btVector3(0, 0, btScalar(half_len + palm_gap));
-
-  btBoxShape palm_shape(btVector3(0.01f, 0.01f, 0.01f));
-  btRigidBody palm(btRigidBody::btRigidBodyConstructionInfo(0, nullptr, &palm_shape));
-  palm.setCollisionFlags(palm.getCollisionFlags() | btCollisionObject::CF_KINEMATIC_OBJECT |
-                         btCollisionObject::CF_NO_CONTACT_RESPONSE);
-  palm.setActivationState(DISABLE_DEACTIVATION);
-  palm.setUserIndex(-1);
-  palm.setWorldTransform(btTransform(rot, palm_start));
-  palm.setInterpolationWorldTransform(palm.getWorldTransform());
-  world->addRigidBody(&palm, btBroadphaseProxy::SensorTrigger, 0);
-
+  const btQuaternion rot(up, btScalar(g.theta));
   btBoxShape finger_shape(btVector3(btScalar(cfg.finger_thickness / 2),
                                     btScalar(cfg.finger_width / 2), btScalar(half_len)));
   finger_shape.setMargin(kMargin);
-  const btScalar finger_mass = 0.1f;
+  const btScalar finger_mass = 1.0f;  // heavy pads: contacts barely deflect them
   btVector3 finger_inertia;
   finger_shape.calculateLocalInertia(finger_mass, finger_inertia);
   const double off = cfg.gripper_opening / 2 + cfg.finger_thickness / 2;
-  const double travel = cfg.gripper_opening / 2 - 0.0005;  // stop just short of touching
   std::vector<std::unique_ptr<btRigidBody>> fingers;
-  std::vector<std::unique_ptr<btGeneric6DofSpring2Constraint>> joints;
   for (int side : {1, -1}) {
     btRigidBody::btRigidBodyConstructionInfo info(finger_mass, nullptr, &finger_shape,
                                                   finger_inertia);
@@ -463,45 +464,51 @@ GraspReport World::Impl::grasp(const Grasp& g) {
     auto f = std::make_unique<btRigidBody>(info);
     f->setFlags(f->getFlags() | BT_DISABLE_WORLD_GRAVITY);
     f->setActivationState(DISABLE_DEACTIVATION);
+    f->setAngularFactor(btVector3(0, 0, 0));
     f->setUserIndex(-1);
     f->setCenterOfMassTransform(btTransform(rot, centre + axis * btScalar(side * off)));
     world->addRigidBody(f.get());
-    btTransform frame_palm(btQuaternion::getIdentity(),
-                           btVector3(btScalar(side * off), 0, -btScalar(half_len + palm_gap)));
-    auto j = std::make_unique<btGeneric6DofSpring2Constraint>(palm, *f, frame_palm,
-                                                              btTransform::getIdentity());
-    j->setLinearLowerLimit(btVector3(side > 0 ? -btScalar(travel) : 0, 0, 0));
-    j->setLinearUpperLimit(btVector3(side > 0 ? 0 : btScalar(travel), 0, 0));
-    j->setAngularLowerLimit(btVector3(0, 0, 0));
-    j->setAngularUpperLimit(btVector3(0, 0, 0));
-    j->enableMotor(0, true);
-    j->setTargetVelocity(0, -btScalar(side * cfg.grasp_close_speed));
-    j->setMaxMotorForce(0, btScalar(cfg.grasp_force));
-    world->addConstraint(j.get(), true);
     fingers.push_back(std::move(f));
-    joints.push_back(std::move(j));
   }
   auto gap = [&] {
     return double((fingers[0]->getCenterOfMassPosition() - fingers[1]->getCenterOfMassPosition())
                       .dot(axis)) - cfg.finger_thickness;
   };
+  const btScalar dt = btScalar(cfg.time_step);
+  auto drive = [&](double lift_z, double lift_v) {
+    for (int i = 0; i < 2; ++i) {
+      btRigidBody& f = *fingers[i];
+      const int side = i == 0 ? 1 : -1;
+      const btVector3 d = f.getCenterOfMassPosition() - (centre + up * btScalar(lift_z));
+      btScalar v_along = f.getLinearVelocity().dot(axis);
+      if (-side * v_along > cfg.grasp_close_speed) v_along = -side * btScalar(cfg.grasp_close_speed);
+      const btScalar v_across = -0.5f * d.dot(across) / dt;
+      const btScalar v_up = btScalar(lift_v) - 0.5f * d.z() / dt;
+      f.setLinearVelocity(axis * v_along + across * v_across + up * v_up);
+      f.setAngularVelocity(btVector3(0, 0, 0));
+      f.clearForces();
+      f.applyCentralForce(axis * btScalar(-side * cfg.grasp_force));
+    }
+  };
 
-  // Close until both fingers stop (or the cap).
+  // Close until the pads stop (or the cap).
   const int close_cap =
-      static_cast<int>(std::ceil(travel / cfg.grasp_close_speed / cfg.time_step)) + 120;
+      static_cast<int>(std::ceil(cfg.gripper_opening / 2 / cfg.grasp_close_speed / cfg.time_step)) + 120;
   int still = 0;
+  double last_gap = gap();
   for (int k = 0; k < close_cap && still < 10; ++k) {
+    drive(0, 0);
     step();
     ++rep.steps;
-    const double v0 = fingers[0]->getLinearVelocity().dot(axis);
-    const double v1 = fingers[1]->getLinearVelocity().dot(axis);
-    still = (k > 5 && std::abs(v0) < 1e-3 && std::abs(v1) < 1e-3) ? still + 1 : 0;
+    const double g_now = gap();
+    still = std::abs(g_now - last_gap) < 2e-5 ? still + 1 : 0;
+    last_gap = g_now;
   }
   // Lift, then hold.
   const int lift_steps = static_cast<int>(std::ceil(cfg.grasp_lift / cfg.grasp_lift_speed / cfg.time_step));
   for (int k = 1; k <= lift_steps + 24; ++k) {
-    const double dz = cfg.grasp_lift * std::min(1.0, double(k) / lift_steps);
-    palm.setWorldTransform(btTransform(rot, palm_start + btVector3(0, 0, btScalar(dz))));
+    const bool lifting = k <= lift_steps;
+    drive(cfg.grasp_lift * std::min(1.0, double(k) / lift_steps), lifting ? cfg.grasp_lift_speed : 0);
     step();
     ++rep.steps;
   }
@@ -516,9 +523,7 @@ GraspReport World::Impl::grasp(const Grasp& g) {
   else
     rep.outcome = GraspOutcome::WrongObject;
 
-  for (auto& j : joints) world->removeConstraint(j.get());
   for (auto& f : fingers) world->removeRigidBody(f.get());
-  world->removeRigidBody(&palm);
   restore(before);
   return rep;
 }
@@ -535,7 +540,7 @@ State World::load(std::shared_ptr<const Scene> scene) {
   State s = impl_->snapshot();
   std::vector<float> d = s.data();
   for (int i = 0; i < s.numObjects(); ++i)
-    for (int k = 7; k < State::kFloatsPerObject; ++k) d[i * State::kFloatsPerObject + k] = 0;
+    for (int k = 12; k < State::kFloatsPerObject; ++k) d[i * State::kFloatsPerObject + k] = 0;
   State rest(scene, std::move(d));
   impl_->restore(rest);
   return rest;

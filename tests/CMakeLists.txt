@@ -1,1 +1,46 @@
+find_package(GTest REQUIRED)
+include(GoogleTest)
 
+add_executable(moretree_tests
+  test_paths.cpp
+  experiments/config_test.cpp
+  sim/case_generator_test.cpp
+  sim/grasp_check_test.cpp
+  sim/renderer_test.cpp
+  sim/scene_test.cpp
+  sim/shapes_test.cpp
+  sim/sim_pool_test.cpp
+  sim/state_test.cpp
+  sim/workspace_test.cpp
+  sim/world_test.cpp)
+target_link_libraries(moretree_tests PRIVATE more_experiments GTest::gtest GTest::gtest_main)
+target_include_directories(moretree_tests PRIVATE ${PROJECT_SOURCE_DIR})
+# The published cases are external data beside the checkout (never committed).
+set(MORE_SHARED_CASES "${PROJECT_SOURCE_DIR}/../shared/cases" CACHE PATH "published benchmark cases")
+target_compile_definitions(moretree_tests PRIVATE
+  MORE_SHARED_CASES="${MORE_SHARED_CASES}"
+  MORE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+gtest_discover_tests(moretree_tests DISCOVERY_TIMEOUT 60)
+
+# The program itself, end to end.
+set(MT $<TARGET_FILE:moretree>)
+set(RUNS ${CMAKE_BINARY_DIR}/test_runs)
+add_test(NAME cli.help COMMAND ${MT} --help)
+set_tests_properties(cli.help PROPERTIES PASS_REGULAR_EXPRESSION "subcommands:.*sim.*cases")
+add_test(NAME cli.sim_render_help COMMAND ${MT} sim render --help)
+set_tests_properties(cli.sim_render_help PROPERTIES PASS_REGULAR_EXPRESSION "--case.*--out.*--set")
+add_test(NAME cli.unknown_key COMMAND ${MT} config show --set sim.no_such_key=1)
+set_tests_properties(cli.unknown_key PROPERTIES WILL_FAIL TRUE)
+add_test(NAME cli.unknown_key_message COMMAND ${MT} config show --set sim.no_such_key=1)
+set_tests_properties(cli.unknown_key_message PROPERTIES PASS_REGULAR_EXPRESSION "unknown key 'sim.no_such_key'")
+add_test(NAME cli.demo COMMAND ${MT} demo --pushes 2 --out ${RUNS}/demo)
+set_tests_properties(cli.demo PROPERTIES PASS_REGULAR_EXPRESSION "demo: .* 2 push")
+add_test(NAME cli.sim_render COMMAND ${MT} sim render --case ${PROJECT_SOURCE_DIR}/data/cases/case000.txt --out ${RUNS}/render)
+add_test(NAME cli.sim_render_files COMMAND ${CMAKE_COMMAND} -E cat ${RUNS}/render/scene.json ${RUNS}/render/config.json)
+set_tests_properties(cli.sim_render_files PROPERTIES DEPENDS cli.sim_render PASS_REGULAR_EXPRESSION "\"objects\".*\"time_step\"")
+add_test(NAME cli.sim_push COMMAND ${MT} sim push --case ${PROJECT_SOURCE_DIR}/data/cases/case000.txt --push 0.30,0.0,0.40,0.0 --out ${RUNS}/push)
+add_test(NAME cli.sim_bench COMMAND ${MT} sim bench --cases ${PROJECT_SOURCE_DIR}/data/cases --threads 1,2 --pushes 3 --renders 10 --out ${RUNS}/bench.json)
+set_tests_properties(cli.sim_bench PROPERTIES PASS_REGULAR_EXPRESSION "pushes/s")
+add_test(NAME cli.cases_generate COMMAND ${MT} cases generate --count 2 --seed 5 --objects 5-7 --out ${RUNS}/cases)
+add_test(NAME cli.bad_case COMMAND ${MT} sim render --case ${PROJECT_SOURCE_DIR}/tests/sim/data/bad_shape.txt --out ${RUNS}/bad)
+set_tests_properties(cli.bad_case PROPERTIES PASS_REGULAR_EXPRESSION "bad_shape.txt:2: field shape: unknown shape 'sphere.urdf'")

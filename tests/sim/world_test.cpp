@@ -1,0 +1,138 @@
+#include "sim/world.h"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <random>
+
+#include "sim/random_push.h"
+#include "tests/sim/test_scenes.h"
+#include "tests/test_paths.h"
+
+namespace sim {
+namespace {
+
+using testing::object;
+
+std::shared_ptr<const Scene> clutter() {
+  const std::string dir = testing_paths::sharedCases("hard");
+  if (!dir.empty()) return std::make_shared<const Scene>(loadScene(dir + "/test22.txt"));
+  return std::make_shared<const Scene>(loadScene(testing_paths::sourceDir() + "/data/cases/case000.txt"));
+}
+
+TEST(World, LoadedCaseRestsWhereItWasPlaced) {
+  World w;
+  auto sc = clutter();
+  const State s = w.load(sc);
+  for (int i = 0; i < s.numObjects(); ++i) {
+    const Pose p = s.pose(i);
+    EXPECT_NEAR(p.x, sc->objects[i].position[0], 0.002) << i;
+    EXPECT_NEAR(p.y, sc->objects[i].position[1], 0.002) << i;
+    EXPECT_NEAR(p.z, 0.0225, 0.002) << i;
+  }
+}
+
+TEST(World, RestoreAndPushIsBitIdenticalInOneWorldAndAcrossWorlds) {
+  World a, b;
+  const State s = a.load(clutter());
+  std::mt19937_64 rng(3);
+  for (int k = 0; k < 5; ++k) {
+    a.restore(s);
+    const auto push = randomValidPush(a, rng);
+    ASSERT_TRUE(push);
+    a.push(s, *push);
+    const State first = a.state();
+    // Unrelated work in between must not matter.
+    a.push(s, {0.30, -0.2, 0.40, -0.2});
+    a.push(s, *push);
+    EXPECT_EQ(a.state(), first) << "push " << k << " differs in the same world";
+    // A second world that was used for another scene before.
+    b.load(testing::scene({object(ShapeType::Cube, 0.5, 0.0)}));
+    b.push(s, *push);
+    EXPECT_EQ(b.state(), first) << "push " << k << " differs across worlds";
+  }
+}
+
+TEST(World, PushingALoneCubeMovesItThePushLessTheContactOffset) {
+  World w;
+  w.load(testing::scene({object(ShapeType::Cube, 0.5, 0.0)}));
+  // The tip (radius 0.015) meets the cube's face (at x = 0.4775) after 0.0125 m.
+  const PushReport r = w.push({0.45, 0.0, 0.55, 0.0});
+  EXPECT_FALSE(r.start_blocked);
+  EXPECT_FALSE(r.failed());
+  EXPECT_TRUE(r.settled);
+  ASSERT_EQ(r.moved, std::vector<int>{0});
+  const Pose p = w.state().pose(0);
+  EXPECT_NEAR(p.x - 0.5, 0.1 - 0.0125, 0.005);
+  EXPECT_NEAR(p.y, 0.0, 0.003);
+  EXPECT_NEAR(p.z, 0.0225, 0.001);
+  // Upright: the body's z axis still points up.
+  const double up = 1 - 2 * (p.qx * p.qx + p.qy * p.qy);
+  EXPECT_GT(up, std::cos(0.02));
+  EXPECT_GT(r.peak_force, 0.0);
+}
+
+TEST(World, PushingTheTargetOffTheEdgeFails) {
+  World w;
+  w.load(testing::scene({object(ShapeType::Cube, 0.70, 0.0), object(ShapeType::Cube, 0.4, 0.0)}));
+  const PushReport r = w.push({0.64, 0.0, 0.74, 0.0});
+  EXPECT_TRUE(r.target_left);
+  EXPECT_TRUE(r.failed());
+  EXPECT_EQ(r.left_workspace, std::vector<int>{0});
+  // The same push on a non-target object is no failure.
+  World v;
+  v.load(testing::scene({object(ShapeType::Cube, 0.4, 0.0), object(ShapeType::Cube, 0.70, 0.0)}));
+  const PushReport q = v.push({0.64, 0.0, 0.74, 0.0});
+  EXPECT_EQ(q.left_workspace, std::vector<int>{1});
+  EXPECT_FALSE(q.failed());
+}
+
+TEST(World, APushStartingInsideAnObjectIsRefused) {
+  World w;
+  const State s = w.load(testing::scene({object(ShapeType::Cube, 0.5, 0.0)}));
+  EXPECT_TRUE(w.tipBlocked(0.5, 0.0));
+  EXPECT_FALSE(w.tipBlocked(0.45, 0.0));
+  const PushReport r = w.push({0.5, 0.0, 0.6, 0.0});
+  EXPECT_TRUE(r.start_blocked);
+  EXPECT_EQ(r.steps, 0);
+  EXPECT_EQ(w.state(), s);
+}
+
+TEST(World, GraspAcrossAnIsolatedCubeSucceedsAtEveryOrientation) {
+  World w;
+  const State s = w.load(testing::scene({object(ShapeType::Cube, 0.5, 0.0, 0.3)}));
+  for (int k = 0; k < 16; ++k) {
+    const double theta = 2 * M_PI * k / 16;
+    const GraspReport r = w.grasp({0.5, 0.0, theta});
+    EXPECT_EQ(r.outcome, GraspOutcome::Success) << "theta " << theta << ": " << graspOutcomeName(r.outcome);
+    EXPECT_EQ(r.lifted, std::vector<int>{0});
+    EXPECT_GT(r.finger_gap, 0.04);  // the cube is between the fingers
+    EXPECT_NEAR(r.depth, 0.005, 1e-3);  // 0.04 below the top, above the table
+    EXPECT_EQ(w.state(), s) << "a grasp leaves the state as it was";
+  }
+}
+
+TEST(World, GraspOfNothingIsEmptyAndIntoANeighbourCollides) {
+  World w;
+  w.load(testing::scene({object(ShapeType::Cube, 0.5, 0.0), object(ShapeType::Cube, 0.5, 0.07)}));
+  // Centred beside the target: the fingers close on nothing.
+  EXPECT_EQ(w.grasp({0.5, -0.06, 0.0}).outcome, GraspOutcome::Empty);
+  // Closing along y: a finger comes down on the neighbour.
+  const GraspReport r = w.grasp({0.5, 0.0, M_PI / 2});
+  EXPECT_EQ(r.outcome, GraspOutcome::CollisionOnDescent);
+  EXPECT_EQ(r.collided_object, 1);
+}
+
+TEST(World, AGraspClosingOnTwoTouchingObjectsFails) {
+  World w;
+  // Two half cubes side by side along x (each 0.0225 thick), 0.046 m together.
+  w.load(testing::scene({object(ShapeType::HalfCube, 0.5, 0.0), object(ShapeType::HalfCube, 0.523, 0.0)}));
+  const GraspReport r = w.grasp({0.5115, 0.0, 0.0});
+  EXPECT_FALSE(r.success());
+  EXPECT_EQ(r.outcome, GraspOutcome::WrongObject);
+  // The target alone, closing along y where nothing else is near, succeeds.
+  EXPECT_TRUE(w.grasp({0.5, 0.0, M_PI / 2}).success());
+}
+
+}  // namespace
+}  // namespace sim
