@@ -28,8 +28,8 @@ struct SimConfig {
   double push_accel = 4.5;       ///< tip acceleration and deceleration, m/s^2, (0, 50]
   double max_push_force = 50.0;  ///< abort a push above this contact force on the tip, N, (0, 1e4]
   int settle_max_steps = 120;    ///< cap on steps after the tip stops, [0, 10000]
-  double rest_linear = 0.002;    ///< an object rests below this speed, m/s, (0, 1]
-  double rest_angular = 0.05;    ///< and below this angular speed, rad/s, (0, 10]
+  double rest_linear = 0.01;     ///< an object rests below this speed, m/s, (0, 1]
+  double rest_angular = 0.1;     ///< and below this angular speed, rad/s, (0, 10]
   double moved_distance = 0.001; ///< an object "moved" if its origin moved more, m, (0, 0.1]
   double moved_angle = 0.02;     ///< or it turned more, rad, (0, 1]
 

@@ -155,9 +155,10 @@ struct World::Impl {
     // tip makes never adds real velocity (the blocks would otherwise outrun the tip).
     info.m_splitImpulse = 1;
     info.m_splitImpulsePenetrationThreshold = 1e30f;
-    // Friction in both tangent directions: with one (Bullet's default, along the sliding
-    // velocity) a squeezed block slides freely across the pads and squirts out of a grasp.
-    info.m_solverMode |= SOLVER_USE_2_FRICTION_DIRECTIONS;
+    // Stiff split-impulse recovery (Bullet's defaults, 0.2 and 0.1, leave a pushed block
+    // sunk into the table and tilted by a degree or more after it stops).
+    info.m_erp2 = 0.8f;
+    info.m_splitImpulseTurnErp = 1.0f;
     for (int i = 0; i < kNumShapes; ++i)
       shapes[i] = makeShape(shapeGeometry(static_cast<ShapeType>(i)), owned_shapes);
 
@@ -327,6 +328,22 @@ struct World::Impl {
     return impulse / cfg.time_step;
   }
 
+  // Distance the tip can travel along the push before it touches a block.
+  double freeTravel(const Push& p, double zc, double length) const {
+    struct Callback : btCollisionWorld::ClosestConvexResultCallback {
+      using ClosestConvexResultCallback::ClosestConvexResultCallback;
+      bool needsCollision(btBroadphaseProxy* proxy) const override {
+        return static_cast<const btCollisionObject*>(proxy->m_clientObject)->getUserIndex() >= 0;
+      }
+    };
+    const btVector3 from(btScalar(p.x0), btScalar(p.y0), btScalar(zc));
+    const btVector3 to(btScalar(p.x1), btScalar(p.y1), btScalar(zc));
+    Callback cb(from, to);
+    world->convexSweepTest(tip_shape.get(), btTransform(btQuaternion::getIdentity(), from),
+                           btTransform(btQuaternion::getIdentity(), to), cb, 0);
+    return cb.hasHit() ? cb.m_closestHitFraction * length : length;
+  }
+
   const btCollisionObject* overlapping(btCollisionObject* probe) const {
     ContactCollector cb;
     cb.self = probe;
@@ -371,7 +388,18 @@ PushReport World::Impl::push(const Push& p) {
   if (length > 0) {
     Profile prof(length, cfg.push_speed, cfg.push_accel);
     const int n = static_cast<int>(std::ceil(prof.t_total / cfg.time_step));
-    for (int k = 1; k <= n; ++k) {
+    // While every block rests, the steps before the tip's first contact change nothing the
+    // push depends on: jump the tip (with its profile velocity) to just before that contact.
+    int k0 = 0;
+    if (atRest()) {
+      const double free = freeTravel(p, zc, length) - 0.002;
+      while (k0 < n && prof.at((k0 + 1) * cfg.time_step) <= free) ++k0;
+      if (k0 > 0) {
+        const double s = prof.at(k0 * cfg.time_step);
+        placeTip(p.x0 + dx * s / length, p.y0 + dy * s / length, zc);
+      }
+    }
+    for (int k = k0 + 1; k <= n; ++k) {
       const double s = prof.at(k * cfg.time_step);
       btTransform t(btQuaternion::getIdentity(),
                     btVector3(btScalar(p.x0 + dx * s / length), btScalar(p.y0 + dy * s / length),
@@ -470,6 +498,16 @@ GraspReport World::Impl::grasp(const Grasp& g) {
     world->addRigidBody(f.get());
     fingers.push_back(std::move(f));
   }
+  // Friction in both tangent directions while grasping: with one (Bullet's default, along
+  // the sliding velocity) a squeezed block slides freely across the pads and squirts out.
+  struct TwoFrictionDirections {
+    btContactSolverInfo& info;
+    int saved;
+    explicit TwoFrictionDirections(btContactSolverInfo& i) : info(i), saved(i.m_solverMode) {
+      info.m_solverMode |= SOLVER_USE_2_FRICTION_DIRECTIONS;
+    }
+    ~TwoFrictionDirections() { info.m_solverMode = saved; }
+  } two_directions(world->getSolverInfo());
   auto gap = [&] {
     return double((fingers[0]->getCenterOfMassPosition() - fingers[1]->getCenterOfMassPosition())
                       .dot(axis)) - cfg.finger_thickness;
