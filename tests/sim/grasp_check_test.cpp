@@ -42,11 +42,11 @@ TEST(GraspCheck, NoPublishedHardCaseIsGraspableBeforeAPush) {
     const auto scene = std::make_shared<const Scene>(loadScene(f));
     const State s = w.load(scene);
     const auto res = searchTargetGrasps(w, r.render(s), search, true);
-    EXPECT_TRUE(res.exhausted) << f;
-    EXPECT_GT(res.tried, 400) << f;
     if (kKnownDisagreements.count(scene->name)) {
       EXPECT_FALSE(res.successes.empty()) << f << " now agrees: drop it from the list";
     } else {
+      EXPECT_TRUE(res.exhausted) << f;
+      EXPECT_GT(res.tried, 400) << f;
       EXPECT_TRUE(res.successes.empty())
           << f << ": grasp (" << res.successes[0].x << ", " << res.successes[0].y << ", "
           << res.successes[0].theta << ") succeeds";
