@@ -18,21 +18,16 @@ target_include_directories(more_bullet SYSTEM INTERFACE ${MORE_BULLET_INCLUDE})
 target_link_libraries(more_bullet INTERFACE ${MORE_BULLET_DYNAMICS} ${MORE_BULLET_COLLISION}
                       ${MORE_BULLET_LINEARMATH})
 
-# OpenCV: core, imgproc, imgcodecs only.
-find_package(OpenCV QUIET COMPONENTS core imgproc imgcodecs)
+# OpenCV: core and imgproc only (Debian's imgcodecs drags in GDAL; PNG files go through
+# libpng). Debian's OpenCVConfig.cmake wants every module installed, so find the two directly.
+find_path(MORE_OPENCV_INCLUDE opencv2/core.hpp PATH_SUFFIXES opencv4 REQUIRED)
+find_library(MORE_OPENCV_CORE opencv_core REQUIRED)
+find_library(MORE_OPENCV_IMGPROC opencv_imgproc REQUIRED)
 add_library(more_opencv INTERFACE)
-if(OpenCV_FOUND)
-  target_include_directories(more_opencv SYSTEM INTERFACE ${OpenCV_INCLUDE_DIRS})
-  target_link_libraries(more_opencv INTERFACE opencv_core opencv_imgproc opencv_imgcodecs)
-else()
-  find_path(MORE_OPENCV_INCLUDE opencv2/core.hpp PATH_SUFFIXES opencv4 REQUIRED)
-  find_library(MORE_OPENCV_CORE opencv_core REQUIRED)
-  find_library(MORE_OPENCV_IMGPROC opencv_imgproc REQUIRED)
-  find_library(MORE_OPENCV_IMGCODECS opencv_imgcodecs REQUIRED)
-  target_include_directories(more_opencv SYSTEM INTERFACE ${MORE_OPENCV_INCLUDE})
-  target_link_libraries(more_opencv INTERFACE ${MORE_OPENCV_IMGCODECS} ${MORE_OPENCV_IMGPROC}
-                        ${MORE_OPENCV_CORE})
-endif()
+target_include_directories(more_opencv SYSTEM INTERFACE ${MORE_OPENCV_INCLUDE})
+target_link_libraries(more_opencv INTERFACE ${MORE_OPENCV_IMGPROC} ${MORE_OPENCV_CORE})
+
+find_package(PNG REQUIRED)
 
 # LibTorch: Debian's 1.13 (CPU) here, the host's 2.11 (CUDA) on the CUDA host.
 find_package(Torch REQUIRED)

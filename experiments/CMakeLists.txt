@@ -7,12 +7,13 @@ add_library(more_experiments STATIC
   cmd_info.cpp
   cmd_sim.cpp
   config.cpp
+  png_io.cpp
   reports.cpp)
 target_include_directories(more_experiments PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(more_experiments
   PUBLIC more_sim more_engine more_robot more_nets more_kernels more_notebooks_export
          nlohmann_json::nlohmann_json cxxopts::cxxopts spdlog::spdlog
-  PRIVATE more_opencv)
+  PRIVATE more_opencv PNG::PNG)
 target_compile_definitions(more_experiments PRIVATE MORE_VERSION="${PROJECT_VERSION}"
                            MORE_GIT_COMMIT="${MORE_GIT_COMMIT}")
 

@@ -1,4 +1,5 @@
 #include "experiments/cli.h"
+#include "experiments/png_io.h"
 
 #include <spdlog/spdlog.h>
 
@@ -6,7 +7,6 @@
 #include <fstream>
 #include <iostream>
 #include <opencv2/core.hpp>
-#include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 #include <sstream>
 
@@ -99,24 +99,24 @@ void writeText(const std::string& path, const std::string& text) {
 void writeObservation(const sim::Observation& obs, const std::string& dir,
                       const std::string& prefix) {
   const int n = obs.size;
-  auto save = [&](const std::string& name, const cv::Mat& img) {
-    const std::string path = dir + "/" + prefix + name;
-    if (!cv::imwrite(path, img)) throw std::runtime_error(path + ": cannot write image");
-  };
-  cv::Mat rgb(n, n, CV_8UC3, const_cast<uint8_t*>(obs.color.data())), bgr;
-  cv::cvtColor(rgb, bgr, cv::COLOR_RGB2BGR);
-  save("color.png", bgr);
-  cv::Mat h(n, n, CV_32F, const_cast<float*>(obs.height.data())), h8, hc;
-  h.convertTo(h8, CV_8U, 255.0 / 0.1);  // 0 .. 0.1 m
+  const std::string base = dir + "/" + prefix;
+  writePng8(base + "color.png", n, n, 3, obs.color.data());
+  // Height as false colour (0 .. 0.1 m), and exactly as 16-bit tenths of a millimetre.
+  cv::Mat h(n, n, CV_32F, const_cast<float*>(obs.height.data())), h8, hc, rgb;
+  h.convertTo(h8, CV_8U, 255.0 / 0.1);
   cv::applyColorMap(h8, hc, cv::COLORMAP_VIRIDIS);
-  save("height.png", hc);
-  cv::Mat m(n, n, CV_8U, const_cast<uint8_t*>(obs.mask.data()));
-  save("mask.png", m);
-  cv::Mat mv, mc;
+  cv::cvtColor(hc, rgb, cv::COLOR_BGR2RGB);
+  writePng8(base + "height.png", n, n, 3, rgb.data);
+  cv::Mat h16;
+  h.convertTo(h16, CV_16U, 1e4);
+  writePng16(base + "height_1e-4m.png", n, n, reinterpret_cast<const uint16_t*>(h16.data));
+  writePng8(base + "mask.png", n, n, 1, obs.mask.data());
+  cv::Mat m(n, n, CV_8U, const_cast<uint8_t*>(obs.mask.data())), mv, mc;
   m.convertTo(mv, CV_8U, 23.0);
   cv::applyColorMap(mv, mc, cv::COLORMAP_JET);
   mc.setTo(cv::Scalar(0, 0, 0), m == 0);
-  save("mask_vis.png", mc);
+  cv::cvtColor(mc, rgb, cv::COLOR_BGR2RGB);
+  writePng8(base + "mask_vis.png", n, n, 3, rgb.data);
 }
 
 }  // namespace experiments

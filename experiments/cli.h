@@ -31,8 +31,9 @@ std::pair<int, int> parseRange(const std::string& text, const std::string& flag)
 /// Creates `dir` (and parents); throws naming it on failure.
 void makeOutputDir(const std::string& dir);
 
-/// Writes color.png, height.png (false colour), mask.png (object id per pixel: 0 none,
-/// 1 target, ...) and mask_vis.png (false colour) with the given name prefix.
+/// Writes, with the given name prefix: color.png (RGB8), height.png (false colour, 0 to
+/// 0.1 m), height_1e-4m.png (16-bit, tenths of a millimetre), mask.png (object id per pixel:
+/// 0 none, 1 target, 2 ...) and mask_vis.png (false colour).
 void writeObservation(const sim::Observation& obs, const std::string& dir,
                       const std::string& prefix = "");
 

@@ -1,0 +1,29 @@
+#!/usr/bin/env bash
+# Builds moretree with CUDA on an offline CUDA host (no package registry) and runs the tests.
+# Needs offline/debs from scripts/bundle-offline.sh and a Python with PyTorch (its LibTorch).
+#   scripts/cuda-host-build.sh [ctest flags...]
+# Environment: PREFIX (default /tmp/more-prefix), BUILD (default build-cuda), CMAKE_ARGS
+# (extra configure flags, e.g. -DMORE_SHARED_CASES=/path/to/cases).
+set -euo pipefail
+cd "$(dirname "$0")/.."
+PREFIX=${PREFIX:-/tmp/more-prefix}
+BUILD=${BUILD:-build-cuda}
+[ -d offline/debs ] || { echo "offline/debs missing: run scripts/bundle-offline.sh first" >&2; exit 1; }
+mkdir -p "$PREFIX"
+for f in offline/debs/*.deb; do dpkg -x "$f" "$PREFIX"; done
+LIB="$PREFIX/usr/lib/x86_64-linux-gnu"
+# Debian's -dev symlinks are absolute (/usr/lib/...): point them into the prefix.
+for l in "$LIB"/*.so; do
+  t=$(readlink "$l" || true)
+  case "$t" in /*) ln -sf "$PREFIX$t" "$l" ;; esac
+done
+TORCH=$(python3 -c 'import torch; print(torch.utils.cmake_prefix_path)')
+export LD_LIBRARY_PATH="$LIB${LD_LIBRARY_PATH:+:$LD_LIBRARY_PATH}"
+GEN=(); command -v ninja >/dev/null && GEN=(-G Ninja)
+cmake -S . -B "$BUILD" "${GEN[@]}" -DCMAKE_BUILD_TYPE=Release -DMORE_CUDA=ON \
+  -DCMAKE_PREFIX_PATH="$TORCH;$PREFIX/usr" \
+  -DCMAKE_LIBRARY_PATH="$LIB" \
+  -DCMAKE_EXE_LINKER_FLAGS="-Wl,-rpath-link,$LIB -Wl,-rpath,$LIB" ${CMAKE_ARGS:-}
+cmake --build "$BUILD" --parallel "$(nproc)"
+"$BUILD/moretree" info
+ctest --test-dir "$BUILD" --output-on-failure --parallel "$(nproc)" "$@"
