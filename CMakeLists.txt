@@ -38,8 +38,11 @@ include(cmake/Dependencies.cmake)
 add_compile_options($<$<COMPILE_LANGUAGE:CXX>:-Wall> $<$<COMPILE_LANGUAGE:CXX>:-Wextra>)
 
 # Version and commit, for the run records.
-execute_process(COMMAND git rev-parse --short HEAD WORKING_DIRECTORY ${CMAKE_SOURCE_DIR}
-                OUTPUT_VARIABLE MORE_GIT_COMMIT OUTPUT_STRIP_TRAILING_WHITESPACE ERROR_QUIET)
+# (-DMORE_GIT_COMMIT=... where the tree travels without .git, e.g. to a CUDA host.)
+if(NOT MORE_GIT_COMMIT)
+  execute_process(COMMAND git rev-parse --short HEAD WORKING_DIRECTORY ${CMAKE_SOURCE_DIR}
+                  OUTPUT_VARIABLE MORE_GIT_COMMIT OUTPUT_STRIP_TRAILING_WHITESPACE ERROR_QUIET)
+endif()
 if(NOT MORE_GIT_COMMIT)
   set(MORE_GIT_COMMIT unknown)
 endif()

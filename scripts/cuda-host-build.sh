@@ -12,6 +12,8 @@ BUILD=${BUILD:-build-cuda}
 mkdir -p "$PREFIX"
 for f in offline/debs/*.deb; do dpkg -x "$f" "$PREFIX"; done
 LIB="$PREFIX/usr/lib/x86_64-linux-gnu"
+# (--disable-new-dtags: an RPATH, unlike a RUNPATH, also serves the libraries' own
+# dependencies, e.g. OpenCV's libGLX.)
 # Debian's -dev symlinks are absolute (/usr/lib/...): point them into the prefix.
 for l in "$LIB"/*.so; do
   t=$(readlink "$l" || true)
@@ -23,7 +25,7 @@ GEN=(); command -v ninja >/dev/null && GEN=(-G Ninja)
 cmake -S . -B "$BUILD" "${GEN[@]}" -DCMAKE_BUILD_TYPE=Release -DMORE_CUDA=ON \
   -DCMAKE_PREFIX_PATH="$TORCH;$PREFIX/usr" \
   -DCMAKE_LIBRARY_PATH="$LIB" \
-  -DCMAKE_EXE_LINKER_FLAGS="-Wl,-rpath-link,$LIB -Wl,-rpath,$LIB" ${CMAKE_ARGS:-}
+  -DCMAKE_EXE_LINKER_FLAGS="-Wl,-rpath-link,$LIB -Wl,--disable-new-dtags -Wl,-rpath,$LIB" ${CMAKE_ARGS:-}
 cmake --build "$BUILD" --parallel "$(nproc)"
 "$BUILD/moretree" info
 ctest --test-dir "$BUILD" --output-on-failure --parallel "$(nproc)" "$@"
