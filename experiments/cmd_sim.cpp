@@ -130,6 +130,9 @@ int simBench(int argc, char** argv) {
       cases.push_back(std::move(bc));
     }
   }
+  std::vector<std::pair<size_t, size_t>> items;  // (case, push)
+  for (size_t c = 0; c < cases.size(); ++c)
+    for (size_t k = 0; k < cases[c].pushes.size(); ++k) items.emplace_back(c, k);
   const int max_threads = *std::max_element(threads.begin(), threads.end());
   sim::SimPool pool(max_threads, cfg.sim);
   sim::Renderer renderer(cfg.sim.workspace);
@@ -142,19 +145,19 @@ int simBench(int argc, char** argv) {
     std::vector<std::vector<double>> times(T);
     std::vector<long long> steps(T, 0), renders(T, 0);
     std::vector<std::thread> workers;
-    std::atomic<int> ready{0};
+    // Threads take the next push from one queue (case by case), so that the slowest pushes
+    // do not pile up on one thread.
+    std::atomic<size_t> next{0};
     const auto t0 = Clock::now();
     for (int t = 0; t < T; ++t) {
       workers.emplace_back([&, t] {
         sim::World& world = pool.world(t);
-        ++ready;
-        for (const BenchCase& bc : cases) {
-          for (size_t k = t; k < bc.pushes.size(); k += T) {
-            const auto a = Clock::now();
-            const sim::PushReport r = world.push(bc.initial, bc.pushes[k]);
-            times[t].push_back(seconds(a, Clock::now()));
-            steps[t] += r.steps;
-          }
+        for (size_t i; (i = next++) < items.size();) {
+          const BenchCase& bc = cases[items[i].first];
+          const auto a = Clock::now();
+          const sim::PushReport r = world.push(bc.initial, bc.pushes[items[i].second]);
+          times[t].push_back(seconds(a, Clock::now()));
+          steps[t] += r.steps;
         }
       });
     }

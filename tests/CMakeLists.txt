@@ -3,7 +3,9 @@ include(GoogleTest)
 
 add_executable(moretree_tests
   test_paths.cpp
+  experiments/cli_test.cpp
   experiments/config_test.cpp
+  experiments/png_io_test.cpp
   sim/case_generator_test.cpp
   sim/grasp_check_test.cpp
   sim/renderer_test.cpp
@@ -20,7 +22,7 @@ set(MORE_SHARED_CASES "${PROJECT_SOURCE_DIR}/../shared/cases" CACHE PATH "publis
 target_compile_definitions(moretree_tests PRIVATE
   MORE_SHARED_CASES="${MORE_SHARED_CASES}"
   MORE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
-gtest_discover_tests(moretree_tests DISCOVERY_TIMEOUT 60)
+gtest_discover_tests(moretree_tests DISCOVERY_TIMEOUT 60 PROPERTIES LABELS unit)
 
 # The program itself, end to end.
 set(MT $<TARGET_FILE:moretree>)
@@ -44,3 +46,7 @@ set_tests_properties(cli.sim_bench PROPERTIES PASS_REGULAR_EXPRESSION "pushes/s"
 add_test(NAME cli.cases_generate COMMAND ${MT} cases generate --count 2 --seed 5 --objects 5-7 --out ${RUNS}/cases)
 add_test(NAME cli.bad_case COMMAND ${MT} sim render --case ${PROJECT_SOURCE_DIR}/tests/sim/data/bad_shape.txt --out ${RUNS}/bad)
 set_tests_properties(cli.bad_case PROPERTIES PASS_REGULAR_EXPRESSION "bad_shape.txt:2: field shape: unknown shape 'sphere.urdf'")
+
+# `ctest -L integration` selects the runs of the program, `-L unit` the GoogleTest suite.
+get_property(MORE_CLI_TESTS DIRECTORY PROPERTY TESTS)
+set_tests_properties(${MORE_CLI_TESTS} PROPERTIES LABELS integration)

@@ -112,6 +112,15 @@ TEST(World, GraspAcrossAnIsolatedCubeSucceedsAtEveryOrientation) {
   }
 }
 
+TEST(World, ARectFitsTheOpeningOnlyAcrossItsShortSide) {
+  World w;
+  w.load(testing::scene({object(ShapeType::Rect, 0.5, 0.0)}));  // 0.045 (x) by 0.090 (y)
+  EXPECT_TRUE(w.grasp({0.5, 0.0, 0.0}).success());               // closing across x
+  const GraspReport along = w.grasp({0.5, 0.0, M_PI / 2});       // 0.090 > 0.085 opening
+  EXPECT_EQ(along.outcome, GraspOutcome::CollisionOnDescent);
+  EXPECT_EQ(along.collided_object, 0);
+}
+
 TEST(World, GraspOfNothingIsEmptyAndIntoANeighbourCollides) {
   World w;
   w.load(testing::scene({object(ShapeType::Cube, 0.5, 0.0), object(ShapeType::Cube, 0.5, 0.07)}));
