@@ -33,9 +33,11 @@ struct SimConfig {
   double moved_distance = 0.001; ///< an object "moved" if its origin moved more, m, (0, 0.1]
   double moved_angle = 0.02;     ///< or it turned more, rad, (0, 1]
 
-  // Grasp primitive (Robotiq 2F-85).
-  double gripper_opening = 0.085;    ///< inner distance of the open fingers, m, [0.02, 0.2]
-  double finger_thickness = 0.02;    ///< finger pad thickness along the closing axis, m, (0, 0.05]
+  // Grasp primitive: the Robotiq 2F-85 as the published code models it (inner distance of the
+  // open fingers 0.07 m, outer 0.125 m, finger width 0.022 m). The hardware's full stroke is
+  // 0.085 m (gripper_opening = 0.085, finger_thickness = 0.02 keeps the outer 0.125 m).
+  double gripper_opening = 0.07;     ///< inner distance of the open fingers, m, [0.02, 0.2]
+  double finger_thickness = 0.0275;  ///< finger thickness along the closing axis, m, (0, 0.05]
   double finger_width = 0.022;       ///< finger width across the closing axis, m, (0, 0.05]
   double finger_length = 0.06;       ///< vertical length of a finger pad, m (reaching above
                                      ///< the target: pad and block tops must not meet), (0, 0.1]

@@ -22,13 +22,9 @@ TEST(GraspCheck, FindsTheGraspOfALoneCube) {
 
 // The 22 published hard cases are adversarial: no grasp of the target succeeds before a push.
 // Where this gripper model disagrees, the case is listed here and reported (the model is not
-// tuned to pass):
-// - test04: the target half cube sits in a 26.7 mm channel between four rects; the 22 mm
-//   pads of the 2F-85 fit into it and close across the cube's 45 mm side.
-// - test01, test11: the target half cube is the middle of a row of three; closing along the
-//   row about 13 mm off its centre line, the pads turn the outer cubes out and lift the
-//   target alone (2 resp. 1 of about 45 collision-free grasps).
-const std::set<std::string> kKnownDisagreements = {"test01", "test04", "test11"};
+// tuned to pass): in test04 the target half cube sits in a 26.7 mm channel between four rects;
+// the 22 mm fingers fit into it and close across the cube's 45 mm side.
+const std::set<std::string> kKnownDisagreements = {"test04"};
 
 TEST(GraspCheck, NoPublishedHardCaseIsGraspableBeforeAPush) {
   const std::string dir = testing_paths::sharedCases("hard");

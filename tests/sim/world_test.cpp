@@ -98,6 +98,8 @@ TEST(World, APushStartingInsideAnObjectIsRefused) {
   EXPECT_EQ(w.state(), s);
 }
 
+// The cube's widest extent (its diagonal, 0.064 m) fits the opening (0.07 m as the published
+// code models the 2F-85; the hardware's stroke is 0.085 m), so every orientation holds.
 TEST(World, GraspAcrossAnIsolatedCubeSucceedsAtEveryOrientation) {
   World w;
   const State s = w.load(testing::scene({object(ShapeType::Cube, 0.5, 0.0, 0.3)}));
@@ -116,7 +118,7 @@ TEST(World, ARectFitsTheOpeningOnlyAcrossItsShortSide) {
   World w;
   w.load(testing::scene({object(ShapeType::Rect, 0.5, 0.0)}));  // 0.045 (x) by 0.090 (y)
   EXPECT_TRUE(w.grasp({0.5, 0.0, 0.0}).success());               // closing across x
-  const GraspReport along = w.grasp({0.5, 0.0, M_PI / 2});       // 0.090 > 0.085 opening
+  const GraspReport along = w.grasp({0.5, 0.0, M_PI / 2});       // 0.090 > the opening
   EXPECT_EQ(along.outcome, GraspOutcome::CollisionOnDescent);
   EXPECT_EQ(along.collided_object, 0);
 }
@@ -126,6 +128,13 @@ TEST(World, GraspOfNothingIsEmptyAndIntoANeighbourCollides) {
   w.load(testing::scene({object(ShapeType::Cube, 0.5, 0.0), object(ShapeType::Cube, 0.5, 0.07)}));
   // Centred beside the target: the fingers close on nothing.
   EXPECT_EQ(w.grasp({0.5, -0.06, 0.0}).outcome, GraspOutcome::Empty);
+  // With the hardware's full stroke as well.
+  SimConfig wide;
+  wide.gripper_opening = 0.085;
+  wide.finger_thickness = 0.02;
+  World v(wide);
+  v.load(testing::scene({object(ShapeType::Cube, 0.5, 0.0, 0.5)}));
+  for (int k = 0; k < 8; ++k) EXPECT_TRUE(v.grasp({0.5, 0.0, M_PI * k / 8}).success()) << k;
   // Closing along y: a finger comes down on the neighbour.
   const GraspReport r = w.grasp({0.5, 0.0, M_PI / 2});
   EXPECT_EQ(r.outcome, GraspOutcome::CollisionOnDescent);
