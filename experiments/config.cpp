@@ -69,6 +69,8 @@ std::vector<Field> fields(Config& c) {
   i("cases.max_objects", g.max_objects, 2, 30, "objects per case, at most");
   d("cases.gap", g.gap, 0, 0.01, false, "clearance between placed footprints, m");
   i("cases.max_attempts", g.max_attempts, 1, 100000, "arrangements tried per case");
+  d("cases.gather_accel", g.gather_accel, 0, 50, false, "pull towards the target that packs a case, m/s^2");
+  i("cases.gather_steps", g.gather_steps, 0, 10000, "steps of that pull");
   i("cases.grasp_search.stride", g.grasp_search.stride, 1, 16, "grasp centres every n target pixels");
   i("cases.grasp_search.angles", g.grasp_search.angles, 1, 64, "grasp orientations over 2 pi");
   i("cases.grasp_search.max_candidates", g.grasp_search.max_candidates, 1, 100000,

@@ -160,7 +160,10 @@ GeneratedCase generateCase(uint64_t seed, int index, const CaseGeneratorConfig& 
     Scene scene = arrange(rng, count, gen, sim.workspace);
     if (static_cast<int>(scene.objects.size()) != count) continue;
     auto shared = std::make_shared<const Scene>(scene);
-    const State rest = world.load(shared);
+    world.load(shared);
+    // Pack the arrangement: pull every block towards the target, then let it rest.
+    const State rest = world.gather(scene.objects[0].position[0], scene.objects[0].position[1],
+                                    gen.gather_accel, gen.gather_steps);
     // The settled arrangement must still be inside the workspace and on the table.
     bool ok = true;
     for (int i = 0; i < rest.numObjects() && ok; ++i) {

@@ -17,6 +17,8 @@ struct CaseGeneratorConfig {
   int max_objects = 11;    ///< [min_objects, 30]
   double gap = 0.001;      ///< clearance between placed footprints, m, [0, 0.01]
   int max_attempts = 400;  ///< arrangements tried per case before giving up, [1, 100000]
+  double gather_accel = 6.0;  ///< pull towards the target that packs a case, m/s^2, [0, 50]
+  int gather_steps = 160;     ///< steps of that pull, [0, 10000]
   GraspSearch grasp_search;
 };
 

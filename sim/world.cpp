@@ -574,14 +574,34 @@ State World::load(std::shared_ptr<const Scene> scene) {
   impl_->restore(stateFromScene(scene));
   bool settled = false;
   impl_->settle(impl_->cfg.load_settle_steps, settled);
-  // Start from rest: keep the settled poses, drop the residual velocities.
-  State s = impl_->snapshot();
+  return restAt(impl_->snapshot());
+}
+
+State World::restAt(const State& s) {
+  // Keep the settled poses, drop the residual velocities.
   std::vector<float> d = s.data();
   for (int i = 0; i < s.numObjects(); ++i)
     for (int k = 12; k < State::kFloatsPerObject; ++k) d[i * State::kFloatsPerObject + k] = 0;
-  State rest(scene, std::move(d));
+  State rest(s.scene(), std::move(d));
   impl_->restore(rest);
   return rest;
+}
+
+State World::gather(double x, double y, double accel, int steps) {
+  Impl& w = *impl_;
+  w.restore(w.snapshot());
+  const btVector3 centre(btScalar(x), btScalar(y), 0);
+  for (int k = 0; k < steps; ++k) {
+    for (auto& b : w.bodies) {
+      btVector3 d = centre - b->getCenterOfMassPosition();
+      d.setZ(0);
+      if (d.length() > 0.001f) b->applyCentralForce(d.normalized() * btScalar(accel * w.cfg.object_mass));
+    }
+    w.step();
+  }
+  bool settled = false;
+  w.settle(w.cfg.load_settle_steps, settled);
+  return restAt(w.snapshot());
 }
 
 void World::restore(const State& state) { impl_->restore(state); }

@@ -64,6 +64,11 @@ class World {
   /// resting state (the scene's initial state).
   State load(std::shared_ptr<const Scene> scene);
 
+  /// Pulls every block towards (x, y) with a horizontal acceleration (m/s^2, above the
+  /// friction's 4.9 to move them) for `steps` steps, then lets them rest; returns the resting
+  /// state. Packs generated arrangements tightly.
+  State gather(double x, double y, double accel, int steps);
+
   /// Restores a state exactly (rebuilding the bodies if it belongs to another scene).
   void restore(const State& state);
 
@@ -96,6 +101,9 @@ class World {
   long long totalSteps() const;
 
  private:
+  /// Restores `s` with its velocities zeroed, and returns that state.
+  State restAt(const State& s);
+
   struct Impl;
   std::unique_ptr<Impl> impl_;
 };
