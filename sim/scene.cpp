@@ -87,7 +87,7 @@ std::string formatScene(const Scene& scene) {
     const double* groups[3] = {o.rgb.data(), o.position.data(), o.rpy.data()};
     for (const double* g : groups)
       for (int i = 0; i < 3; ++i) {
-        std::snprintf(buf, sizeof buf, " %.18e", g[i]);
+        std::snprintf(buf, sizeof buf, " %.17g", g[i]);  // shortest exact form of a double
         out += buf;
       }
     out += '\n';

@@ -41,7 +41,8 @@ Scene parseScene(const std::string& text, const std::string& source, const Works
 /// Reads and parses a case file (throws CaseError naming file:line on any problem).
 Scene loadScene(const std::string& path, const Workspace& ws = {});
 
-/// Writes a scene in the case format (%.18e numbers), so that parseScene gives it back exactly.
+/// Writes a scene in the case format (%.17g numbers: every double exactly), so that
+/// parseScene gives it back bit for bit.
 std::string formatScene(const Scene& scene);
 
 /// Writes formatScene(scene) to `path` (throws std::runtime_error naming the path).

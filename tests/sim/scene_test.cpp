@@ -20,14 +20,14 @@ TEST(Scene, ParsesPlainAndScientificNumbers) {
   const Scene s = parseScene(
       "cube.urdf 0.3 0.47 0.65 0.5 0.0 0.0225 0 0 0\n"
       "\n"
-      "rect 9.49e-01 5.56e-01 1.68e-01 5.531931519508361816e-01 -9.8e-03 2.35e-02 0 0 "
-      "-2.336147241294384003e-02\n",
+      "rect 9.1e-01 5.2e-01 1.3e-01 5.412345678901234567e-01 -9.8e-03 2.35e-02 0 0 "
+      "-2.123456789012345678e-02\n",
       "cases/x.txt");
   ASSERT_EQ(s.objects.size(), 2u);
   EXPECT_EQ(s.objects[0].shape, ShapeType::Cube);
   EXPECT_EQ(s.objects[1].shape, ShapeType::Rect);
-  EXPECT_DOUBLE_EQ(s.objects[1].position[0], 0.5531931519508361816);
-  EXPECT_DOUBLE_EQ(s.objects[1].rpy[2], -0.02336147241294384003);
+  EXPECT_DOUBLE_EQ(s.objects[1].position[0], 0.5412345678901234567);
+  EXPECT_DOUBLE_EQ(s.objects[1].rpy[2], -0.02123456789012345678);
   EXPECT_EQ(s.name, "x");
 }
 

@@ -87,6 +87,20 @@ TEST(World, PushingTheTargetOffTheEdgeFails) {
   EXPECT_FALSE(q.failed());
 }
 
+TEST(World, GatherPacksBlocksAgainstTheTarget) {
+  World w;
+  w.load(testing::scene({object(ShapeType::Cube, 0.5, 0.0), object(ShapeType::Cube, 0.5, 0.1),
+                         object(ShapeType::Cube, 0.6, 0.0)}));
+  const State s = w.gather(0.5, 0.0, 6.0, 160);
+  EXPECT_NEAR(s.pose(0).x, 0.5, 0.01);  // the target is not pulled
+  for (int i = 1; i < 3; ++i) {
+    const Pose p = s.pose(i);
+    EXPECT_LT(std::hypot(p.x - 0.5, p.y), 0.055) << i;  // touching (0.045 apart) or nearly
+    EXPECT_NEAR(p.z, 0.0225, 0.001) << i;
+  }
+  EXPECT_EQ(s.speed(1), 0.0);
+}
+
 TEST(World, APushStartingInsideAnObjectIsRefused) {
   World w;
   const State s = w.load(testing::scene({object(ShapeType::Cube, 0.5, 0.0)}));
