@@ -41,6 +41,35 @@ Config resolveConfig(const cxxopts::ParseResult& args) {
   return cfg;
 }
 
+Config startRun(const cxxopts::ParseResult& args, std::string& out) {
+  Config cfg = resolveConfig(args);
+  out = args["out"].as<std::string>();
+  makeOutputDir(out);
+  writeResolvedConfig(cfg, out);
+  return cfg;
+}
+
+int dispatchVerbs(const std::string& command, const std::vector<Verb>& verbs, int argc,
+                  char** argv) {
+  std::string usage = "usage: moretree " + command + " <";
+  for (size_t i = 0; i < verbs.size(); ++i) usage += (i ? "|" : "") + std::string(verbs[i].name);
+  usage += "> [flags]\n";
+  for (const Verb& v : verbs) {
+    usage += "  " + std::string(v.name);
+    usage.append(static_cast<size_t>(std::max(1, 10 - static_cast<int>(std::string(v.name).size()))), ' ');
+    usage += std::string(v.summary) + "\n";
+  }
+  usage += "`moretree " + command + " VERB --help` lists each verb's flags.\n";
+  if (argc < 2 || std::string(argv[1]) == "--help" || std::string(argv[1]) == "-h") {
+    std::cout << usage;
+    return argc < 2 ? 2 : 0;
+  }
+  for (const Verb& v : verbs)
+    if (argv[1] == std::string(v.name)) return v.run(argc - 1, argv + 1);
+  std::cerr << "moretree " << command << ": unknown verb '" << argv[1] << "'\n" << usage;
+  return 2;
+}
+
 namespace {
 template <typename T, typename Conv>
 std::vector<T> parseList(const std::string& text, const std::string& flag, Conv conv) {

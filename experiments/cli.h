@@ -19,6 +19,21 @@ bool parseOrHelp(cxxopts::Options& opts, int argc, char** argv, cxxopts::ParseRe
 /// The configuration from --config / --set (and --seed when given); sets the log level.
 Config resolveConfig(const cxxopts::ParseResult& args);
 
+/// The configuration, as resolveConfig, for a run writing into --out: the folder is created
+/// and the resolved configuration written there (config.json); `out` receives its path.
+Config startRun(const cxxopts::ParseResult& args, std::string& out);
+
+/// A verb of a subcommand with verbs (`moretree sim render`).
+struct Verb {
+  const char* name;
+  const char* summary;
+  int (*run)(int argc, char** argv);  ///< argv[0] is the verb
+};
+
+/// Runs the verb named by argv[1] (argv[0] is the subcommand), or prints the usage.
+int dispatchVerbs(const std::string& command, const std::vector<Verb>& verbs, int argc,
+                  char** argv);
+
 /// Parses "1,2,4" into integers; throws naming the flag.
 std::vector<int> parseIntList(const std::string& text, const std::string& flag);
 

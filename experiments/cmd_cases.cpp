@@ -40,7 +40,7 @@ int casesGenerate(int argc, char** argv) {
   if (threads <= 0) threads = std::max(1u, std::thread::hardware_concurrency());
   const std::string out = args["out"].as<std::string>();
   makeOutputDir(out);
-  writeResolvedConfig(cfg, out);
+  writeResolvedConfig(cfg, out);  // with --objects applied
 
   std::vector<json> manifest(count);
   std::atomic<int> next{0}, done{0};
@@ -123,19 +123,12 @@ int casesCheck(int argc, char** argv) {
 }  // namespace
 
 int runCases(int argc, char** argv) {
-  const std::string usage =
-      "usage: moretree cases <generate|check> [flags]\n"
-      "  generate  make adversarial cases from a seed\n"
-      "  check     report, per case, whether any grasp of the target succeeds before a push\n";
-  if (argc < 2 || std::string(argv[1]) == "--help" || std::string(argv[1]) == "-h") {
-    std::cout << usage;
-    return argc < 2 ? 2 : 0;
-  }
-  const std::string verb = argv[1];
-  if (verb == "generate") return casesGenerate(argc - 1, argv + 1);
-  if (verb == "check") return casesCheck(argc - 1, argv + 1);
-  std::cerr << "moretree cases: unknown verb '" << verb << "'\n" << usage;
-  return 2;
+  return dispatchVerbs(
+      "cases",
+      {{"generate", "make adversarial cases from a seed", casesGenerate},
+       {"check", "report, per case, whether any grasp of the target succeeds before a push",
+        casesCheck}},
+      argc, argv);
 }
 
 }  // namespace experiments

@@ -27,12 +27,10 @@ int runDemo(int argc, char** argv) {
   addCommonOptions(opts);
   cxxopts::ParseResult args;
   if (!parseOrHelp(opts, argc, argv, args)) return 0;
-  const Config cfg = resolveConfig(args);
   const int pushes = args["pushes"].as<int>();
   if (pushes < 0 || pushes > 1000) throw std::invalid_argument("--pushes: expected 0..1000");
-  const std::string out = args["out"].as<std::string>();
-  makeOutputDir(out);
-  writeResolvedConfig(cfg, out);
+  std::string out;
+  const Config cfg = startRun(args, out);
   const auto t0 = std::chrono::steady_clock::now();
 
   sim::Scene scene;

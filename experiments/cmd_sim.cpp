@@ -34,10 +34,8 @@ int simRender(int argc, char** argv) {
   cxxopts::ParseResult args;
   if (!parseOrHelp(opts, argc, argv, args)) return 0;
   if (!args.count("case")) throw std::invalid_argument("--case is required");
-  const Config cfg = resolveConfig(args);
-  const std::string out = args["out"].as<std::string>();
-  makeOutputDir(out);
-  writeResolvedConfig(cfg, out);
+  std::string out;
+  const Config cfg = startRun(args, out);
   auto scene = std::make_shared<const sim::Scene>(
       sim::loadScene(args["case"].as<std::string>(), cfg.sim.workspace));
   sim::World world(cfg.sim);
@@ -63,10 +61,8 @@ int simPush(int argc, char** argv) {
     throw std::invalid_argument("--case and --push are required");
   const std::vector<double> p = parseDoubleList(args["push"].as<std::string>(), "push");
   if (p.size() != 4) throw std::invalid_argument("--push: expected x0,y0,x1,y1");
-  const Config cfg = resolveConfig(args);
-  const std::string out = args["out"].as<std::string>();
-  makeOutputDir(out);
-  writeResolvedConfig(cfg, out);
+  std::string out;
+  const Config cfg = startRun(args, out);
   auto scene = std::make_shared<const sim::Scene>(
       sim::loadScene(args["case"].as<std::string>(), cfg.sim.workspace));
   sim::World world(cfg.sim);
@@ -218,22 +214,12 @@ int simBench(int argc, char** argv) {
 }  // namespace
 
 int runSim(int argc, char** argv) {
-  const std::string usage =
-      "usage: moretree sim <render|push|bench> [flags]\n"
-      "  render  render a case (color, height, mask, scene.json)\n"
-      "  push    simulate one push and render before/after\n"
-      "  bench   pushes/s and renders/s on a folder of cases over thread counts\n"
-      "`moretree sim VERB --help` lists each verb's flags.\n";
-  if (argc < 2 || std::string(argv[1]) == "--help" || std::string(argv[1]) == "-h") {
-    std::cout << usage;
-    return argc < 2 ? 2 : 0;
-  }
-  const std::string verb = argv[1];
-  if (verb == "render") return simRender(argc - 1, argv + 1);
-  if (verb == "push") return simPush(argc - 1, argv + 1);
-  if (verb == "bench") return simBench(argc - 1, argv + 1);
-  std::cerr << "moretree sim: unknown verb '" << verb << "'\n" << usage;
-  return 2;
+  return dispatchVerbs("sim",
+                       {{"render", "render a case (color, height, mask, scene.json)", simRender},
+                        {"push", "simulate one push and render before/after", simPush},
+                        {"bench", "pushes/s and renders/s on a folder of cases over thread counts",
+                         simBench}},
+                       argc, argv);
 }
 
 }  // namespace experiments
