@@ -498,16 +498,22 @@ GraspReport World::Impl::grasp(const Grasp& g) {
     world->addRigidBody(f.get());
     fingers.push_back(std::move(f));
   }
-  // Friction in both tangent directions while grasping: with one (Bullet's default, along
-  // the sliding velocity) a squeezed block slides freely across the pads and squirts out.
-  struct TwoFrictionDirections {
+  // Solver settings while grasping: friction in both tangent directions (with one, Bullet's
+  // default along the sliding velocity, a squeezed block slides freely across the pads and
+  // squirts out), and Bullet's own penetration recovery (the split-impulse one the push uses
+  // kicks a squeezed round block out of the pads).
+  struct GraspSolver {
     btContactSolverInfo& info;
-    int saved;
-    explicit TwoFrictionDirections(btContactSolverInfo& i) : info(i), saved(i.m_solverMode) {
+    const btContactSolverInfo saved;
+    explicit GraspSolver(btContactSolverInfo& i) : info(i), saved(i) {
+      const btContactSolverInfo bullet;
       info.m_solverMode |= SOLVER_USE_2_FRICTION_DIRECTIONS;
+      info.m_erp2 = bullet.m_erp2;
+      info.m_splitImpulseTurnErp = bullet.m_splitImpulseTurnErp;
+      info.m_splitImpulsePenetrationThreshold = bullet.m_splitImpulsePenetrationThreshold;
     }
-    ~TwoFrictionDirections() { info.m_solverMode = saved; }
-  } two_directions(world->getSolverInfo());
+    ~GraspSolver() { info = saved; }
+  } grasp_solver(world->getSolverInfo());
   auto gap = [&] {
     return double((fingers[0]->getCenterOfMassPosition() - fingers[1]->getCenterOfMassPosition())
                       .dot(axis)) - cfg.finger_thickness;

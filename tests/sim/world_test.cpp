@@ -128,6 +128,24 @@ TEST(World, GraspAcrossAnIsolatedCubeSucceedsAtEveryOrientation) {
   }
 }
 
+// Every shape alone can be picked up; a round one from (nearly) every direction.
+TEST(World, EveryShapeCanBeGraspedAlone) {
+  World w;
+  for (int s = 0; s < kNumShapes; ++s) {
+    const auto shape = static_cast<ShapeType>(s);
+    w.load(testing::scene({object(shape, 0.5, 0.0)}));
+    const ShapeGeometry& g = shapeGeometry(shape);
+    // Centred on the centre of mass, which for the arch lies in its solid back.
+    const double cx = 0.5 + g.centroid[0], cy = g.centroid[1];
+    int ok = 0;
+    for (int k = 0; k < 16; ++k) ok += w.grasp({cx, cy, M_PI * k / 8}).success();
+    EXPECT_GE(ok, 1) << shapeName(shape);
+    if (shape == ShapeType::Cylinder || shape == ShapeType::Cube) {
+      EXPECT_GE(ok, 14) << shapeName(shape);
+    }
+  }
+}
+
 TEST(World, ARectFitsTheOpeningOnlyAcrossItsShortSide) {
   World w;
   w.load(testing::scene({object(ShapeType::Rect, 0.5, 0.0)}));  // 0.045 (x) by 0.090 (y)
