@@ -129,13 +129,16 @@ int simBench(int argc, char** argv) {
   std::vector<std::pair<size_t, size_t>> items;  // (case, push)
   for (size_t c = 0; c < cases.size(); ++c)
     for (size_t k = 0; k < cases[c].pushes.size(); ++k) items.emplace_back(c, k);
+  if (items.empty()) throw std::runtime_error("sim bench: no valid push found on any case");
   const int max_threads = *std::max_element(threads.begin(), threads.end());
   sim::SimPool pool(max_threads, cfg.sim);
   sim::Renderer renderer(cfg.sim.workspace);
 
   json results = json::array();
-  std::printf("%7s %11s %12s %10s %10s %11s %12s %8s\n", "threads", "pushes/s", "pushes/s/thr",
-              "median_ms", "p90_ms", "renders/s", "renders/s/thr", "scaling");
+  // median_ms is the median push; 1000 / median_ms is the per-thread rate at the median.
+  std::printf("%7s %9s %12s %10s %11s %8s %10s %13s %8s\n", "threads", "pushes/s",
+              "pushes/s/thr", "median_ms", "1000/median", "p90_ms", "renders/s", "renders/s/thr",
+              "scaling");
   double base_rate = 0;
   for (int T : threads) {
     std::vector<std::vector<double>> times(T);
@@ -186,8 +189,8 @@ int simBench(int argc, char** argv) {
     if (base_rate == 0) base_rate = rate / T;  // per-thread rate of the first count
     const double median = all[all.size() / 2] * 1e3, p90 = all[all.size() * 9 / 10] * 1e3;
     const double scaling = rate / base_rate;
-    std::printf("%7d %11.0f %12.0f %10.3f %10.3f %11.0f %12.0f %8.2f\n", T, rate, rate / T, median,
-                p90, rrate, rrate / T, scaling);
+    std::printf("%7d %9.0f %12.0f %10.3f %11.0f %8.3f %10.0f %13.0f %8.2f\n", T, rate, rate / T,
+                median, 1e3 / median, p90, rrate, rrate / T, scaling);
     results.push_back({{"threads", T},
                        {"pushes", all.size()},
                        {"pushes_per_s", rate},
