@@ -3,6 +3,7 @@ include(GoogleTest)
 
 add_executable(moretree_tests
   test_paths.cpp
+  engine/push_sampler_test.cpp
   experiments/cli_test.cpp
   experiments/config_test.cpp
   experiments/png_io_test.cpp
