@@ -10,6 +10,7 @@
 #include <cstdio>
 
 #include "engine/push_sampler.h"
+#include "engine/transition_cache.h"
 #include "experiments/cli.h"
 #include "experiments/commands.h"
 #include "experiments/reports.h"
@@ -60,17 +61,18 @@ int runDemo(int argc, char** argv) {
 
   const sim::GraspSearch search = cfg.cases.grasp_search;
   sim::GraspSearchResult grasps = sim::searchTargetGrasps(world, obs, search, true);
-  int pushes = 0, simulated = 0;
+  engine::TransitionCache cache;
+  int pushes = 0;
   bool failed = false;
   while (grasps.successes.empty() && pushes < max_pushes) {
     const auto candidates = engine::samplePushes(obs, ws, cfg.seed + pushes);
     const engine::PushCandidate* best = nullptr;
     double best_score = -1;
     for (const engine::PushCandidate& c : candidates) {
-      const sim::PushReport r = world.push(state, c.push);
-      ++simulated;
-      if (r.start_blocked || r.failed()) continue;
-      const auto g = sim::searchTargetGrasps(world, renderer.render(world.state()), search, true);
+      const auto t = cache.get(state, c.push, world);
+      if (t->report.start_blocked || t->report.failed()) continue;
+      world.restore(t->next);
+      const auto g = sim::searchTargetGrasps(world, renderer.render(t->next), search, true);
       const double score = g.successes.empty() ? g.collision_free : 1e9;
       if (score > best_score) best = &c, best_score = score;
       if (!g.successes.empty()) break;
@@ -79,8 +81,10 @@ int runDemo(int argc, char** argv) {
       spdlog::warn("no push candidate left at step {}", pushes + 1);
       break;
     }
-    const sim::PushReport rep = world.push(state, best->push);
-    state = world.state();
+    const auto chosen = cache.get(state, best->push, world);  // simulated above: a hit
+    const sim::PushReport& rep = chosen->report;
+    state = chosen->next;
+    world.restore(state);
     obs = renderer.render(state);
     ++pushes;
     writeObservation(obs, out, "step" + std::to_string(pushes) + "_");
@@ -115,7 +119,7 @@ int runDemo(int argc, char** argv) {
   nlohmann::json summary = {{"case", scene.name},
                             {"objects", scene.objects.size()},
                             {"pushes", pushes},
-                            {"pushes_simulated", simulated},
+                            {"pushes_simulated", cache.misses()},
                             {"target_left", failed},
                             {"retrieved", retrieved},
                             {"grasp", grasp_json},
@@ -124,7 +128,7 @@ int runDemo(int argc, char** argv) {
   writeText(out + "/report.json", summary.dump(2) + "\n");
   std::printf("demo: %zu objects, %d push(es) (%d simulated), target %s; %.2f s; renders and "
               "report.json in %s\n",
-              scene.objects.size(), pushes, simulated,
+              scene.objects.size(), pushes, static_cast<int>(cache.misses()),
               retrieved ? "retrieved" : (failed ? "left the workspace" : "not retrieved"), secs,
               out.c_str());
   return 0;

@@ -4,6 +4,7 @@ include(GoogleTest)
 add_executable(moretree_tests
   test_paths.cpp
   engine/push_sampler_test.cpp
+  engine/transition_cache_test.cpp
   experiments/cli_test.cpp
   experiments/config_test.cpp
   experiments/png_io_test.cpp

@@ -1,0 +1,95 @@
+#include "engine/transition_cache.h"
+
+#include <cstring>
+
+namespace engine {
+namespace {
+
+uint64_t bits(double d) {
+  uint64_t b;
+  std::memcpy(&b, &d, sizeof b);
+  return b;
+}
+
+}  // namespace
+
+bool TransitionCache::Key::operator==(const Key& o) const {
+  return push.x0 == o.push.x0 && push.y0 == o.push.y0 && push.x1 == o.push.x1 &&
+         push.y1 == o.push.y1 && state == o.state;
+}
+
+size_t TransitionCache::KeyHash::operator()(const Key& k) const {
+  uint64_t h = k.state.hash();
+  for (double d : {k.push.x0, k.push.y0, k.push.x1, k.push.y1}) {
+    h ^= bits(d) + 0x9e3779b97f4a7c15ull + (h << 6) + (h >> 2);
+  }
+  return static_cast<size_t>(h);
+}
+
+TransitionCache::TransitionCache(size_t shards) : shards_(shards == 0 ? 1 : shards) {}
+
+std::shared_ptr<const Transition> TransitionCache::get(const sim::State& from,
+                                                       const sim::Push& push,
+                                                       sim::World& world) {
+  Key key{from, push};
+  Shard& shard = shards_[KeyHash()(key) % shards_.size()];
+  std::promise<std::shared_ptr<const Transition>> promise;
+  std::unique_lock<std::mutex> lock(shard.mutex);
+  auto it = shard.map.find(key);
+  if (it != shard.map.end()) {
+    ++shard.hits;
+    const Entry e = it->second;
+    lock.unlock();  // another thread may still be simulating it
+    return e.get();
+  }
+  ++shard.misses;
+  shard.map.emplace(std::move(key), promise.get_future().share());
+  lock.unlock();
+  try {
+    auto t = std::make_shared<Transition>();
+    t->report = world.push(from, push);
+    t->next = world.state();
+    promise.set_value(t);
+    return t;
+  } catch (...) {
+    promise.set_exception(std::current_exception());
+    throw;
+  }
+}
+
+size_t TransitionCache::hits() const {
+  size_t n = 0;
+  for (const Shard& s : shards_) {
+    std::lock_guard<std::mutex> lock(s.mutex);
+    n += s.hits;
+  }
+  return n;
+}
+
+size_t TransitionCache::misses() const {
+  size_t n = 0;
+  for (const Shard& s : shards_) {
+    std::lock_guard<std::mutex> lock(s.mutex);
+    n += s.misses;
+  }
+  return n;
+}
+
+size_t TransitionCache::size() const {
+  size_t n = 0;
+  for (const Shard& s : shards_) {
+    std::lock_guard<std::mutex> lock(s.mutex);
+    n += s.map.size();
+  }
+  return n;
+}
+
+void TransitionCache::clear() {
+  for (Shard& s : shards_) {
+    std::lock_guard<std::mutex> lock(s.mutex);
+    s.map.clear();
+    s.hits = s.misses = 0;
+  }
+}
+
+}  // namespace engine
