@@ -1,0 +1,20 @@
+#!/usr/bin/env bash
+# Builds the tests with a sanitizer (CPU only) and runs them:
+#   scripts/sanitize.sh asan     AddressSanitizer + UndefinedBehaviorSanitizer (build-asan)
+#   scripts/sanitize.sh tsan     ThreadSanitizer (build-tsan)
+# A clean build takes about 6 minutes on 2 cores.
+set -euo pipefail
+cd "$(dirname "$0")/.."
+kind=${1:-asan}
+case "$kind" in
+  asan) flags="-fsanitize=address,undefined -fno-omit-frame-pointer"
+        export ASAN_OPTIONS=${ASAN_OPTIONS:-detect_leaks=1} UBSAN_OPTIONS=${UBSAN_OPTIONS:-print_stacktrace=1:halt_on_error=1} ;;
+  tsan) flags="-fsanitize=thread"
+        export TSAN_OPTIONS=${TSAN_OPTIONS:-halt_on_error=1} ;;
+  *) echo "usage: scripts/sanitize.sh asan|tsan" >&2; exit 2 ;;
+esac
+bash scripts/setup.sh --no-build
+cmake -S . -B "build-$kind" -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo -DMORE_CUDA=OFF \
+  -DCMAKE_CXX_FLAGS="$flags" -DCMAKE_EXE_LINKER_FLAGS="$flags"
+cmake --build "build-$kind" --parallel "$(nproc)"
+ctest --test-dir "build-$kind" --output-on-failure --parallel "$(nproc)"
