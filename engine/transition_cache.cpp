@@ -57,32 +57,19 @@ std::shared_ptr<const Transition> TransitionCache::get(const sim::State& from,
   }
 }
 
-size_t TransitionCache::hits() const {
+template <typename F>
+size_t TransitionCache::sum(F count) const {
   size_t n = 0;
   for (const Shard& s : shards_) {
     std::lock_guard<std::mutex> lock(s.mutex);
-    n += s.hits;
+    n += count(s);
   }
   return n;
 }
 
-size_t TransitionCache::misses() const {
-  size_t n = 0;
-  for (const Shard& s : shards_) {
-    std::lock_guard<std::mutex> lock(s.mutex);
-    n += s.misses;
-  }
-  return n;
-}
-
-size_t TransitionCache::size() const {
-  size_t n = 0;
-  for (const Shard& s : shards_) {
-    std::lock_guard<std::mutex> lock(s.mutex);
-    n += s.map.size();
-  }
-  return n;
-}
+size_t TransitionCache::hits() const { return sum([](const Shard& s) { return s.hits; }); }
+size_t TransitionCache::misses() const { return sum([](const Shard& s) { return s.misses; }); }
+size_t TransitionCache::size() const { return sum([](const Shard& s) { return s.map.size(); }); }
 
 void TransitionCache::clear() {
   for (Shard& s : shards_) {

@@ -50,6 +50,10 @@ class TransitionCache {
     std::unordered_map<Key, Entry, KeyHash> map;
     size_t hits = 0, misses = 0;
   };
+  /// Sum of count(shard) over the shards, each read under its lock.
+  template <typename F>
+  size_t sum(F count) const;
+
   std::vector<Shard> shards_;
 };
 

@@ -1,5 +1,6 @@
 #include "experiments/config.h"
 
+#include <algorithm>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
@@ -204,12 +205,11 @@ Config loadConfig(const std::string& file, const std::vector<std::string>& sets)
 std::string configToJson(const Config& cfg) {
   Config copy = cfg;
   json doc = json::object();
-  for (const Field& f : fields(copy)) doc[json::json_pointer("/" + [&] {
-                                       std::string p = f.key;
-                                       for (char& ch : p)
-                                         if (ch == '.') ch = '/';
-                                       return p;
-                                     }())] = fieldValue(f);
+  for (const Field& f : fields(copy)) {
+    std::string pointer = "/" + f.key;  // "sim.time_step" -> "/sim/time_step"
+    std::replace(pointer.begin(), pointer.end(), '.', '/');
+    doc[json::json_pointer(pointer)] = fieldValue(f);
+  }
   return doc.dump(2) + "\n";
 }
 

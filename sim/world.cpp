@@ -375,8 +375,8 @@ struct World::Impl {
 PushReport World::Impl::push(const Push& p) {
   PushReport rep;
   if (!scene) throw std::logic_error("World::push: no scene loaded");
-  restore(snapshot());
   const State before = snapshot();
+  restore(before);  // canonical reset: the result depends on the state alone
   const double dx = p.x1 - p.x0, dy = p.y1 - p.y0, length = std::hypot(dx, dy);
   const double zc = tipCentreZ();
   placeTip(p.x0, p.y0, zc);
@@ -459,8 +459,8 @@ int World::Impl::descentCollision(const Grasp& g) const {
 GraspReport World::Impl::grasp(const Grasp& g) {
   GraspReport rep;
   if (!scene) throw std::logic_error("World::grasp: no scene loaded");
-  restore(snapshot());
   const State before = snapshot();
+  restore(before);
   const double z0 = std::max(topHeight(0) - cfg.grasp_depth, 0.001);
   rep.depth = z0;
   rep.collided_object = descentCollision(g);
