@@ -6,9 +6,13 @@ add_library(more_experiments STATIC
   cmd_demo.cpp
   cmd_info.cpp
   cmd_sim.cpp
+  cmd_solve.cpp
   config.cpp
+  drawing.cpp
+  eval_setup.cpp
   png_io.cpp
-  reports.cpp)
+  reports.cpp
+  solver.cpp)
 target_include_directories(more_experiments PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(more_experiments
   PUBLIC more_sim more_engine more_robot more_nets more_kernels more_notebooks_export

@@ -17,6 +17,7 @@ int runSim(int argc, char** argv);    // cmd_sim.cpp
 int runCases(int argc, char** argv);  // cmd_cases.cpp
 int runInfo(int argc, char** argv);   // cmd_info.cpp
 int runConfig(int argc, char** argv); // cmd_config.cpp
+int runSolve(int argc, char** argv);  // cmd_solve.cpp
 
 /// Every subcommand, in the order `moretree --help` lists them.
 const std::vector<Command>& commands();

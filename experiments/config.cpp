@@ -16,7 +16,7 @@ using nlohmann::json;
 // One configurable value: its dotted key, where it lives, its valid range and its meaning.
 struct Field {
   std::string key;
-  enum Kind { Double, Int, UInt64, String } kind;
+  enum Kind { Double, Int, UInt64, String, Bool } kind;
   void* ptr;
   double lo, hi;
   bool lo_open;                      // lo itself excluded
@@ -76,6 +76,46 @@ std::vector<Field> fields(Config& c) {
   i("cases.grasp_search.angles", g.grasp_search.angles, 1, 64, "grasp orientations over 2 pi");
   i("cases.grasp_search.max_candidates", g.grasp_search.max_candidates, 1, 100000,
     "collision-free grasps simulated before an arrangement is judged too loose");
+  engine::SearchConfig& e = c.search;
+  f.push_back({"search.method", Field::String, &e.method, 0, 0, false, {"mcts", "more", "ppn"},
+               "planner: plain MCTS, MORE (guided MCTS) or the PPN policy"});
+  i("search.budget", e.budget, 1, 100000, "N_max: rollouts per decision");
+  i("search.threads", e.threads, 1, 256, "tree threads on one tree");
+  i("search.pending", e.pending, 1, 64, "leaves a thread keeps waiting on evaluation");
+  f.push_back({"search.virtual_loss", Field::String, &e.virtual_loss, 0, 0, false,
+               {"visits", "weighted"}, "virtual loss: visits (WU-UCT) or weighted (KataGo)"});
+  d("search.virtual_loss_weight", e.virtual_loss_weight, 0, 100, false,
+    "weighted: virtual zero rewards per pending visit");
+  d("search.grasp_threshold", e.grasp_threshold, 0, 2, false, "R_g*: graspable above it");
+  d("search.reward_delta", e.reward_delta, 0, 1, false, "delta of the terminal reward");
+  d("search.discount", e.discount, 0, 1, true, "gamma per level");
+  d("search.eta", e.eta, 0, 10, true, "max terminal reward (PPN values clip here)");
+  d("search.mcts_c", e.mcts_c, 0, 100, false, "MCTS exploration constant C of (1)");
+  i("search.mcts_m", e.mcts_m, 1, 1000, "MCTS best-m of Q (2) while expanding");
+  i("search.mcts_m_final", e.mcts_m_final, 1, 1000, "MCTS best-m for the final choice");
+  i("search.mcts_depth", e.mcts_depth, 1, 20, "MCTS max depth below the root");
+  i("search.more_m", e.more_m, 1, 1000, "MORE best-m of (3)");
+  i("search.more_depth", e.more_depth, 1, 20, "MORE max depth below the root");
+  f.push_back({"search.early_stop", Field::Bool, &e.early_stop, 0, 1, false, {},
+               "stop once a graspable node is expanded and its level is full"});
+  f.push_back({"search.collection", Field::Bool, &e.collection, 0, 1, false, {},
+               "collection mode: early stops only after min_rollouts"});
+  i("search.min_rollouts", e.min_rollouts, 0, 100000, "collection mode's minimum rollouts");
+  i("search.action_cap", e.action_cap, 1, 1000, "actions per episode");
+  i("search.rollout_tries", e.rollout_tries, 1, 1000, "candidates tried per rollout step");
+  engine::PushSamplerConfig& ps = e.sampler;
+  i("search.sampler.min_object_pixels", ps.min_object_pixels, 0, 50176, "skip smaller contours, px");
+  d("search.sampler.min_angle_gap", ps.min_angle_gap, 0, 3.15, true, "contour directions differ this much, rad");
+  i("search.sampler.corridor_half_width", ps.corridor_half_width, 1, 50, "tip corridor half width, px");
+  i("search.sampler.clearance", ps.clearance, 0, 100, "added once the corridor is clear, px");
+  i("search.sampler.border", ps.border, 0, 100, "starts keep this far from the border, px");
+  i("search.sampler.tip_radius_px", ps.tip_radius_px, 1, 50, "free disc around a start, px");
+  d("search.sampler.push_length", ps.push_length, 0, 0.3, true, "push length, m");
+  i("server.max_batch", c.server.max_batch, 1, 4096, "states per forward pass");
+  d("server.max_wait_ms", c.server.max_wait_ms, 0, 1000, false, "wait for a fuller batch after the first query, ms");
+  i("oracle.stride", c.oracle.stride, 1, 16, "grasp oracle: centres on every n-th target pixel");
+  i("oracle.margin_px", c.oracle.margin_px, 0, 20, "grasp oracle: clearance of the higher value, px");
+  d("oracle.push_value", c.oracle.push_value, 0, 10, false, "constant PPN stand-in: every push's value");
   return f;
 }
 
@@ -96,6 +136,11 @@ void setField(const Field& f, const json& v, const std::string& source) {
       for (const auto& c : f.choices) ok |= (c == s), list += (list.empty() ? "" : ", ") + c;
       if (!ok) throw ConfigError(where + ": '" + s + "' is not one of " + list);
       *static_cast<std::string*>(f.ptr) = s;
+      return;
+    }
+    case Field::Bool: {
+      if (!v.is_boolean()) throw ConfigError(where + ": expected true or false");
+      *static_cast<bool*>(f.ptr) = v.get<bool>();
       return;
     }
     default: {
@@ -120,11 +165,14 @@ json fieldValue(const Field& f) {
     case Field::Int: return *static_cast<int*>(f.ptr);
     case Field::UInt64: return *static_cast<uint64_t*>(f.ptr);
     case Field::String: return *static_cast<std::string*>(f.ptr);
+    case Field::Bool: return *static_cast<bool*>(f.ptr);
   }
   return nullptr;
 }
 
 void checkConsistency(const Config& c, const std::string& source) {
+  if (c.oracle.push_value > c.search.eta)
+    throw ConfigError(source + ": oracle.push_value is above search.eta");
   if (c.cases.max_objects < c.cases.min_objects)
     throw ConfigError(source + ": cases.max_objects (" + std::to_string(c.cases.max_objects) +
                       ") is below cases.min_objects (" + std::to_string(c.cases.min_objects) + ")");
@@ -187,7 +235,11 @@ Config loadConfig(const std::string& file, const std::vector<std::string>& sets)
       if (f.key == key) match = &f;
     if (!match) throw ConfigError("--set: unknown key '" + key + "'");
     json v;
-    if (match->kind == Field::String) {
+    if (match->kind == Field::Bool) {
+      if (value != "true" && value != "false")
+        throw ConfigError("--set " + key + ": expected true or false, got '" + value + "'");
+      v = value == "true";
+    } else if (match->kind == Field::String) {
       v = value;
     } else {
       try {
@@ -213,6 +265,16 @@ std::string configToJson(const Config& cfg) {
   return doc.dump(2) + "\n";
 }
 
+nets::OracleConfig oracleConfig(const Config& cfg) {
+  nets::OracleConfig o = cfg.oracle;
+  o.resolution = cfg.sim.workspace.resolution;
+  o.opening = cfg.sim.gripper_opening;
+  o.finger_thickness = cfg.sim.finger_thickness;
+  o.finger_width = cfg.sim.finger_width;
+  o.grasp_depth = cfg.sim.grasp_depth;
+  return o;
+}
+
 void writeResolvedConfig(const Config& cfg, const std::string& dir) {
   std::filesystem::create_directories(dir);
   const std::string path = dir + "/config.json";
@@ -228,7 +290,7 @@ std::string describeConfig() {
     o << "  " << f.key;
     for (size_t k = f.key.size(); k < 40; ++k) o << ' ';
     o << fieldValue(f).dump() << "  " << f.doc;
-    if (f.kind != Field::String) o << " " << fmtRange(f);
+    if (f.kind != Field::String && f.kind != Field::Bool) o << " " << fmtRange(f);
     o << "\n";
   }
   return o.str();

@@ -10,6 +10,9 @@
 #include <string>
 #include <vector>
 
+#include "engine/search_config.h"
+#include "nets/batching_server.h"
+#include "nets/grasp_oracle.h"
 #include "sim/case_generator.h"
 #include "sim/sim_config.h"
 
@@ -19,7 +22,13 @@ struct Config {
   uint64_t seed = 1;                ///< master seed; threads and worlds derive theirs from it
   sim::SimConfig sim;               ///< physics, push, grasp
   sim::CaseGeneratorConfig cases;   ///< `moretree cases generate`
+  engine::SearchConfig search;      ///< planners and the parallel search
+  nets::ServerConfig server;        ///< the batching inference server
+  nets::OracleConfig oracle;        ///< the stand-in evaluator (its gripper comes from sim)
 };
+
+/// The oracle's configuration with its gripper geometry taken from the simulator's.
+nets::OracleConfig oracleConfig(const Config& cfg);
 
 /// A bad configuration: the message names the file and the key.
 class ConfigError : public std::runtime_error {

@@ -1,4 +1,5 @@
-# GPN and PPN, the batching inference server, checkpoints and training (issue 3).
-add_library(more_nets STATIC torch_info.cpp)
+# The Evaluator interface, the batching server and the stand-ins now; GPN and PPN, checkpoints
+# and training (issue 3) next.
+add_library(more_nets STATIC torch_info.cpp grasp_oracle.cpp batching_server.cpp)
 target_include_directories(more_nets PUBLIC ${PROJECT_SOURCE_DIR})
-target_link_libraries(more_nets PRIVATE ${TORCH_LIBRARIES} PUBLIC more_kernels)
+target_link_libraries(more_nets PRIVATE ${TORCH_LIBRARIES} PUBLIC more_kernels Threads::Threads)

@@ -1,0 +1,134 @@
+#include "engine/planner.h"
+
+#include <chrono>
+#include <cmath>
+
+namespace engine {
+namespace {
+
+constexpr double kPi = 3.14159265358979323846;
+
+nets::GraspResult evaluateRoot(const SearchContext& ctx, const robot::Observed& o,
+                               std::shared_ptr<const sim::Observation>& obs, int& evals) {
+  obs = std::make_shared<const sim::Observation>(o.image);
+  nets::GraspResult g;
+  if (ctx.grasps->find(o.state.hash(), g)) return g;
+  g = ctx.gpn->submitGrasp({obs, false}).get();
+  ++evals;
+  ctx.grasps->insert(o.state.hash(), g);
+  return g;
+}
+
+class SearchPlanner : public Planner {
+ public:
+  SearchPlanner(const SearchConfig& cfg, const SearchContext& ctx, uint64_t seed)
+      : cfg_(cfg), ctx_(ctx), search_(cfg, ctx), seed_(seed) {}
+  Plan plan(const robot::Observed& o) override {
+    const auto t0 = std::chrono::steady_clock::now();
+    Plan p;
+    std::shared_ptr<const sim::Observation> obs;
+    p.root_grasp = evaluateRoot(ctx_, o, obs, p.stats.grasp_evals);
+    searched_ = false;
+    if (p.root_grasp.value > cfg_.grasp_threshold) {
+      p.action.kind = robot::Action::Kind::Grasp;
+      p.action.grasp = graspFromResult(p.root_grasp, ctx_.renderer->workspace());
+      p.score = p.root_grasp.value;
+    } else {
+      const SearchResult r = search_.run(o.state, obs, p.root_grasp, seed_ + 1000003ULL * step_);
+      searched_ = true;
+      p.stats.search = r.stats;
+      p.stats.grasp_evals += r.stats.grasp_evals;
+      p.stats.push_evals += r.stats.push_evals;
+      if (r.found) {
+        p.action.kind = robot::Action::Kind::Push;
+        p.action.push = r.push.push;
+        p.push = r.push;
+        p.score = r.score;
+      } else if (p.root_grasp.angle >= 0) {
+        // No push leads anywhere: try the best grasp there is.
+        p.action.kind = robot::Action::Kind::Grasp;
+        p.action.grasp = graspFromResult(p.root_grasp, ctx_.renderer->workspace());
+      } else {
+        p.stuck = true;
+      }
+    }
+    ++step_;
+    p.stats.seconds =
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    return p;
+  }
+  std::string name() const override { return cfg_.method; }
+  const Tree* lastTree() const override { return searched_ ? &search_.tree() : nullptr; }
+  const SearchRules* rules() const override { return &search_.rules(); }
+
+ private:
+  SearchConfig cfg_;
+  SearchContext ctx_;
+  TreeSearch search_;
+  uint64_t seed_;
+  uint64_t step_ = 0;
+  bool searched_ = false;
+};
+
+class PpnPlanner : public Planner {
+ public:
+  PpnPlanner(const SearchConfig& cfg, const SearchContext& ctx, uint64_t seed)
+      : cfg_(cfg), ctx_(ctx), seed_(seed) {}
+  Plan plan(const robot::Observed& o) override {
+    const auto t0 = std::chrono::steady_clock::now();
+    Plan p;
+    std::shared_ptr<const sim::Observation> obs;
+    p.root_grasp = evaluateRoot(ctx_, o, obs, p.stats.grasp_evals);
+    if (p.root_grasp.value > cfg_.grasp_threshold) {
+      p.action.kind = robot::Action::Kind::Grasp;
+      p.action.grasp = graspFromResult(p.root_grasp, ctx_.renderer->workspace());
+      p.score = p.root_grasp.value;
+    } else {
+      const auto cands = samplePushes(*obs, ctx_.renderer->workspace(),
+                                      (seed_ + 1000003ULL * step_) ^ o.state.hash(), cfg_.sampler);
+      if (cands.empty()) {
+        p.stuck = true;
+      } else {
+        std::vector<nets::PushPoint> pts;
+        for (const PushCandidate& c : cands) pts.push_back({c.start.row, c.start.col, c.angle});
+        const std::vector<float> v = ctx_.ppn->submitPushes({obs, pts}).get();
+        ++p.stats.push_evals;
+        size_t best = 0;
+        for (size_t i = 1; i < v.size(); ++i)
+          if (v[i] > v[best]) best = i;
+        p.action.kind = robot::Action::Kind::Push;
+        p.action.push = cands[best].push;
+        p.push = cands[best];
+        p.score = v[best];
+      }
+    }
+    ++step_;
+    p.stats.seconds =
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    return p;
+  }
+  std::string name() const override { return "ppn"; }
+
+ private:
+  SearchConfig cfg_;
+  SearchContext ctx_;
+  uint64_t seed_;
+  uint64_t step_ = 0;
+};
+
+}  // namespace
+
+sim::Grasp graspFromResult(const nets::GraspResult& g, const sim::Workspace& ws) {
+  sim::Grasp out;
+  sim::pixelToWorld(ws, {g.row, g.col}, out.x, out.y);
+  out.theta = 2 * kPi * g.angle / nets::kGraspAngles;
+  return out;
+}
+
+std::unique_ptr<Planner> makePlanner(const SearchConfig& cfg, const SearchContext& ctx,
+                                     uint64_t seed) {
+  if (searchMethod(cfg) == Method::Ppn) return std::make_unique<PpnPlanner>(cfg, ctx, seed);
+  return std::make_unique<SearchPlanner>(cfg, ctx, seed);
+}
+
+}  // namespace engine

@@ -1,0 +1,548 @@
+#include "engine/search.h"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <future>
+#include <numeric>
+#include <random>
+#include <stdexcept>
+#include <thread>
+
+namespace engine {
+
+// ---- Configuration names.
+
+const char* methodName(Method m) {
+  switch (m) {
+    case Method::Mcts: return "mcts";
+    case Method::More: return "more";
+    case Method::Ppn: return "ppn";
+  }
+  return "?";
+}
+
+Method parseMethod(const std::string& t) {
+  if (t == "mcts") return Method::Mcts;
+  if (t == "more") return Method::More;
+  if (t == "ppn") return Method::Ppn;
+  throw std::invalid_argument("method: expected mcts, more or ppn, got '" + t + "'");
+}
+
+Method searchMethod(const SearchConfig& c) { return parseMethod(c.method); }
+
+VirtualLoss searchVirtualLoss(const SearchConfig& c) {
+  if (c.virtual_loss == "visits") return VirtualLoss::Visits;
+  if (c.virtual_loss == "weighted") return VirtualLoss::Weighted;
+  throw std::invalid_argument("search.virtual_loss: expected visits or weighted, got '" +
+                              c.virtual_loss + "'");
+}
+
+// ---- The rules.
+
+namespace {
+
+class PlainMcts : public SearchRules {
+ public:
+  explicit PlainMcts(const SearchConfig& c)
+      : c_(c.mcts_c), m_(c.mcts_m), m_final_(c.mcts_m_final), depth_(c.mcts_depth),
+        weighted_(searchVirtualLoss(c) == VirtualLoss::Weighted), w_(c.virtual_loss_weight) {}
+  double score(const Node& parent, const Node& child) const override {
+    const double vl = weighted_ ? w_ : 1.0;
+    const double n_sa = child.visits + vl * child.in_flight;
+    const double n_s = parent.node_visits + vl * parent.node_in_flight;
+    double q = meanBestM(child.results, m_);
+    if (weighted_ && child.in_flight > 0) {
+      // Pending visits count as zero rewards in the mean.
+      const double k = std::min<double>(m_, child.results.size());
+      q = k > 0 ? q * k / (k + w_ * child.in_flight) : 0.0;
+    }
+    return uctScore(q, n_s, n_sa, c_);
+  }
+  double finalScore(const Node& child) const override { return meanBestM(child.results, m_final_); }
+  bool usesPriors() const override { return false; }
+  int initialVisits() const override { return 0; }
+  bool greedyRollout() const override { return false; }
+  int maxDepth() const override { return depth_; }
+  int keep() const override { return std::max(m_, m_final_); }
+  int qM() const override { return m_; }
+
+ private:
+  double c_;
+  int m_, m_final_, depth_;
+  bool weighted_;
+  double w_;
+};
+
+class GuidedMcts : public SearchRules {
+ public:
+  explicit GuidedMcts(const SearchConfig& c)
+      : m_(c.more_m), depth_(c.more_depth),
+        w_(searchVirtualLoss(c) == VirtualLoss::Weighted ? c.virtual_loss_weight : 1.0) {}
+  double score(const Node&, const Node& child) const override {
+    // A pending visit adds to N(s, a) and nothing to the sum: (3) with a virtual loss.
+    return moreScore(child.prior, child.results, m_, child.visits + w_ * child.in_flight);
+  }
+  double finalScore(const Node& child) const override {
+    return moreFinal(child.prior, child.results);
+  }
+  bool usesPriors() const override { return true; }
+  int initialVisits() const override { return 1; }
+  bool greedyRollout() const override { return true; }
+  int maxDepth() const override { return depth_; }
+  int keep() const override { return m_; }
+  int qM() const override { return m_; }
+
+ private:
+  int m_, depth_;
+  double w_;
+};
+
+uint64_t splitmix(uint64_t x) {
+  x += 0x9e3779b97f4a7c15ULL;
+  x = (x ^ (x >> 30)) * 0xbf58476d1ce4e5b9ULL;
+  x = (x ^ (x >> 27)) * 0x94d049bb133111ebULL;
+  return x ^ (x >> 31);
+}
+
+/// A grasp evaluation that may already be known.
+struct GraspTicket {
+  bool ready = false;
+  nets::GraspResult result;
+  std::future<nets::GraspResult> future;
+  uint64_t key = 0;
+};
+
+}  // namespace
+
+std::unique_ptr<SearchRules> makeRules(Method m, const SearchConfig& cfg) {
+  if (m == Method::Mcts) return std::make_unique<PlainMcts>(cfg);
+  if (m == Method::More) return std::make_unique<GuidedMcts>(cfg);
+  throw std::invalid_argument("the PPN policy does not search");
+}
+
+// ---- Grasp cache.
+
+bool GraspCache::find(uint64_t key, nets::GraspResult& out) const {
+  std::lock_guard<std::mutex> lock(mutex_);
+  auto it = map_.find(key);
+  if (it == map_.end()) return false;
+  out = it->second;
+  return true;
+}
+
+void GraspCache::insert(uint64_t key, const nets::GraspResult& r) {
+  nets::GraspResult small = r;
+  small.map.clear();
+  std::lock_guard<std::mutex> lock(mutex_);
+  map_.emplace(key, std::move(small));
+}
+
+size_t GraspCache::size() const {
+  std::lock_guard<std::mutex> lock(mutex_);
+  return map_.size();
+}
+
+void GraspCache::clear() {
+  std::lock_guard<std::mutex> lock(mutex_);
+  map_.clear();
+}
+
+// ---- The search.
+
+struct TreeSearch::Iteration {
+  std::vector<int> path;      // the nodes below the root, root's child first
+  int leaf = -1;
+  bool fresh = false;         // the leaf is new: simulate its push
+  bool rejected = false;
+  sim::State from;            // the parent's state (fresh leaves)
+  sim::Push push;
+  int depth = 0;              // depth of the current rollout state
+  sim::State state;
+  std::shared_ptr<const sim::Observation> obs;
+  GraspTicket grasp;
+  nets::GraspResult leaf_grasp;
+  float value = 0;            // max R of the current state
+  bool terminal = false;      // the leaf node ends the search path
+  bool rolling = false;
+  std::vector<PushCandidate> cands;
+  std::future<std::vector<float>> priors;
+  double reward = 0;
+  int reward_depth = 0;
+};
+
+TreeSearch::TreeSearch(const SearchConfig& cfg, const SearchContext& ctx)
+    : cfg_(cfg), ctx_(ctx), method_(searchMethod(cfg)), rules_(makeRules(method_, cfg)) {
+  if (!ctx.pool || !ctx.renderer || !ctx.gpn || !ctx.ppn || !ctx.transitions || !ctx.grasps)
+    throw std::invalid_argument("search: incomplete context");
+  if (ctx.pool->size() < cfg.threads)
+    throw std::invalid_argument("search: the pool has fewer worlds than threads");
+}
+
+TreeSearch::~TreeSearch() = default;
+
+int TreeSearch::outstandingVirtualLoss() const {
+  int s = 0;
+  for (int i = 0; i < tree_.size(); ++i)
+    s += tree_.node(i).in_flight + tree_.node(i).node_in_flight;
+  return s;
+}
+
+TreeSearch::Select TreeSearch::select(Iteration& it) {
+  int i = 0;
+  it.path.clear();
+  for (;;) {
+    Node& n = tree_.node(i);
+    if (i != 0 && n.terminal) {
+      it.leaf = i;
+      it.fresh = false;
+      break;
+    }
+    int best = -1;
+    double best_score = -std::numeric_limits<double>::infinity();
+    bool pending = false, any_valid = false;
+    for (int c = n.first_child; c >= 0 && c < n.first_child + n.num_children; ++c) {
+      const Node& ch = tree_.node(c);
+      if (ch.status == Node::Status::Invalid) continue;
+      any_valid = true;
+      if (ch.status == Node::Status::Expanding) {
+        pending = true;
+        continue;
+      }
+      const double s = rules_->score(n, ch);
+      if (s > best_score) best_score = s, best = c;
+    }
+    if (best < 0) {
+      if (pending) return Select::Stall;
+      if (i == 0) return Select::Dead;
+      if (!any_valid) {
+        // Every push from here was rejected: a dead end, scored by its own grasp value.
+        n.terminal = true;
+        n.reward = static_cast<float>(
+            terminalReward(n.grasp.value, cfg_.grasp_threshold, cfg_.reward_delta));
+        it.leaf = i;
+        it.fresh = false;
+        break;
+      }
+      return Select::Stall;
+    }
+    it.path.push_back(best);
+    Node& ch = tree_.node(best);
+    if (ch.status == Node::Status::Unexpanded) {
+      ch.status = Node::Status::Expanding;
+      it.leaf = best;
+      it.fresh = true;
+      it.from = n.state;
+      it.push = ch.push.push;
+      it.depth = ch.depth;
+      break;
+    }
+    i = best;
+  }
+  if (it.path.empty()) return Select::Dead;
+  // The virtual loss of the pending visit.
+  int parent = 0;
+  for (int e : it.path) {
+    tree_.node(e).in_flight++;
+    tree_.node(parent).node_in_flight++;
+    parent = e;
+  }
+  if (!it.fresh) {
+    it.reward = tree_.node(it.leaf).reward;
+    it.reward_depth = tree_.node(it.leaf).depth;
+  }
+  ++started_;
+  return Select::Ok;
+}
+
+void TreeSearch::backup(Iteration& it, SearchStats& st) {
+  // Under mutex_.
+  int parent = 0;
+  std::vector<int> parents;
+  for (int e : it.path) parents.push_back(parent), parent = e;
+  Node& leaf = tree_.node(it.leaf);
+  if (it.rejected) {
+    // A rejected push frees its slot of the budget.
+    leaf.status = Node::Status::Invalid;
+    ++st.rejected;
+    --started_;
+  }
+  for (size_t k = it.path.size(); k-- > 0;) {
+    Node& e = tree_.node(it.path[k]);
+    Node& p = tree_.node(parents[k]);
+    e.in_flight--;
+    p.node_in_flight--;
+    if (it.rejected) continue;
+    const double r = it.reward * std::pow(cfg_.discount, it.reward_depth - e.depth);
+    Tree::addResult(e, static_cast<float>(r), rules_->keep());
+    e.visits++;
+    p.node_visits++;
+  }
+  if (!it.rejected) {
+    // N(s) of the leaf itself (it is the s of its own children).
+    leaf.node_visits++;
+    ++done_iterations_;
+  }
+  if (done_iterations_ >= cfg_.budget) stop_ = true;
+  // Early stop: a graspable node was expanded and every node of its level below the same
+  // parent is expanded.
+  if (it.fresh && !it.rejected && leaf.graspable && cfg_.early_stop &&
+      (!cfg_.collection || done_iterations_ >= cfg_.min_rollouts)) {
+    const Node& p = tree_.node(leaf.parent);
+    bool full = true;
+    for (int c = p.first_child; c < p.first_child + p.num_children; ++c) {
+      const Node::Status s = tree_.node(c).status;
+      full = full && (s == Node::Status::Expanded || s == Node::Status::Invalid);
+    }
+    if (full) stop_ = early_stop_ = true;
+  }
+}
+
+void TreeSearch::worker(int thread, uint64_t seed) {
+  sim::World& world = ctx_.pool->world(thread);
+  std::mt19937_64 rng(splitmix(seed ^ splitmix(static_cast<uint64_t>(thread) + 1)));
+  SearchStats st;
+  const int max_depth = rules_->maxDepth();
+  const double thr = cfg_.grasp_threshold;
+
+  auto submitGrasp = [&](Iteration& it) {
+    it.grasp = GraspTicket{};
+    it.grasp.key = it.state.hash();
+    if (ctx_.grasps->find(it.grasp.key, it.grasp.result)) {
+      it.grasp.ready = true;
+      ++st.grasp_cache_hits;
+      return;
+    }
+    it.grasp.future = ctx_.gpn->submitGrasp({it.obs, false});
+    ++st.grasp_evals;
+  };
+  auto awaitGrasp = [&](Iteration& it) -> const nets::GraspResult& {
+    if (!it.grasp.ready) {
+      it.grasp.result = it.grasp.future.get();
+      it.grasp.ready = true;
+      ctx_.grasps->insert(it.grasp.key, it.grasp.result);
+    }
+    return it.grasp.result;
+  };
+  auto rejected = [](const Transition& t) {
+    return t.report.start_blocked || t.report.moved.empty() || !t.report.left_workspace.empty();
+  };
+  auto candidatesOf = [&](const Iteration& it) {
+    return samplePushes(*it.obs, ctx_.renderer->workspace(), seed_ ^ it.state.hash(),
+                        cfg_.sampler);
+  };
+  auto pushPoints = [](const std::vector<PushCandidate>& cands) {
+    std::vector<nets::PushPoint> pts;
+    for (const PushCandidate& c : cands) pts.push_back({c.start.row, c.start.col, c.angle});
+    return pts;
+  };
+
+  for (;;) {
+    std::vector<Iteration> wave;
+    Select last = Select::Ok;
+    {
+      std::lock_guard<std::mutex> lock(mutex_);
+      while (static_cast<int>(wave.size()) < cfg_.pending && !stop_ && started_ < cfg_.budget) {
+        Iteration it;
+        last = select(it);
+        if (last != Select::Ok) break;
+        wave.push_back(std::move(it));
+      }
+      if (wave.empty()) {
+        if (stop_ || started_ >= cfg_.budget) break;  // nothing left to start
+        if (last == Select::Dead) {
+          stop_ = true;  // no push from the root is left
+          break;
+        }
+      }
+    }
+    if (wave.empty()) {
+      // Everything selectable is pending on other threads.
+      ++st.stalls;
+      std::this_thread::sleep_for(std::chrono::microseconds(50));
+      continue;
+    }
+
+    // Expansion: simulate each new leaf's push, render, ask for its grasp value.
+    for (Iteration& it : wave) {
+      if (!it.fresh) continue;
+      auto t = ctx_.transitions->get(it.from, it.push, world);
+      if (rejected(*t)) {
+        it.rejected = true;
+        continue;
+      }
+      it.state = t->next;
+      it.obs = std::make_shared<const sim::Observation>(ctx_.renderer->render(it.state));
+      submitGrasp(it);
+      ++st.expansions;
+    }
+    for (Iteration& it : wave) {
+      if (!it.fresh || it.rejected) continue;
+      it.leaf_grasp = awaitGrasp(it);
+      it.value = it.leaf_grasp.value;
+      const bool graspable = it.value > thr;
+      it.terminal = graspable || it.depth >= max_depth;
+      if (!it.terminal) {
+        it.cands = candidatesOf(it);
+        if (rules_->usesPriors() && !it.cands.empty()) {
+          it.priors = ctx_.ppn->submitPushes({it.obs, pushPoints(it.cands)});
+          ++st.push_evals;
+          st.pushes_valued += it.cands.size();
+        }
+      }
+    }
+    for (Iteration& it : wave) {
+      if (!it.fresh || it.rejected) continue;
+      std::vector<float> priors;
+      if (!it.terminal && rules_->usesPriors() && !it.cands.empty()) priors = it.priors.get();
+      std::lock_guard<std::mutex> lock(mutex_);
+      Node& n = tree_.node(it.leaf);
+      n.state = it.state;
+      n.grasp = it.leaf_grasp;
+      n.graspable = it.value > thr;
+      n.terminal = it.terminal || it.cands.empty();
+      n.reward = static_cast<float>(terminalReward(it.value, thr, cfg_.reward_delta));
+      if (!n.terminal) tree_.addChildren(it.leaf, it.cands, priors, rules_->initialVisits());
+      tree_.node(it.leaf).status = Node::Status::Expanded;
+      it.terminal = tree_.node(it.leaf).terminal;
+      if (it.terminal) {
+        it.reward = n.reward;
+        it.reward_depth = n.depth;
+      }
+      it.rolling = !it.terminal;
+    }
+
+    // Rollouts, in lockstep over the wave's leaves so that their evaluations batch.
+    for (;;) {
+      bool any = false;
+      for (Iteration& it : wave) {
+        if (!it.rolling) continue;
+        if (it.cands.empty()) it.cands = candidatesOf(it);
+        if (rules_->greedyRollout() && !it.cands.empty()) {
+          it.priors = ctx_.ppn->submitPushes({it.obs, pushPoints(it.cands)});
+          ++st.push_evals;
+          st.pushes_valued += it.cands.size();
+        }
+      }
+      for (Iteration& it : wave) {
+        if (!it.rolling) continue;
+        std::vector<int> order(it.cands.size());
+        std::iota(order.begin(), order.end(), 0);
+        if (rules_->greedyRollout() && !it.cands.empty()) {
+          const std::vector<float> v = it.priors.get();
+          std::stable_sort(order.begin(), order.end(), [&](int a, int b) { return v[a] > v[b]; });
+        } else {
+          for (size_t i = order.size(); i > 1; --i) std::swap(order[i - 1], order[rng() % i]);
+        }
+        std::shared_ptr<const Transition> next;
+        for (int k = 0; k < std::min<int>(cfg_.rollout_tries, order.size()); ++k) {
+          auto t = ctx_.transitions->get(it.state, it.cands[order[k]].push, world);
+          if (!rejected(*t)) {
+            next = t;
+            break;
+          }
+        }
+        it.cands.clear();
+        if (!next) {
+          // No push leads on: the rollout ends at this state.
+          it.rolling = false;
+          it.reward = terminalReward(it.value, thr, cfg_.reward_delta);
+          it.reward_depth = it.depth;
+          continue;
+        }
+        ++st.rollout_steps;
+        it.state = next->next;
+        it.depth++;
+        it.obs = std::make_shared<const sim::Observation>(ctx_.renderer->render(it.state));
+        submitGrasp(it);
+        any = true;
+      }
+      if (!any) break;
+      for (Iteration& it : wave) {
+        if (!it.rolling) continue;
+        it.value = awaitGrasp(it).value;
+        if (it.value > thr || it.depth >= max_depth) {
+          it.rolling = false;
+          it.reward = terminalReward(it.value, thr, cfg_.reward_delta);
+          it.reward_depth = it.depth;
+        }
+      }
+    }
+
+    std::lock_guard<std::mutex> lock(mutex_);
+    for (Iteration& it : wave) backup(it, st);
+  }
+  std::lock_guard<std::mutex> lock(mutex_);
+  totals_.expansions += st.expansions;
+  totals_.rejected += st.rejected;
+  totals_.rollout_steps += st.rollout_steps;
+  totals_.grasp_evals += st.grasp_evals;
+  totals_.grasp_cache_hits += st.grasp_cache_hits;
+  totals_.push_evals += st.push_evals;
+  totals_.pushes_valued += st.pushes_valued;
+  totals_.stalls += st.stalls;
+}
+
+SearchResult TreeSearch::run(const sim::State& root, std::shared_ptr<const sim::Observation> obs,
+                             const nets::GraspResult& root_grasp, uint64_t seed) {
+  const auto t0 = std::chrono::steady_clock::now();
+  const long long misses0 = static_cast<long long>(ctx_.transitions->misses());
+  const long long hits0 = static_cast<long long>(ctx_.transitions->hits());
+  tree_.reset(root);
+  started_ = done_iterations_ = 0;
+  stop_ = early_stop_ = false;
+  seed_ = seed;
+  totals_ = {};
+  SearchResult res;
+  {
+    Node& r = tree_.node(0);
+    r.grasp = root_grasp;
+    r.graspable = root_grasp.value > cfg_.grasp_threshold;
+    r.status = Node::Status::Expanded;
+  }
+  // The root's children, with their priors.
+  std::vector<PushCandidate> cands =
+      samplePushes(*obs, ctx_.renderer->workspace(), seed ^ root.hash(), cfg_.sampler);
+  std::vector<float> priors;
+  if (rules_->usesPriors() && !cands.empty()) {
+    std::vector<nets::PushPoint> pts;
+    for (const PushCandidate& c : cands) pts.push_back({c.start.row, c.start.col, c.angle});
+    priors = ctx_.ppn->submitPushes({obs, pts}).get();
+    totals_.push_evals++;
+    totals_.pushes_valued += cands.size();
+  }
+  tree_.addChildren(0, cands, priors, rules_->initialVisits());
+  if (!cands.empty()) {
+    std::vector<std::thread> threads;
+    for (int t = 1; t < cfg_.threads; ++t) threads.emplace_back([this, t, seed] { worker(t, seed); });
+    worker(0, seed);
+    for (std::thread& t : threads) t.join();
+  }
+  // The final choice.
+  const Node& r = tree_.node(0);
+  for (int c = r.first_child; c >= 0 && c < r.first_child + r.num_children; ++c) {
+    const Node& ch = tree_.node(c);
+    if (ch.status != Node::Status::Expanded || ch.results_seen == 0) continue;
+    const double s = rules_->finalScore(ch);
+    if (!res.found || s > res.score ||
+        (s == res.score && ch.results_seen > tree_.node(res.child).results_seen)) {
+      res.found = true;
+      res.child = c;
+      res.score = s;
+      res.push = ch.push;
+    }
+  }
+  totals_.iterations = done_iterations_;
+  totals_.early_stop = early_stop_;
+  totals_.nodes = tree_.size();
+  for (int i = 0; i < tree_.size(); ++i)
+    if (tree_.node(i).status == Node::Status::Expanded)
+      totals_.max_depth = std::max(totals_.max_depth, tree_.node(i).depth);
+  totals_.simulated = static_cast<long long>(ctx_.transitions->misses()) - misses0;
+  totals_.cache_hits = static_cast<long long>(ctx_.transitions->hits()) - hits0;
+  totals_.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  res.stats = totals_;
+  return res;
+}
+
+}  // namespace engine

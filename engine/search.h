@@ -1,0 +1,129 @@
+// The one search loop of plain MCTS and MORE: selection, expansion through the physics
+// simulator, rollouts, backup. The two differ only in the pieces plugged in (SearchRules):
+// the selection rule, the priors and the rollout policy. T tree threads work on one tree with
+// virtual loss, each with its own world from the pool, and each may keep several leaves
+// pending on evaluation so that batches grow beyond T.
+#pragma once
+
+#include <atomic>
+#include <cstdint>
+#include <memory>
+#include <mutex>
+#include <string>
+#include <unordered_map>
+#include <vector>
+
+#include "engine/search_config.h"
+#include "engine/transition_cache.h"
+#include "engine/tree.h"
+#include "nets/evaluator.h"
+#include "sim/renderer.h"
+#include "sim/sim_pool.h"
+
+namespace engine {
+
+/// The pluggable pieces of the search.
+class SearchRules {
+ public:
+  virtual ~SearchRules() = default;
+  /// The selection score of `child` under `parent`, with the virtual loss of pending visits.
+  virtual double score(const Node& parent, const Node& child) const = 0;
+  /// The score of the final choice at the root.
+  virtual double finalScore(const Node& child) const = 0;
+  virtual bool usesPriors() const = 0;      ///< children get PPN priors when created
+  virtual int initialVisits() const = 0;    ///< N(s, a) of a new edge
+  virtual bool greedyRollout() const = 0;   ///< PPN-greedy rollouts (else uniformly random)
+  virtual int maxDepth() const = 0;
+  virtual int keep() const = 0;             ///< rewards kept per edge
+  virtual int qM() const = 0;               ///< m of the Q shown in trees and recorded
+};
+
+/// Plain MCTS (1), (2) or MORE (3), (4), with the configured virtual loss.
+std::unique_ptr<SearchRules> makeRules(Method m, const SearchConfig& cfg);
+
+/// Grasp evaluations by state, shared by the threads (and kept across decisions).
+class GraspCache {
+ public:
+  bool find(uint64_t key, nets::GraspResult& out) const;
+  void insert(uint64_t key, const nets::GraspResult& r);
+  size_t size() const;
+  void clear();
+
+ private:
+  mutable std::mutex mutex_;
+  std::unordered_map<uint64_t, nets::GraspResult> map_;
+};
+
+/// What the search uses. The pool must hold at least `threads` worlds.
+struct SearchContext {
+  sim::SimPool* pool = nullptr;
+  const sim::Renderer* renderer = nullptr;
+  nets::AsyncEvaluator* gpn = nullptr;  ///< grasp evaluations
+  nets::AsyncEvaluator* ppn = nullptr;  ///< push values (MORE's priors and rollouts)
+  TransitionCache* transitions = nullptr;
+  GraspCache* grasps = nullptr;
+};
+
+struct SearchStats {
+  int iterations = 0;        ///< rollouts backed up
+  int expansions = 0;        ///< edges simulated into new nodes
+  int rejected = 0;          ///< pushes rejected (start blocked, nothing moved, an object left)
+  int rollout_steps = 0;
+  long long simulated = 0;   ///< pushes run through physics (transition cache misses)
+  long long cache_hits = 0;  ///< transitions found in the cache
+  int grasp_evals = 0;       ///< states sent to the GPN
+  int grasp_cache_hits = 0;  ///< states whose grasp value was known
+  int push_evals = 0;        ///< states sent to the PPN
+  long long pushes_valued = 0;
+  int stalls = 0;            ///< selections that found every path pending
+  int nodes = 0;
+  int max_depth = 0;
+  bool early_stop = false;
+  double seconds = 0;
+};
+
+struct SearchResult {
+  bool found = false;        ///< a push was chosen
+  int child = -1;            ///< its node
+  PushCandidate push;
+  double score = 0;          ///< its final score
+  SearchStats stats;
+};
+
+class TreeSearch {
+ public:
+  TreeSearch(const SearchConfig& cfg, const SearchContext& ctx);
+  ~TreeSearch();
+
+  /// Searches from `root` (its observation and grasp evaluation given) and picks a push.
+  SearchResult run(const sim::State& root, std::shared_ptr<const sim::Observation> root_obs,
+                   const nets::GraspResult& root_grasp, uint64_t seed);
+
+  /// The tree of the last run (valid until the next).
+  const Tree& tree() const { return tree_; }
+  const SearchRules& rules() const { return *rules_; }
+  /// Sum of pending visits over the tree (0 after every run).
+  int outstandingVirtualLoss() const;
+
+ private:
+  struct Iteration;
+  enum class Select { Ok, Stall, Dead };
+  Select select(Iteration& it);
+  void worker(int thread, uint64_t seed);
+  void backup(Iteration& it, SearchStats& local);
+
+  SearchConfig cfg_;
+  SearchContext ctx_;
+  Method method_;
+  std::unique_ptr<SearchRules> rules_;
+  Tree tree_;
+  std::mutex mutex_;          // guards tree_ and the counters below
+  int started_ = 0;           // iterations selected
+  int done_iterations_ = 0;   // iterations backed up
+  bool stop_ = false;
+  bool early_stop_ = false;
+  uint64_t seed_ = 0;
+  SearchStats totals_;
+};
+
+}  // namespace engine

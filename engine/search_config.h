@@ -1,0 +1,56 @@
+// Configuration of the planners (method.md: plain MCTS IV-B, MORE IV-D, PPN alone) and of the
+// parallel search. Defaults are the paper's values; configs/paper.json repeats them.
+#pragma once
+
+#include <string>
+
+#include "engine/push_sampler.h"
+
+namespace engine {
+
+enum class Method { Mcts, More, Ppn };
+const char* methodName(Method m);
+/// "mcts", "more" or "ppn"; throws naming the text otherwise.
+Method parseMethod(const std::string& text);
+
+enum class VirtualLoss { Visits, Weighted };
+
+struct SearchConfig {
+  std::string method = "more";      ///< mcts | more | ppn
+  int budget = 50;                  ///< N_max: rollouts per decision, [1, 100000]
+  int threads = 1;                  ///< tree threads on one tree, [1, 256]
+  int pending = 1;                  ///< leaves a thread keeps waiting on evaluation, [1, 64]
+  std::string virtual_loss = "visits";  ///< visits (WU-UCT) | weighted (KataGo-style)
+  double virtual_loss_weight = 1.0; ///< weighted: virtual zero rewards per pending visit, [0, 100]
+
+  double grasp_threshold = 0.8;     ///< R_g*: graspable when max R exceeds it, [0, 2]
+  double reward_delta = 0.2;        ///< delta: terminal reward 1[max R > R_g*] + delta * max R
+  double discount = 0.5;            ///< gamma per level, (0, 1]
+  double eta = 1.2;                 ///< max reward of a terminal state (PPN values clip here)
+
+  // Plain MCTS (IV-B).
+  double mcts_c = 2.0;              ///< exploration constant of (1) while expanding, [0, 100]
+  int mcts_m = 10;                  ///< best-m rewards in Q (2) while expanding, [1, 1000]
+  int mcts_m_final = 1;             ///< best-m for the final choice, [1, 1000]
+  int mcts_depth = 4;               ///< max depth below the root, [1, 20]
+
+  // MORE (IV-D).
+  int more_m = 3;                   ///< best-m rewards in (3), [1, 1000]
+  int more_depth = 3;               ///< max depth below the root, [1, 20]
+
+  // Stopping rules.
+  bool early_stop = true;           ///< stop when a graspable node is expanded and its level is full
+  bool collection = false;          ///< collection mode: early stops only after min_rollouts
+  int min_rollouts = 50;            ///< collection mode's minimum, [0, 100000]
+
+  int action_cap = 16;              ///< actions per episode, [1, 1000]
+  int rollout_tries = 8;            ///< candidates tried per rollout step before it ends, [1, 1000]
+
+  PushSamplerConfig sampler;        ///< push candidates
+};
+
+/// The parsed forms, validated (throws naming the key).
+Method searchMethod(const SearchConfig& c);
+VirtualLoss searchVirtualLoss(const SearchConfig& c);
+
+}  // namespace engine

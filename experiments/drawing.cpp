@@ -1,0 +1,52 @@
+#include "experiments/drawing.h"
+
+#include <cmath>
+#include <opencv2/imgproc.hpp>
+
+namespace experiments {
+namespace {
+
+// cv::Point is (x = column, y = row).
+cv::Point2f toPoint(const sim::Workspace& ws, double x, double y) {
+  return {static_cast<float>((y - ws.y_min) / ws.resolution),
+          static_cast<float>((x - ws.x_min) / ws.resolution)};
+}
+
+}  // namespace
+
+void drawPush(std::vector<uint8_t>& rgb, int size, const sim::Workspace& ws, const sim::Push& p,
+              const uint8_t c[3]) {
+  cv::Mat img(size, size, CV_8UC3, rgb.data());
+  cv::arrowedLine(img, toPoint(ws, p.x0, p.y0), toPoint(ws, p.x1, p.y1),
+                  cv::Scalar(c[0], c[1], c[2]), 2, cv::LINE_AA, 0, 0.2);
+  cv::circle(img, toPoint(ws, p.x0, p.y0), 3, cv::Scalar(c[0], c[1], c[2]), -1, cv::LINE_AA);
+}
+
+void drawGrasp(std::vector<uint8_t>& rgb, int size, const sim::SimConfig& cfg,
+               const sim::Grasp& g, const uint8_t c[3]) {
+  const sim::Workspace& ws = cfg.workspace;
+  cv::Mat img(size, size, CV_8UC3, rgb.data());
+  const double off = cfg.gripper_opening / 2 + cfg.finger_thickness / 2;
+  const cv::Scalar colour(c[0], c[1], c[2]);
+  for (int side : {-1, 1}) {
+    const double fx = g.x + side * off * std::cos(g.theta);
+    const double fy = g.y + side * off * std::sin(g.theta);
+    // The pad's closing axis in image coordinates: world (cos, sin) -> (col, row) = (sin, cos).
+    const float angle_deg =
+        static_cast<float>(std::atan2(std::cos(g.theta), std::sin(g.theta)) * 180 / M_PI);
+    const cv::RotatedRect pad(toPoint(ws, fx, fy),
+                              cv::Size2f(static_cast<float>(cfg.finger_thickness / ws.resolution),
+                                         static_cast<float>(cfg.finger_width / ws.resolution)),
+                              angle_deg);
+    cv::Point2f pts[4];
+    pad.points(pts);
+    std::vector<cv::Point> poly(pts, pts + 4);
+    cv::polylines(img, poly, true, colour, 2, cv::LINE_AA);
+  }
+  cv::line(img, toPoint(ws, g.x - off * std::cos(g.theta), g.y - off * std::sin(g.theta)),
+           toPoint(ws, g.x + off * std::cos(g.theta), g.y + off * std::sin(g.theta)), colour, 1,
+           cv::LINE_AA);
+  cv::circle(img, toPoint(ws, g.x, g.y), 3, colour, -1, cv::LINE_AA);
+}
+
+}  // namespace experiments

@@ -1,0 +1,45 @@
+// Builds the evaluators a run asks for: the stand-ins (geometric grasp oracle, constant push
+// prior) or, once they land, the networks; behind the batching server or answered directly.
+#pragma once
+
+#include <cxxopts.hpp>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "experiments/config.h"
+#include "nets/batching_server.h"
+#include "nets/grasp_oracle.h"
+
+namespace experiments {
+
+struct EvalOptions {
+  std::string gpn = "oracle";    ///< "oracle" or a GPN checkpoint
+  std::string ppn = "constant";  ///< "constant" or a PPN checkpoint
+  std::string device = "cpu";    ///< cpu | cuda
+  std::string server = "auto";   ///< on | off | auto (on for networks, off for the oracle)
+  int server_threads = 1;        ///< server threads (one per device for networks)
+};
+
+class EvalStack {
+ public:
+  EvalStack(const Config& cfg, const EvalOptions& opts);
+  nets::AsyncEvaluator& gpn() { return *gpn_; }
+  nets::AsyncEvaluator& ppn() { return *ppn_; }
+  /// The server, when one is used (for its statistics), else nullptr.
+  nets::BatchingServer* server() { return server_.get(); }
+  std::string describe() const;
+
+ private:
+  std::unique_ptr<nets::OracleEvaluator> oracle_;
+  std::unique_ptr<nets::BatchingServer> server_;
+  std::unique_ptr<nets::DirectEvaluator> direct_;
+  nets::AsyncEvaluator* gpn_ = nullptr;
+  nets::AsyncEvaluator* ppn_ = nullptr;
+};
+
+/// Adds --gpn, --ppn, --device and --server.
+void addEvalOptions(cxxopts::Options& opts);
+EvalOptions evalOptions(const cxxopts::ParseResult& args);
+
+}  // namespace experiments

@@ -1,0 +1,39 @@
+// One planning set-up (worlds, renderer, caches, evaluators, planner) that runs episodes on
+// cases: shared by `solve`, `bench search` and `collect mcts`.
+#pragma once
+
+#include <memory>
+#include <nlohmann/json.hpp>
+
+#include "engine/episode.h"
+#include "engine/planner.h"
+#include "experiments/config.h"
+#include "experiments/eval_setup.h"
+#include "sim/renderer.h"
+#include "sim/sim_pool.h"
+
+namespace experiments {
+
+class Solver {
+ public:
+  Solver(const Config& cfg, EvalStack& evals);
+  /// One episode on `scene` (a simulated executor stands for the real scene).
+  engine::EpisodeResult solve(std::shared_ptr<const sim::Scene> scene, uint64_t seed,
+                              const engine::StepCallback& on_step = {});
+  const Config& config() const { return cfg_; }
+  const sim::Renderer& renderer() const { return renderer_; }
+  EvalStack& evals() { return evals_; }
+
+ private:
+  Config cfg_;
+  EvalStack& evals_;
+  sim::SimPool pool_;
+  sim::Renderer renderer_;
+};
+
+/// The JSON record of a plan and its outcome.
+nlohmann::json stepJson(const engine::StepRecord& r, const sim::Workspace& ws);
+/// Metrics of an episode (no steps).
+nlohmann::json episodeSummaryJson(const engine::EpisodeResult& e);
+
+}  // namespace experiments

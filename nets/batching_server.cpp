@@ -1,0 +1,158 @@
+#include "nets/batching_server.h"
+
+#include <algorithm>
+#include <stdexcept>
+
+namespace nets {
+
+BatchingServer::BatchingServer(std::vector<Evaluator*> backends, const ServerConfig& cfg)
+    : cfg_(cfg), backends_(std::move(backends)) {
+  if (backends_.empty()) throw std::invalid_argument("batching server: no backend");
+  if (cfg_.max_batch < 1 || cfg_.max_batch > 4096)
+    throw std::invalid_argument("batching server: max_batch must be in [1, 4096]");
+  if (cfg_.max_wait_ms < 0 || cfg_.max_wait_ms > 1000)
+    throw std::invalid_argument("batching server: max_wait_ms must be in [0, 1000]");
+  for (Evaluator* b : backends_) threads_.emplace_back([this, b] { serve(b); });
+}
+
+BatchingServer::~BatchingServer() {
+  {
+    std::lock_guard<std::mutex> lock(mutex_);
+    stop_ = true;
+  }
+  cv_.notify_all();
+  for (std::thread& t : threads_) t.join();
+}
+
+std::string BatchingServer::name() const {
+  return backends_.front()->name() + " (batched x" + std::to_string(backends_.size()) +
+         ", max " + std::to_string(cfg_.max_batch) + ")";
+}
+
+std::future<GraspResult> BatchingServer::submitGrasp(GraspQuery q) {
+  GraspJob job{std::move(q), {}, Clock::now()};
+  std::future<GraspResult> f = job.p.get_future();
+  {
+    std::lock_guard<std::mutex> lock(mutex_);
+    if (stop_) throw std::runtime_error("batching server: stopped");
+    grasps_.push_back(std::move(job));
+  }
+  cv_.notify_one();
+  return f;
+}
+
+std::future<std::vector<float>> BatchingServer::submitPushes(PushQuery q) {
+  PushJob job{std::move(q), {}, Clock::now()};
+  std::future<std::vector<float>> f = job.p.get_future();
+  {
+    std::lock_guard<std::mutex> lock(mutex_);
+    if (stop_) throw std::runtime_error("batching server: stopped");
+    pushes_.push_back(std::move(job));
+  }
+  cv_.notify_one();
+  return f;
+}
+
+void BatchingServer::serve(Evaluator* backend) {
+  const auto max_wait = std::chrono::duration_cast<Clock::duration>(
+      std::chrono::duration<double, std::milli>(cfg_.max_wait_ms));
+  const size_t max_batch = static_cast<size_t>(cfg_.max_batch);
+  for (;;) {
+    std::vector<GraspJob> gj;
+    std::vector<PushJob> pj;
+    {
+      std::unique_lock<std::mutex> lock(mutex_);
+      cv_.wait(lock, [&] { return stop_ || !grasps_.empty() || !pushes_.empty(); });
+      if (grasps_.empty() && pushes_.empty()) return;  // stopping, nothing left
+      // Serve the queue whose oldest query waited longest; wait for a full batch until its
+      // deadline.
+      const bool grasp_first =
+          !grasps_.empty() && (pushes_.empty() || grasps_.front().t <= pushes_.front().t);
+      const Clock::time_point deadline =
+          (grasp_first ? grasps_.front().t : pushes_.front().t) + max_wait;
+      cv_.wait_until(lock, deadline, [&] {
+        return stop_ || (grasp_first ? grasps_.size() : pushes_.size()) >= max_batch;
+      });
+      if (grasp_first) {
+        while (!grasps_.empty() && gj.size() < max_batch) {
+          gj.push_back(std::move(grasps_.front()));
+          grasps_.pop_front();
+        }
+      } else {
+        while (!pushes_.empty() && pj.size() < max_batch) {
+          pj.push_back(std::move(pushes_.front()));
+          pushes_.pop_front();
+        }
+      }
+      if (gj.empty() && pj.empty()) continue;  // another server thread took them
+    }
+    const Clock::time_point start = Clock::now();
+    double waited = 0;
+    uint64_t pushes = 0;
+    try {
+      if (!gj.empty()) {
+        std::vector<GraspQuery> qs;
+        for (GraspJob& j : gj) {
+          waited += std::chrono::duration<double>(start - j.t).count();
+          qs.push_back(std::move(j.q));
+        }
+        std::vector<GraspResult> rs = backend->evaluateGrasps(qs);
+        if (rs.size() != gj.size()) throw std::runtime_error("batching server: backend returned a wrong count");
+        for (size_t i = 0; i < gj.size(); ++i) gj[i].p.set_value(std::move(rs[i]));
+      } else {
+        std::vector<PushQuery> qs;
+        for (PushJob& j : pj) {
+          waited += std::chrono::duration<double>(start - j.t).count();
+          pushes += j.q.pushes.size();
+          qs.push_back(std::move(j.q));
+        }
+        std::vector<std::vector<float>> rs = backend->evaluatePushes(qs);
+        if (rs.size() != pj.size()) throw std::runtime_error("batching server: backend returned a wrong count");
+        for (size_t i = 0; i < pj.size(); ++i) pj[i].p.set_value(std::move(rs[i]));
+      }
+    } catch (...) {
+      // Every caller of the batch gets the error; the server keeps serving.
+      const std::exception_ptr e = std::current_exception();
+      for (GraspJob& j : gj) try { j.p.set_exception(e); } catch (const std::future_error&) {}
+      for (PushJob& j : pj) try { j.p.set_exception(e); } catch (const std::future_error&) {}
+    }
+    const double forward = std::chrono::duration<double>(Clock::now() - start).count();
+    std::lock_guard<std::mutex> lock(mutex_);
+    ++stats_.batches;
+    stats_.grasp_states += gj.size();
+    stats_.push_states += pj.size();
+    stats_.pushes += pushes;
+    stats_.max_batch_seen = std::max<uint64_t>(stats_.max_batch_seen, gj.size() + pj.size());
+    stats_.queue_wait_s += waited;
+    stats_.forward_s += forward;
+  }
+}
+
+std::vector<GraspResult> BatchingServer::evaluateGrasps(const std::vector<GraspQuery>& batch) {
+  std::vector<std::future<GraspResult>> fs;
+  for (const GraspQuery& q : batch) fs.push_back(submitGrasp(q));
+  std::vector<GraspResult> out;
+  for (auto& f : fs) out.push_back(f.get());
+  return out;
+}
+
+std::vector<std::vector<float>> BatchingServer::evaluatePushes(
+    const std::vector<PushQuery>& batch) {
+  std::vector<std::future<std::vector<float>>> fs;
+  for (const PushQuery& q : batch) fs.push_back(submitPushes(q));
+  std::vector<std::vector<float>> out;
+  for (auto& f : fs) out.push_back(f.get());
+  return out;
+}
+
+ServerStats BatchingServer::stats() const {
+  std::lock_guard<std::mutex> lock(mutex_);
+  return stats_;
+}
+
+void BatchingServer::resetStats() {
+  std::lock_guard<std::mutex> lock(mutex_);
+  stats_ = {};
+}
+
+}  // namespace nets

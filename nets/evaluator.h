@@ -1,0 +1,89 @@
+// The evaluation interface the search leans on: a batch of observations in, grasp results
+// (GPN) or push values (PPN) out. Behind it: the networks, the batching server, and the
+// stand-ins for tests (a geometric grasp oracle, a constant push prior).
+#pragma once
+
+#include <future>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "sim/observation.h"
+
+namespace nets {
+
+/// Grasp orientations of the GPN: angle index a means theta = 2 pi a / kGraspAngles.
+constexpr int kGraspAngles = 16;
+
+/// The grasp evaluation of one state.
+struct GraspQuery {
+  std::shared_ptr<const sim::Observation> obs;
+  bool want_map = false;  ///< also return the full [16, H, W] map
+};
+
+struct GraspResult {
+  float value = 0;   ///< max R over the target's pixels and the 16 orientations
+  int row = -1;      ///< pixel of the best grasp (row follows x, column y)
+  int col = -1;
+  int angle = -1;    ///< orientation index of the best grasp, [0, 16)
+  std::vector<float> map;  ///< [16][H][W] when requested, else empty
+};
+
+/// One push to value: its start pixel and its direction of motion in the image
+/// (atan2(d col, d row), i.e. atan2(dy, dx) in the world frame).
+struct PushPoint {
+  int row = 0, col = 0;
+  double angle = 0;
+};
+
+/// The PPN evaluation of many pushes of one state.
+struct PushQuery {
+  std::shared_ptr<const sim::Observation> obs;
+  std::vector<PushPoint> pushes;
+};
+
+/// A batched evaluator. Implementations say whether they may be called from several threads
+/// at once (the batching server may; a network backend is driven by one server thread).
+class Evaluator {
+ public:
+  virtual ~Evaluator() = default;
+  /// One result per query, in order.
+  virtual std::vector<GraspResult> evaluateGrasps(const std::vector<GraspQuery>& batch) = 0;
+  /// One vector of values (one per push, clipped to [0, eta]) per query, in order.
+  virtual std::vector<std::vector<float>> evaluatePushes(const std::vector<PushQuery>& batch) = 0;
+  /// A short description ("oracle", "gpn resnet18 w0.25 cuda fp16", ...).
+  virtual std::string name() const = 0;
+};
+
+/// The asynchronous face of an evaluator: many threads submit single queries and wait on
+/// futures. BatchingServer gathers them into batches; DirectEvaluator answers at once.
+class AsyncEvaluator {
+ public:
+  virtual ~AsyncEvaluator() = default;
+  virtual std::future<GraspResult> submitGrasp(GraspQuery q) = 0;
+  virtual std::future<std::vector<float>> submitPushes(PushQuery q) = 0;
+  virtual std::string name() const = 0;
+};
+
+/// Answers each query at once on the caller's thread with batches of one (the serial
+/// baseline). Safe from many threads only if the wrapped evaluator is.
+class DirectEvaluator : public AsyncEvaluator {
+ public:
+  explicit DirectEvaluator(Evaluator& e) : e_(e) {}
+  std::future<GraspResult> submitGrasp(GraspQuery q) override {
+    std::promise<GraspResult> p;
+    p.set_value(std::move(e_.evaluateGrasps({std::move(q)}).front()));
+    return p.get_future();
+  }
+  std::future<std::vector<float>> submitPushes(PushQuery q) override {
+    std::promise<std::vector<float>> p;
+    p.set_value(std::move(e_.evaluatePushes({std::move(q)}).front()));
+    return p.get_future();
+  }
+  std::string name() const override { return e_.name() + " (direct)"; }
+
+ private:
+  Evaluator& e_;
+};
+
+}  // namespace nets
