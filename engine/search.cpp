@@ -285,16 +285,24 @@ void TreeSearch::backup(Iteration& it, SearchStats& st) {
   }
   if (done_iterations_ >= cfg_.budget) stop_ = true;
   // Early stop: a graspable node was expanded and every node of its level below the same
-  // parent is expanded.
-  if (it.fresh && !it.rejected && leaf.graspable && cfg_.early_stop &&
-      (!cfg_.collection || done_iterations_ >= cfg_.min_rollouts)) {
-    const Node& p = tree_.node(leaf.parent);
-    bool full = true;
-    for (int c = p.first_child; c < p.first_child + p.num_children; ++c) {
-      const Node::Status s = tree_.node(c).status;
-      full = full && (s == Node::Status::Expanded || s == Node::Status::Invalid);
+  // parent is expanded (checked again on later backups, as siblings finish).
+  if (it.fresh && !it.rejected && leaf.graspable &&
+      std::find(graspable_parents_.begin(), graspable_parents_.end(), leaf.parent) ==
+          graspable_parents_.end())
+    graspable_parents_.push_back(leaf.parent);
+  if (cfg_.early_stop && (!cfg_.collection || done_iterations_ >= cfg_.min_rollouts)) {
+    for (int pi : graspable_parents_) {
+      const Node& p = tree_.node(pi);
+      bool full = true;
+      for (int c = p.first_child; full && c < p.first_child + p.num_children; ++c) {
+        const Node::Status s = tree_.node(c).status;
+        full = s == Node::Status::Expanded || s == Node::Status::Invalid;
+      }
+      if (full) {
+        stop_ = early_stop_ = true;
+        break;
+      }
     }
-    if (full) stop_ = early_stop_ = true;
   }
 }
 
@@ -489,6 +497,7 @@ SearchResult TreeSearch::run(const sim::State& root, std::shared_ptr<const sim::
   const long long misses0 = static_cast<long long>(ctx_.transitions->misses());
   const long long hits0 = static_cast<long long>(ctx_.transitions->hits());
   tree_.reset(root);
+  graspable_parents_.clear();
   started_ = done_iterations_ = 0;
   stop_ = early_stop_ = false;
   seed_ = seed;

@@ -122,6 +122,7 @@ class TreeSearch {
   int done_iterations_ = 0;   // iterations backed up
   bool stop_ = false;
   bool early_stop_ = false;
+  std::vector<int> graspable_parents_;  // nodes with a graspable expanded child
   uint64_t seed_ = 0;
   SearchStats totals_;
 };

@@ -89,6 +89,9 @@ void BatchingServer::serve(Evaluator* backend) {
     const Clock::time_point start = Clock::now();
     double waited = 0;
     uint64_t pushes = 0;
+    std::vector<GraspResult> grs;
+    std::vector<std::vector<float>> prs;
+    std::exception_ptr error;
     try {
       if (!gj.empty()) {
         std::vector<GraspQuery> qs;
@@ -96,9 +99,8 @@ void BatchingServer::serve(Evaluator* backend) {
           waited += std::chrono::duration<double>(start - j.t).count();
           qs.push_back(std::move(j.q));
         }
-        std::vector<GraspResult> rs = backend->evaluateGrasps(qs);
-        if (rs.size() != gj.size()) throw std::runtime_error("batching server: backend returned a wrong count");
-        for (size_t i = 0; i < gj.size(); ++i) gj[i].p.set_value(std::move(rs[i]));
+        grs = backend->evaluateGrasps(qs);
+        if (grs.size() != gj.size()) throw std::runtime_error("batching server: backend returned a wrong count");
       } else {
         std::vector<PushQuery> qs;
         for (PushJob& j : pj) {
@@ -106,25 +108,29 @@ void BatchingServer::serve(Evaluator* backend) {
           pushes += j.q.pushes.size();
           qs.push_back(std::move(j.q));
         }
-        std::vector<std::vector<float>> rs = backend->evaluatePushes(qs);
-        if (rs.size() != pj.size()) throw std::runtime_error("batching server: backend returned a wrong count");
-        for (size_t i = 0; i < pj.size(); ++i) pj[i].p.set_value(std::move(rs[i]));
+        prs = backend->evaluatePushes(qs);
+        if (prs.size() != pj.size()) throw std::runtime_error("batching server: backend returned a wrong count");
       }
     } catch (...) {
-      // Every caller of the batch gets the error; the server keeps serving.
-      const std::exception_ptr e = std::current_exception();
-      for (GraspJob& j : gj) try { j.p.set_exception(e); } catch (const std::future_error&) {}
-      for (PushJob& j : pj) try { j.p.set_exception(e); } catch (const std::future_error&) {}
+      error = std::current_exception();
     }
     const double forward = std::chrono::duration<double>(Clock::now() - start).count();
-    std::lock_guard<std::mutex> lock(mutex_);
-    ++stats_.batches;
-    stats_.grasp_states += gj.size();
-    stats_.push_states += pj.size();
-    stats_.pushes += pushes;
-    stats_.max_batch_seen = std::max<uint64_t>(stats_.max_batch_seen, gj.size() + pj.size());
-    stats_.queue_wait_s += waited;
-    stats_.forward_s += forward;
+    {
+      // The statistics first, so that a caller holding its result sees its batch counted.
+      std::lock_guard<std::mutex> lock(mutex_);
+      ++stats_.batches;
+      stats_.grasp_states += gj.size();
+      stats_.push_states += pj.size();
+      stats_.pushes += pushes;
+      stats_.max_batch_seen = std::max<uint64_t>(stats_.max_batch_seen, gj.size() + pj.size());
+      stats_.queue_wait_s += waited;
+      stats_.forward_s += forward;
+    }
+    // Every caller of a failed batch gets the error; the server keeps serving.
+    for (size_t i = 0; i < gj.size(); ++i)
+      error ? gj[i].p.set_exception(error) : gj[i].p.set_value(std::move(grs[i]));
+    for (size_t i = 0; i < pj.size(); ++i)
+      error ? pj[i].p.set_exception(error) : pj[i].p.set_value(std::move(prs[i]));
   }
 }
 

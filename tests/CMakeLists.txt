@@ -4,10 +4,14 @@ include(GoogleTest)
 add_executable(moretree_tests
   test_paths.cpp
   engine/push_sampler_test.cpp
+  engine/search_test.cpp
+  engine/tree_test.cpp
   engine/transition_cache_test.cpp
   experiments/cli_test.cpp
   experiments/config_test.cpp
   experiments/png_io_test.cpp
+  nets/batching_server_test.cpp
+  nets/grasp_oracle_test.cpp
   sim/case_generator_test.cpp
   sim/grasp_check_test.cpp
   sim/renderer_test.cpp

@@ -1,0 +1,181 @@
+#include "engine/search.h"
+
+#include <gtest/gtest.h>
+
+#include "engine/episode.h"
+#include "engine/planner.h"
+#include "nets/batching_server.h"
+#include "nets/grasp_oracle.h"
+#include "robot/sim_executor.h"
+#include "tests/sim/test_scenes.h"
+
+namespace engine {
+namespace {
+
+using sim::ShapeType;
+using sim::testing::object;
+
+// A planning set-up over the geometric oracle.
+struct Rig {
+  explicit Rig(SearchConfig c, bool batched = false)
+      : cfg(c), pool(c.threads, sim::SimConfig{}), renderer(sim::Workspace{}), direct(oracle) {
+    if (batched) server = std::make_unique<nets::BatchingServer>(
+                     std::vector<nets::Evaluator*>{&oracle}, nets::ServerConfig{16, 1.0});
+    ctx.pool = &pool;
+    ctx.renderer = &renderer;
+    ctx.gpn = ctx.ppn = server ? static_cast<nets::AsyncEvaluator*>(server.get()) : &direct;
+    ctx.transitions = &transitions;
+    ctx.grasps = &grasps;
+  }
+  SearchConfig cfg;
+  sim::SimPool pool;
+  sim::Renderer renderer;
+  nets::OracleEvaluator oracle;
+  nets::DirectEvaluator direct;
+  std::unique_ptr<nets::BatchingServer> server;
+  TransitionCache transitions;
+  GraspCache grasps;
+  SearchContext ctx;
+};
+
+// The target cube blocked on -x, +x and +y by cubes; -y is free. No grasp exists until the
+// +y cube is pushed aside.
+std::shared_ptr<const sim::Scene> blockedCase() {
+  return sim::testing::scene({object(ShapeType::Cube, 0.50, 0.0),
+                              object(ShapeType::Cube, 0.454, 0.0),
+                              object(ShapeType::Cube, 0.546, 0.0),
+                              object(ShapeType::Cube, 0.50, 0.046)});
+}
+
+SearchConfig config(const char* method, int budget, int threads = 1) {
+  SearchConfig c;
+  c.method = method;
+  c.budget = budget;
+  c.threads = threads;
+  return c;
+}
+
+TEST(Search, SingleCubeIsGraspedAtOnce) {
+  for (const char* m : {"mcts", "more", "ppn"}) {
+    Rig rig(config(m, 10));
+    robot::SimExecutor exec(sim::testing::scene({object(ShapeType::Cube, 0.5, 0.0)}),
+                            sim::SimConfig{});
+    auto planner = makePlanner(rig.cfg, rig.ctx, 7);
+    const EpisodeResult ep = runEpisode(*planner, exec, 16);
+    EXPECT_TRUE(ep.success) << m;
+    EXPECT_EQ(ep.actions, 1) << m;
+    EXPECT_EQ(ep.pushes, 0) << m;
+    EXPECT_EQ(ep.end, "retrieved");
+  }
+}
+
+TEST(Search, BlockedTargetIsFreedByTheFirstPush) {
+  for (const char* m : {"mcts", "more"}) {
+    Rig rig(config(m, 50));
+    robot::SimExecutor exec(blockedCase(), sim::SimConfig{});
+    const robot::Observed before = exec.observe();
+    ASSERT_LT(rig.oracle.evaluate(before.image, false).value, 0.8) << "the case is not blocked";
+    auto planner = makePlanner(rig.cfg, rig.ctx, 3);
+    const Plan p = planner->plan(before);
+    ASSERT_EQ(p.action.kind, robot::Action::Kind::Push) << m;
+    const robot::Outcome o = exec.execute(p.action);
+    ASSERT_TRUE(o.executed);
+    const robot::Observed after = exec.observe();
+    const nets::GraspResult g = rig.oracle.evaluate(after.image, false);
+    EXPECT_GT(g.value, 0.8) << m << ": the chosen push did not free the target";
+    // And the physics grasp of the oracle's best pose holds it.
+    const robot::Outcome grasp = exec.execute(
+        {robot::Action::Kind::Grasp, {}, graspFromResult(g, sim::Workspace{})});
+    EXPECT_TRUE(grasp.target_held) << m;
+  }
+}
+
+TEST(Search, VirtualLossReturnsToZero) {
+  for (const char* vl : {"visits", "weighted"})
+    for (const char* m : {"mcts", "more"}) {
+      SearchConfig c = config(m, 24, 3);
+      c.pending = 2;
+      c.virtual_loss = vl;
+      Rig rig(c, true);
+      robot::SimExecutor exec(blockedCase(), sim::SimConfig{});
+      const robot::Observed o = exec.observe();
+      TreeSearch search(c, rig.ctx);
+      const auto obs = std::make_shared<const sim::Observation>(o.image);
+      const nets::GraspResult g = rig.oracle.evaluate(o.image, false);
+      const SearchResult r = search.run(o.state, obs, g, 11);
+      EXPECT_TRUE(r.found);
+      EXPECT_EQ(search.outstandingVirtualLoss(), 0) << m << " " << vl;
+      EXPECT_GE(r.stats.iterations, 1);
+      EXPECT_LE(r.stats.iterations, c.budget);
+      // N(s) of the root is the number of rollouts backed up.
+      EXPECT_EQ(search.tree().node(0).node_visits, r.stats.iterations);
+    }
+}
+
+TEST(Search, OneThreadAndASeedRepeatExactly) {
+  for (const char* m : {"mcts", "more"}) {
+    std::vector<std::vector<double>> runs;
+    for (int k = 0; k < 2; ++k) {
+      Rig rig(config(m, 20));
+      robot::SimExecutor exec(blockedCase(), sim::SimConfig{});
+      auto planner = makePlanner(rig.cfg, rig.ctx, 5);
+      std::vector<double> seq;
+      runEpisode(*planner, exec, 4, [&](const StepRecord& r, const robot::Observed&, const Planner&) {
+        const robot::Action& a = r.plan.action;
+        seq.insert(seq.end(), {double(a.kind == robot::Action::Kind::Push), a.push.x0, a.push.y0,
+                               a.push.x1, a.push.y1, a.grasp.x, a.grasp.y, a.grasp.theta,
+                               double(r.plan.stats.search.iterations)});
+      });
+      runs.push_back(seq);
+    }
+    ASSERT_FALSE(runs[0].empty());
+    EXPECT_EQ(runs[0], runs[1]) << m;
+  }
+}
+
+TEST(Search, ThreadsShareOneTreeAndStayWithinBudget) {
+  SearchConfig c = config("mcts", 40, 4);
+  c.pending = 3;
+  c.early_stop = false;
+  Rig rig(c, true);
+  robot::SimExecutor exec(blockedCase(), sim::SimConfig{});
+  const robot::Observed o = exec.observe();
+  TreeSearch search(c, rig.ctx);
+  const SearchResult r = search.run(o.state, std::make_shared<const sim::Observation>(o.image),
+                                    rig.oracle.evaluate(o.image, false), 2);
+  EXPECT_EQ(r.stats.iterations, 40);
+  EXPECT_EQ(search.outstandingVirtualLoss(), 0);
+  EXPECT_GT(rig.server->stats().meanBatch(), 1.0);  // pending leaves of 4 threads batch up
+  // Every backed-up visit of a root child is one rollout.
+  int visits = 0;
+  const Node& root = search.tree().node(0);
+  for (int ch = root.first_child; ch < root.first_child + root.num_children; ++ch)
+    visits += search.tree().node(ch).visits;
+  EXPECT_EQ(visits, 40);
+}
+
+TEST(Search, EarlyStopInCollectionModeWaitsForTheMinimum) {
+  SearchConfig c = config("mcts", 300);
+  c.collection = true;
+  c.min_rollouts = 50;
+  Rig rig(c);
+  robot::SimExecutor exec(blockedCase(), sim::SimConfig{});
+  const robot::Observed o = exec.observe();
+  TreeSearch search(c, rig.ctx);
+  const SearchResult r = search.run(o.state, std::make_shared<const sim::Observation>(o.image),
+                                    rig.oracle.evaluate(o.image, false), 2);
+  EXPECT_GE(r.stats.iterations, 50);
+  EXPECT_LT(r.stats.iterations, 300);
+  EXPECT_TRUE(r.stats.early_stop);
+}
+
+TEST(SearchConfig, NamesAreChecked) {
+  SearchConfig c;
+  c.method = "greedy";
+  EXPECT_THROW(searchMethod(c), std::invalid_argument);
+  c.virtual_loss = "none";
+  EXPECT_THROW(searchVirtualLoss(c), std::invalid_argument);
+}
+
+}  // namespace
+}  // namespace engine
