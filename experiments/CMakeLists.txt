@@ -1,6 +1,7 @@
 # The `moretree` subcommands (one file each), the configuration, and the program.
 add_library(more_experiments STATIC
   cli.cpp
+  cmd_bench.cpp
   cmd_cases.cpp
   cmd_config.cpp
   cmd_demo.cpp

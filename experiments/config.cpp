@@ -114,6 +114,7 @@ std::vector<Field> fields(Config& c) {
   i("server.max_batch", c.server.max_batch, 1, 4096, "states per forward pass");
   d("server.max_wait_ms", c.server.max_wait_ms, 0, 1000, false, "wait for a fuller batch after the first query, ms");
   i("oracle.stride", c.oracle.stride, 1, 16, "grasp oracle: centres on every n-th target pixel");
+  i("oracle.safety_px", c.oracle.safety_px, 0, 10, "grasp oracle: pads inflated by this before the collision check, px");
   i("oracle.margin_px", c.oracle.margin_px, 0, 20, "grasp oracle: clearance of the higher value, px");
   d("oracle.push_value", c.oracle.push_value, 0, 10, false, "constant PPN stand-in: every push's value");
   return f;

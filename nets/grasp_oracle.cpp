@@ -11,13 +11,14 @@ constexpr double kPi = 3.14159265358979323846;
 
 OracleEvaluator::OracleEvaluator(const OracleConfig& cfg) : cfg_(cfg) {
   if (cfg.resolution <= 0 || cfg.opening <= 0 || cfg.finger_thickness <= 0 ||
-      cfg.finger_width <= 0 || cfg.stride < 1 || cfg.margin_px < 0)
+      cfg.finger_width <= 0 || cfg.stride < 1 || cfg.margin_px < 0 || cfg.safety_px < 0)
     throw std::invalid_argument("oracle: resolution, opening, finger sizes and stride must be positive");
-  const double in = cfg.opening / 2 / cfg.resolution;
-  const double out = in + cfg.finger_thickness / cfg.resolution;
-  const double half_w = cfg.finger_width / 2 / cfg.resolution;
+  const double sp = cfg.safety_px;
+  const double in = cfg.opening / 2 / cfg.resolution - sp;
+  const double out = in + cfg.finger_thickness / cfg.resolution + 2 * sp;
+  const double half_w = cfg.finger_width / 2 / cfg.resolution + sp;
   const double m = cfg.margin_px;
-  centre_tolerance_ = half_w / 2;
+  centre_tolerance_ = cfg.finger_width / 4 / cfg.resolution;
   const int reach = static_cast<int>(std::ceil(std::hypot(out + m, half_w + m))) + 1;
   masks_.resize(kGraspAngles);
   for (int a = 0; a < kGraspAngles; ++a) {

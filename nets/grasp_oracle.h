@@ -14,7 +14,9 @@ struct OracleConfig {
   double finger_width = 0.022;      ///< across the closing axis
   double grasp_depth = 0.04;        ///< fingertips go this far below the target's top
   int stride = 2;                   ///< grasp centres on every n-th target pixel (1 for maps)
-  int margin_px = 2;                ///< clearance that earns the higher value
+  int safety_px = 1;                ///< pads are inflated by this much before the hard check
+                                    ///< (renders sample pixel centres: an edge may hide in a pixel)
+  int margin_px = 2;                ///< further clearance that earns the higher value
   double push_value = 0.5;          ///< the constant prior of every push, [0, eta]
 };
 

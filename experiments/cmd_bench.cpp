@@ -1,0 +1,138 @@
+// `moretree bench search`: the planners' throughput and solution quality over a set of cases,
+// for each method x budget x thread count: iterations/s, simulated pushes/s, evaluations/s,
+// mean batch size, planning time per decision and actions per case, as a table and JSON.
+#include <spdlog/spdlog.h>
+
+#include <cstdio>
+
+#include "experiments/cli.h"
+#include "experiments/commands.h"
+#include "experiments/solver.h"
+
+namespace experiments {
+
+std::shared_ptr<const sim::Scene> caseOrGenerated(const std::string& file, const Config& cfg);
+
+namespace {
+
+using nlohmann::json;
+
+std::vector<std::string> splitList(const std::string& text) {
+  std::vector<std::string> out;
+  size_t start = 0;
+  while (start <= text.size()) {
+    const size_t comma = text.find(',', start);
+    const std::string item = text.substr(start, comma == std::string::npos ? std::string::npos : comma - start);
+    if (!item.empty()) out.push_back(item);
+    if (comma == std::string::npos) break;
+    start = comma + 1;
+  }
+  return out;
+}
+
+int benchSearch(int argc, char** argv) {
+  cxxopts::Options opts("moretree bench search",
+                        "Throughput and quality of the planners over a folder of cases");
+  opts.add_options()("method", "methods, comma-separated (mcts, more, ppn)",
+                     cxxopts::value<std::string>()->default_value("mcts,more"))
+      ("budget", "budgets, comma-separated", cxxopts::value<std::string>()->default_value("10,50"))
+      ("threads", "thread counts, comma-separated", cxxopts::value<std::string>()->default_value("1,2"))
+      ("pending", "leaves pending per thread (default: search.pending)", cxxopts::value<int>())
+      ("cases", "folder of case files", cxxopts::value<std::string>()->default_value("data/cases"))
+      ("limit", "use at most this many cases (0: all)", cxxopts::value<int>()->default_value("0"))
+      ("out", "JSON results", cxxopts::value<std::string>()->default_value("runs/bench_search.json"));
+  addEvalOptions(opts);
+  addCommonOptions(opts);
+  cxxopts::ParseResult args;
+  if (!parseOrHelp(opts, argc, argv, args)) return 0;
+  Config base = resolveConfig(args);
+  if (args.count("pending")) base.search.pending = args["pending"].as<int>();
+  if (base.search.pending < 1 || base.search.pending > 64)
+    throw std::invalid_argument("--pending: expected 1..64");
+  const std::vector<std::string> methods = splitList(args["method"].as<std::string>());
+  for (const std::string& m : methods) engine::parseMethod(m);
+  const std::vector<int> budgets = parseIntList(args["budget"].as<std::string>(), "--budget");
+  const std::vector<int> threads = parseIntList(args["threads"].as<std::string>(), "--threads");
+  std::vector<std::string> files = sim::listCaseFiles(args["cases"].as<std::string>());
+  const int limit = args["limit"].as<int>();
+  if (limit > 0 && static_cast<int>(files.size()) > limit) files.resize(limit);
+  if (files.empty()) throw std::invalid_argument("--cases: no case files in " + args["cases"].as<std::string>());
+  std::vector<std::shared_ptr<const sim::Scene>> scenes;
+  for (const std::string& f : files) scenes.push_back(caseOrGenerated(f, base));
+  const EvalOptions eo = evalOptions(args);
+
+  json rows = json::array();
+  std::printf("%-5s %6s %7s %5s %9s %10s %11s %11s %10s %8s %8s %8s\n", "method", "budget",
+              "threads", "cases", "decisions", "plan s/dec", "iter/s", "sim push/s", "evals/s",
+              "batch", "actions", "success");
+  for (const std::string& method : methods)
+    for (int budget : budgets)
+      for (int t : threads) {
+        Config cfg = base;
+        cfg.search.method = method;
+        cfg.search.budget = budget;
+        cfg.search.threads = t;
+        if (t < 1 || t > 256) throw std::invalid_argument("--threads: expected 1..256");
+        EvalStack evals(cfg, eo);
+        Solver solver(cfg, evals);
+        double plan_s = 0;
+        long long decisions = 0, iterations = 0, simulated = 0, evals_n = 0;
+        int actions = 0, successes = 0;
+        json per_case = json::array();
+        for (const auto& scene : scenes) {
+          const engine::EpisodeResult ep = solver.solve(scene, cfg.seed);
+          plan_s += ep.planning_seconds;
+          decisions += static_cast<long long>(ep.steps.size());
+          iterations += ep.iterations;
+          simulated += ep.simulated;
+          evals_n += ep.grasp_evals + ep.push_evals;
+          actions += ep.actions;
+          successes += ep.success;
+          json c = episodeSummaryJson(ep);
+          c["case"] = scene->name;
+          per_case.push_back(c);
+        }
+        const double batch = evals.server() ? evals.server()->stats().meanBatch() : 1.0;
+        const double apc = successes ? static_cast<double>(actions) / successes : 0.0;
+        json row = {{"method", method},
+                    {"budget", budget},
+                    {"threads", t},
+                    {"pending", cfg.search.pending},
+                    {"evaluator", evals.describe()},
+                    {"cases", scenes.size()},
+                    {"decisions", decisions},
+                    {"planning_seconds", plan_s},
+                    {"planning_seconds_per_decision", decisions ? plan_s / decisions : 0.0},
+                    {"planning_seconds_per_case", plan_s / scenes.size()},
+                    {"iterations_per_s", plan_s > 0 ? iterations / plan_s : 0.0},
+                    {"simulated_pushes_per_s", plan_s > 0 ? simulated / plan_s : 0.0},
+                    {"evaluations_per_s", plan_s > 0 ? evals_n / plan_s : 0.0},
+                    {"mean_batch", batch},
+                    {"actions_per_case", apc},
+                    {"completion", static_cast<double>(successes) / scenes.size()},
+                    {"per_case", per_case}};
+        rows.push_back(row);
+        std::printf("%-5s %6d %7d %5zu %9lld %10.3f %11.1f %11.1f %10.1f %8.2f %8.2f %7.0f%%\n",
+                    method.c_str(), budget, t, scenes.size(), decisions,
+                    decisions ? plan_s / decisions : 0.0, plan_s > 0 ? iterations / plan_s : 0.0,
+                    plan_s > 0 ? simulated / plan_s : 0.0, plan_s > 0 ? evals_n / plan_s : 0.0,
+                    batch, apc, 100.0 * successes / scenes.size());
+        std::fflush(stdout);
+      }
+  const std::string out = args["out"].as<std::string>();
+  const auto slash = out.find_last_of('/');
+  if (slash != std::string::npos) makeOutputDir(out.substr(0, slash));
+  json doc = {{"benchmark", "search"}, {"rows", rows}};
+  writeText(out, doc.dump(2) + "\n");
+  std::printf("results in %s\n", out.c_str());
+  return 0;
+}
+
+}  // namespace
+
+int runBench(int argc, char** argv) {
+  return dispatchVerbs("bench", {{"search", "planners: throughput and quality over cases", benchSearch}},
+                       argc, argv);
+}
+
+}  // namespace experiments
