@@ -4,6 +4,7 @@ add_library(more_engine STATIC
   episode.cpp
   planner.cpp
   push_sampler.cpp
+  recording.cpp
   search.cpp
   transition_cache.cpp
   tree.cpp)

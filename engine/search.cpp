@@ -155,6 +155,7 @@ struct TreeSearch::Iteration {
   int leaf = -1;
   bool fresh = false;         // the leaf is new: simulate its push
   bool rejected = false;
+  Node::Reject reason = Node::Reject::None;
   sim::State from;            // the parent's state (fresh leaves)
   sim::Push push;
   int depth = 0;              // depth of the current rollout state
@@ -264,6 +265,7 @@ void TreeSearch::backup(Iteration& it, SearchStats& st) {
   if (it.rejected) {
     // A rejected push frees its slot of the budget.
     leaf.status = Node::Status::Invalid;
+    leaf.reject = it.reason;
     ++st.rejected;
     --started_;
   }
@@ -377,6 +379,8 @@ void TreeSearch::worker(int thread, uint64_t seed) {
       auto t = ctx_.transitions->get(it.from, it.push, world);
       if (rejected(*t)) {
         it.rejected = true;
+        it.reason = t->report.moved.empty() && !t->report.start_blocked ? Node::Reject::NoMotion
+                                                                         : Node::Reject::Invalid;
         continue;
       }
       it.state = t->next;

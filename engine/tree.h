@@ -46,6 +46,7 @@ struct Node {
   // The node.
   int depth = 0;
   Status status = Status::Unexpanded;
+  enum class Reject : uint8_t { None, NoMotion, Invalid } reject = Reject::None;  ///< why Invalid
   bool terminal = false;        ///< graspable, dead end, or at max depth
   bool graspable = false;       ///< max R > R_g*
   float reward = 0;             ///< terminal reward of this state (when terminal)

@@ -3,6 +3,7 @@ add_library(more_experiments STATIC
   cli.cpp
   cmd_bench.cpp
   cmd_cases.cpp
+  cmd_collect.cpp
   cmd_config.cpp
   cmd_demo.cpp
   cmd_info.cpp

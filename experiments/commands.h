@@ -19,6 +19,7 @@ int runInfo(int argc, char** argv);   // cmd_info.cpp
 int runConfig(int argc, char** argv); // cmd_config.cpp
 int runSolve(int argc, char** argv);  // cmd_solve.cpp
 int runBench(int argc, char** argv);  // cmd_bench.cpp
+int runCollect(int argc, char** argv); // cmd_collect.cpp
 
 /// Every subcommand, in the order `moretree --help` lists them.
 const std::vector<Command>& commands();

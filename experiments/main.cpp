@@ -16,6 +16,7 @@ const std::vector<Command>& commands() {
   static const std::vector<Command> list = {
       {"demo", "the main job: generate a case, push in it, write the renders", runDemo},
       {"solve", "one episode on a case: mcts | more | ppn", runSolve},
+      {"collect", "training data: mcts", runCollect},
       {"bench", "benchmarks: search", runBench},
       {"sim", "simulator: render | push | bench", runSim},
       {"cases", "cases: generate | check", runCases},

@@ -4,6 +4,7 @@ include(GoogleTest)
 add_executable(moretree_tests
   test_paths.cpp
   engine/push_sampler_test.cpp
+  engine/recording_test.cpp
   engine/search_test.cpp
   engine/tree_test.cpp
   engine/transition_cache_test.cpp
@@ -12,6 +13,7 @@ add_executable(moretree_tests
   experiments/png_io_test.cpp
   nets/batching_server_test.cpp
   nets/grasp_oracle_test.cpp
+  nets/push_data_test.cpp
   sim/case_generator_test.cpp
   sim/grasp_check_test.cpp
   sim/renderer_test.cpp
@@ -52,6 +54,20 @@ set_tests_properties(cli.sim_bench PROPERTIES PASS_REGULAR_EXPRESSION "pushes/s"
 add_test(NAME cli.cases_generate COMMAND ${MT} cases generate --count 2 --seed 5 --objects 5-7 --out ${RUNS}/cases)
 add_test(NAME cli.bad_case COMMAND ${MT} sim render --case ${PROJECT_SOURCE_DIR}/tests/sim/data/bad_shape.txt --out ${RUNS}/bad)
 set_tests_properties(cli.bad_case PROPERTIES PASS_REGULAR_EXPRESSION "bad_shape.txt:2: field shape: unknown shape 'sphere.urdf'")
+
+add_test(NAME cli.solve COMMAND ${MT} solve --case ${PROJECT_SOURCE_DIR}/data/cases/case001.txt --method more --budget 20 --threads 2 --out ${RUNS}/solve)
+set_tests_properties(cli.solve PROPERTIES PASS_REGULAR_EXPRESSION "solve case001: more-20, 2 thread.*retrieved")
+add_test(NAME cli.solve_files COMMAND ${CMAKE_COMMAND} -E cat ${RUNS}/solve/episode.json ${RUNS}/solve/step1_tree.dot)
+set_tests_properties(cli.solve_files PROPERTIES DEPENDS cli.solve PASS_REGULAR_EXPRESSION "\"steps\".*digraph tree")
+add_test(NAME cli.solve_bad_method COMMAND ${MT} solve --method greedy --out ${RUNS}/bad_solve)
+set_tests_properties(cli.solve_bad_method PROPERTIES PASS_REGULAR_EXPRESSION "expected mcts, more or ppn, got 'greedy'")
+add_test(NAME cli.bench_search COMMAND ${MT} bench search --cases ${PROJECT_SOURCE_DIR}/data/cases --limit 2 --budget 5 --threads 1,2 --server on --out ${RUNS}/bench_search.json)
+set_tests_properties(cli.bench_search PROPERTIES PASS_REGULAR_EXPRESSION "iter/s.*more +5 +2")
+add_test(NAME cli.collect_clean COMMAND ${CMAKE_COMMAND} -E remove_directory ${RUNS}/collect)
+add_test(NAME cli.collect_mcts COMMAND ${MT} collect mcts --scenes 2 --budget 20 --targets 2 --out ${RUNS}/collect)
+set_tests_properties(cli.collect_mcts PROPERTIES DEPENDS cli.collect_clean PASS_REGULAR_EXPRESSION "2 scenes \\(0 already there\\)")
+add_test(NAME cli.collect_mcts_resume COMMAND ${MT} collect mcts --scenes 3 --budget 20 --targets 2 --out ${RUNS}/collect)
+set_tests_properties(cli.collect_mcts_resume PROPERTIES DEPENDS cli.collect_mcts PASS_REGULAR_EXPRESSION "3 scenes \\(2 already there\\)")
 
 # `ctest -L integration` selects the runs of the program, `-L unit` the GoogleTest suite.
 get_property(MORE_CLI_TESTS DIRECTORY PROPERTY TESTS)

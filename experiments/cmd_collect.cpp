@@ -1,0 +1,164 @@
+// `moretree collect mcts`: System 2 makes the data System 1 learns from. Generated scenes are
+// solved with plain MCTS in collection mode (budget 300, early stops only after 50 rollouts);
+// every tree of every step leaves its labelled pushes. Each arrangement is solved again with
+// other objects as the target (random-target augmentation). One shard per scene, written
+// atomically, so an interrupted run resumes where it stopped.
+#include <spdlog/spdlog.h>
+
+#include <atomic>
+#include <chrono>
+#include <cstdio>
+#include <filesystem>
+#include <mutex>
+#include <random>
+#include <thread>
+
+#include "engine/recording.h"
+#include "experiments/cli.h"
+#include "experiments/commands.h"
+#include "experiments/solver.h"
+#include "sim/case_generator.h"
+
+namespace experiments {
+namespace {
+
+using nlohmann::json;
+
+/// The scene with object `target` moved to index 0 (the target).
+std::shared_ptr<const sim::Scene> withTarget(const sim::Scene& s, int target) {
+  auto out = std::make_shared<sim::Scene>(s);
+  std::swap(out->objects[0], out->objects[target]);
+  out->name = s.name + "-target" + std::to_string(target);
+  return out;
+}
+
+void progress(int done, int total, long long records, double secs) {
+  const int width = 30;
+  const int filled = total ? width * done / total : width;
+  std::string bar(filled, '=');
+  bar.resize(width, ' ');
+  const double eta = done ? secs / done * (total - done) : 0.0;
+  std::fprintf(stderr, "\r[%s] %d/%d scenes, %lld transitions, %.0f s, ETA %.0f s ", bar.c_str(),
+               done, total, records, secs, eta);
+  std::fflush(stderr);
+}
+
+int collectMcts(int argc, char** argv) {
+  cxxopts::Options opts("moretree collect mcts",
+                        "Solve generated scenes with plain MCTS and record the labelled pushes "
+                        "of every tree (PPN training data)");
+  opts.add_options()("scenes", "scenes to generate and solve", cxxopts::value<int>()->default_value("10"))
+      ("budget", "MCTS budget per decision", cxxopts::value<int>()->default_value("300"))
+      ("targets", "targets per arrangement (1 = no augmentation)", cxxopts::value<int>()->default_value("2"))
+      ("workers", "scenes solved at once (0: one per core)", cxxopts::value<int>()->default_value("0"))
+      ("out", "output folder (resumable)", cxxopts::value<std::string>()->default_value("runs/collect_mcts"));
+  addEvalOptions(opts);
+  addCommonOptions(opts);
+  cxxopts::ParseResult args;
+  if (!parseOrHelp(opts, argc, argv, args)) return 0;
+  Config cfg = resolveConfig(args);
+  const int scenes = args["scenes"].as<int>();
+  const int targets = args["targets"].as<int>();
+  if (scenes < 1 || scenes > 1000000) throw std::invalid_argument("--scenes: expected 1..1000000");
+  if (targets < 1 || targets > 30) throw std::invalid_argument("--targets: expected 1..30");
+  cfg.search.method = "mcts";
+  cfg.search.budget = args["budget"].as<int>();
+  if (cfg.search.budget < 1 || cfg.search.budget > 100000)
+    throw std::invalid_argument("--budget: expected 1..100000");
+  cfg.search.collection = true;
+  cfg.search.threads = 1;  // one scene per core instead
+  int workers = args["workers"].as<int>();
+  if (workers <= 0) workers = std::max(1u, std::thread::hardware_concurrency());
+  workers = std::min(workers, scenes);
+  const std::string out = args["out"].as<std::string>();
+  makeOutputDir(out);
+  writeResolvedConfig(cfg, out);
+  const EvalOptions eo = evalOptions(args);
+
+  std::atomic<int> next{0}, done{0}, skipped{0};
+  std::atomic<long long> records{0}, episodes{0}, retrieved{0};
+  std::mutex error_mutex;
+  std::string first_error;
+  const auto t0 = std::chrono::steady_clock::now();
+  auto elapsed = [&] {
+    return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  };
+  auto work = [&] {
+    try {
+      EvalStack evals(cfg, eo);
+      Solver solver(cfg, evals);
+      for (;;) {
+        const int i = next++;
+        if (i >= scenes) break;
+        char name[64];
+        std::snprintf(name, sizeof name, "/scene_%05d.shard", i);
+        const std::string path = out + name;
+        if (std::filesystem::exists(path)) {
+          ++skipped, ++done;
+          continue;
+        }
+        sim::Scene scene = sim::generateCase(cfg.seed, i, cfg.cases, cfg.sim).scene;
+        scene.name = "scene" + std::to_string(i);
+        // The original target, then others drawn without repetition.
+        std::vector<int> order(scene.objects.size());
+        for (size_t k = 0; k < order.size(); ++k) order[k] = static_cast<int>(k);
+        std::mt19937_64 rng(cfg.seed * 1000003ULL + static_cast<uint64_t>(i));
+        std::shuffle(order.begin() + 1, order.end(), rng);
+        std::vector<nets::PushRecord> recs;
+        for (int k = 0; k < std::min<int>(targets, order.size()); ++k) {
+          const auto s = withTarget(scene, order[k]);
+          const engine::EpisodeResult ep = solver.solve(
+              s, cfg.seed + static_cast<uint64_t>(i) * 7919 + k,
+              [&](const engine::StepRecord&, const robot::Observed&, const engine::Planner& p) {
+                if (const engine::Tree* t = p.lastTree()) {
+                  auto r = engine::recordTree(*t, *p.rules(), solver.renderer(), i, order[k]);
+                  recs.insert(recs.end(), std::make_move_iterator(r.begin()),
+                              std::make_move_iterator(r.end()));
+                }
+              });
+          ++episodes;
+          retrieved += ep.success;
+        }
+        nets::writePushShard(path, cfg.sim.workspace.size, recs);
+        records += static_cast<long long>(recs.size());
+        progress(++done, scenes, records, elapsed());
+      }
+    } catch (const std::exception& e) {
+      std::lock_guard<std::mutex> lock(error_mutex);
+      if (first_error.empty()) first_error = e.what();
+      next = scenes;  // stop the others
+    }
+  };
+  std::vector<std::thread> pool;
+  for (int w = 0; w < workers; ++w) pool.emplace_back(work);
+  for (std::thread& t : pool) t.join();
+  std::fprintf(stderr, "\n");
+  if (!first_error.empty()) throw std::runtime_error(first_error);
+  const json manifest = {{"scenes", scenes},
+                         {"targets_per_scene", targets},
+                         {"budget", cfg.search.budget},
+                         {"seed", cfg.seed},
+                         {"evaluator", eo.gpn + "/" + eo.ppn},
+                         {"shard_format", "docs/data-formats.md (MOREPUSH v1)"},
+                         {"skipped_existing", skipped.load()},
+                         {"new_transitions", records.load()},
+                         {"episodes", episodes.load()},
+                         {"retrieved", retrieved.load()},
+                         {"seconds", elapsed()}};
+  writeText(out + "/manifest.json", manifest.dump(2) + "\n");
+  std::printf("collect mcts: %d scenes (%d already there), %lld episodes (%lld retrieved), %lld "
+              "new transitions in %.1f s with %d workers; shards in %s\n",
+              scenes, skipped.load(), episodes.load(), retrieved.load(), records.load(), elapsed(),
+              workers, out.c_str());
+  return 0;
+}
+
+}  // namespace
+
+int runCollect(int argc, char** argv) {
+  return dispatchVerbs("collect",
+                       {{"mcts", "solve generated scenes with MCTS, record PPN training data", collectMcts}},
+                       argc, argv);
+}
+
+}  // namespace experiments
