@@ -11,8 +11,6 @@
 
 namespace experiments {
 
-std::shared_ptr<const sim::Scene> caseOrGenerated(const std::string& file, const Config& cfg);
-
 namespace {
 
 using nlohmann::json;
@@ -39,6 +37,7 @@ int benchSearch(int argc, char** argv) {
       ("threads", "thread counts, comma-separated", cxxopts::value<std::string>()->default_value("1,2"))
       ("pending", "leaves pending per thread (default: search.pending)", cxxopts::value<int>())
       ("cases", "folder of case files", cxxopts::value<std::string>()->default_value("data/cases"))
+      ("trials", "episodes per case, seeds seed .. seed + trials - 1", cxxopts::value<int>()->default_value("1"))
       ("limit", "use at most this many cases (0: all)", cxxopts::value<int>()->default_value("0"))
       ("out", "JSON results", cxxopts::value<std::string>()->default_value("runs/bench_search.json"));
   addEvalOptions(opts);
@@ -60,10 +59,12 @@ int benchSearch(int argc, char** argv) {
   std::vector<std::shared_ptr<const sim::Scene>> scenes;
   for (const std::string& f : files) scenes.push_back(caseOrGenerated(f, base));
   const EvalOptions eo = evalOptions(args);
+  const int trials = args["trials"].as<int>();
+  if (trials < 1 || trials > 1000) throw std::invalid_argument("--trials: expected 1..1000");
 
   json rows = json::array();
-  std::printf("%-5s %6s %7s %5s %9s %10s %11s %11s %10s %8s %8s %8s\n", "method", "budget",
-              "threads", "cases", "decisions", "plan s/dec", "iter/s", "sim push/s", "evals/s",
+  std::printf("%-5s %6s %7s %5s %9s %10s %10s %11s %11s %10s %8s %8s %8s\n", "method", "budget",
+              "threads", "cases", "decisions", "plan s/case", "plan s/dec", "iter/s", "sim push/s", "evals/s",
               "batch", "actions", "success");
   for (const std::string& method : methods)
     for (int budget : budgets)
@@ -79,44 +80,50 @@ int benchSearch(int argc, char** argv) {
         long long decisions = 0, iterations = 0, simulated = 0, evals_n = 0;
         int actions = 0, successes = 0;
         json per_case = json::array();
-        for (const auto& scene : scenes) {
-          const engine::EpisodeResult ep = solver.solve(scene, cfg.seed);
-          plan_s += ep.planning_seconds;
-          decisions += static_cast<long long>(ep.steps.size());
-          iterations += ep.iterations;
-          simulated += ep.simulated;
-          evals_n += ep.grasp_evals + ep.push_evals;
-          actions += ep.actions;
-          successes += ep.success;
-          json c = episodeSummaryJson(ep);
-          c["case"] = scene->name;
-          per_case.push_back(c);
-        }
+        for (const auto& scene : scenes)
+          for (int trial = 0; trial < trials; ++trial) {
+            const engine::EpisodeResult ep = solver.solve(scene, cfg.seed + trial);
+            plan_s += ep.planning_seconds;
+            decisions += static_cast<long long>(ep.steps.size());
+            iterations += ep.iterations;
+            simulated += ep.simulated;
+            evals_n += ep.grasp_evals + ep.push_evals;
+            actions += ep.actions;
+            successes += ep.success;
+            json c = episodeSummaryJson(ep);
+            c["case"] = scene->name;
+            c["trial"] = trial;
+            per_case.push_back(c);
+          }
         const double batch = evals.server() ? evals.server()->stats().meanBatch() : 1.0;
+        // The published evaluation's metrics: actions of all trials per successful retrieval;
+        // completion = trials that retrieved the target.
         const double apc = successes ? static_cast<double>(actions) / successes : 0.0;
+        const double episodes = static_cast<double>(scenes.size()) * trials;
         json row = {{"method", method},
                     {"budget", budget},
                     {"threads", t},
                     {"pending", cfg.search.pending},
                     {"evaluator", evals.describe()},
                     {"cases", scenes.size()},
+                    {"trials", trials},
                     {"decisions", decisions},
                     {"planning_seconds", plan_s},
                     {"planning_seconds_per_decision", decisions ? plan_s / decisions : 0.0},
-                    {"planning_seconds_per_case", plan_s / scenes.size()},
+                    {"planning_seconds_per_case", plan_s / episodes},
                     {"iterations_per_s", plan_s > 0 ? iterations / plan_s : 0.0},
                     {"simulated_pushes_per_s", plan_s > 0 ? simulated / plan_s : 0.0},
                     {"evaluations_per_s", plan_s > 0 ? evals_n / plan_s : 0.0},
                     {"mean_batch", batch},
                     {"actions_per_case", apc},
-                    {"completion", static_cast<double>(successes) / scenes.size()},
+                    {"completion", successes / episodes},
                     {"per_case", per_case}};
         rows.push_back(row);
-        std::printf("%-5s %6d %7d %5zu %9lld %10.3f %11.1f %11.1f %10.1f %8.2f %8.2f %7.0f%%\n",
-                    method.c_str(), budget, t, scenes.size(), decisions,
+        std::printf("%-5s %6d %7d %5zu %9lld %10.3f %10.3f %11.1f %11.1f %10.1f %8.2f %8.2f %7.1f%%\n",
+                    method.c_str(), budget, t, scenes.size(), decisions, plan_s / episodes,
                     decisions ? plan_s / decisions : 0.0, plan_s > 0 ? iterations / plan_s : 0.0,
                     plan_s > 0 ? simulated / plan_s : 0.0, plan_s > 0 ? evals_n / plan_s : 0.0,
-                    batch, apc, 100.0 * successes / scenes.size());
+                    batch, apc, 100.0 * successes / episodes);
         std::fflush(stdout);
       }
   const std::string out = args["out"].as<std::string>();

@@ -15,7 +15,6 @@
 
 namespace experiments {
 
-/// --case FILE, or a case generated from the seed when it is empty.
 std::shared_ptr<const sim::Scene> caseOrGenerated(const std::string& file, const Config& cfg) {
   if (!file.empty()) return std::make_shared<const sim::Scene>(sim::loadScene(file, cfg.sim.workspace));
   sim::Scene s = sim::generateCase(cfg.seed, 0, cfg.cases, cfg.sim).scene;
@@ -23,7 +22,6 @@ std::shared_ptr<const sim::Scene> caseOrGenerated(const std::string& file, const
   return std::make_shared<const sim::Scene>(std::move(s));
 }
 
-/// Applies --method, --budget and --threads on top of the configuration.
 void applySearchFlags(const cxxopts::ParseResult& args, Config& cfg) {
   if (args.count("method")) cfg.search.method = args["method"].as<std::string>();
   engine::searchMethod(cfg.search);  // validates
@@ -35,34 +33,16 @@ void applySearchFlags(const cxxopts::ParseResult& args, Config& cfg) {
     throw std::invalid_argument("--threads: expected 1..256");
 }
 
-int runSolve(int argc, char** argv) {
-  cxxopts::Options opts("moretree solve",
-                        "Run one episode on a case with plain MCTS, MORE or the PPN policy");
-  opts.add_options()("case", "case file (default: generate one from the seed)",
-                     cxxopts::value<std::string>()->default_value(""))
-      ("method", "mcts | more | ppn (default: search.method)", cxxopts::value<std::string>())
-      ("budget", "rollouts per decision (default: search.budget)", cxxopts::value<int>())
-      ("threads", "tree threads (default: search.threads)", cxxopts::value<int>())
-      ("out", "output folder", cxxopts::value<std::string>()->default_value("runs/solve"));
-  addEvalOptions(opts);
-  addCommonOptions(opts);
-  cxxopts::ParseResult args;
-  if (!parseOrHelp(opts, argc, argv, args)) return 0;
-  Config cfg = resolveConfig(args);
-  applySearchFlags(args, cfg);
-  std::string out = args["out"].as<std::string>();
-  makeOutputDir(out);
-  writeResolvedConfig(cfg, out);
+engine::EpisodeResult solveIntoFolder(const Config& cfg, std::shared_ptr<const sim::Scene> scene,
+                                      const EvalOptions& eo, const std::string& out,
+                                      const char* label) {
   const sim::Workspace& ws = cfg.sim.workspace;
-
-  const auto scene = caseOrGenerated(args["case"].as<std::string>(), cfg);
   sim::saveScene(*scene, out + "/case.txt");
-  EvalStack evals(cfg, evalOptions(args));
+  EvalStack evals(cfg, eo);
   Solver solver(cfg, evals);
-  spdlog::info("solve {}: {} objects, {}-{} with {} thread(s), {}", scene->name,
+  spdlog::info("{} {}: {} objects, {}-{} with {} thread(s), {}", label, scene->name,
                scene->objects.size(), cfg.search.method, cfg.search.budget, cfg.search.threads,
                evals.describe());
-
   nlohmann::json steps = nlohmann::json::array();
   const uint8_t push_colour[3] = {255, 40, 40}, grasp_colour[3] = {40, 220, 40};
   auto on_step = [&](const engine::StepRecord& r, const robot::Observed& before,
@@ -95,16 +75,38 @@ int runSolve(int argc, char** argv) {
   doc["budget"] = cfg.search.budget;
   doc["threads"] = cfg.search.threads;
   doc["evaluator"] = evals.describe();
-  if (nets::BatchingServer* s = evals.server())
-    doc["mean_batch"] = s->stats().meanBatch();
+  if (nets::BatchingServer* s = evals.server()) doc["mean_batch"] = s->stats().meanBatch();
   doc["steps"] = steps;
   writeText(out + "/episode.json", doc.dump(2) + "\n");
-  std::printf("solve %s: %s-%d, %d thread(s): %s after %d action(s) (%d push(es)); planning "
+  std::printf("%s %s: %s-%d, %d thread(s): %s after %d action(s) (%d push(es)); planning "
               "%.2f s, execution %.2f s; %lld iterations, %lld pushes simulated; %s\n",
-              scene->name.c_str(), cfg.search.method.c_str(), cfg.search.budget,
+              label, scene->name.c_str(), cfg.search.method.c_str(), cfg.search.budget,
               cfg.search.threads, ep.end.c_str(), ep.actions, ep.pushes, ep.planning_seconds,
               ep.execution_seconds, ep.iterations, ep.simulated, out.c_str());
-  return ep.success ? 0 : 3;
+  return ep;
+}
+
+int runSolve(int argc, char** argv) {
+  cxxopts::Options opts("moretree solve",
+                        "Run one episode on a case with plain MCTS, MORE or the PPN policy");
+  opts.add_options()("case", "case file (default: generate one from the seed)",
+                     cxxopts::value<std::string>()->default_value(""))
+      ("method", "mcts | more | ppn (default: search.method)", cxxopts::value<std::string>())
+      ("budget", "rollouts per decision (default: search.budget)", cxxopts::value<int>())
+      ("threads", "tree threads (default: search.threads)", cxxopts::value<int>())
+      ("out", "output folder", cxxopts::value<std::string>()->default_value("runs/solve"));
+  addEvalOptions(opts);
+  addCommonOptions(opts);
+  cxxopts::ParseResult args;
+  if (!parseOrHelp(opts, argc, argv, args)) return 0;
+  Config cfg = resolveConfig(args);
+  applySearchFlags(args, cfg);
+  const EvalOptions eo = evalOptions(args);
+  const std::string out = args["out"].as<std::string>();
+  makeOutputDir(out);
+  writeResolvedConfig(cfg, out);
+  const auto scene = caseOrGenerated(args["case"].as<std::string>(), cfg);
+  return solveIntoFolder(cfg, scene, eo, out, "solve").success ? 0 : 3;
 }
 
 }  // namespace experiments

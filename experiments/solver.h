@@ -31,6 +31,19 @@ class Solver {
   sim::Renderer renderer_;
 };
 
+/// --case FILE, or (when empty) case 0 generated from the configuration's seed.
+std::shared_ptr<const sim::Scene> caseOrGenerated(const std::string& file, const Config& cfg);
+
+/// Applies --method, --budget and --threads (when given) on top of the configuration.
+void applySearchFlags(const cxxopts::ParseResult& args, Config& cfg);
+
+/// Runs one episode of `scene` and writes case.txt, episode.json, stepN.png (the observation
+/// with the chosen push's arrow or the grasp drawn) and stepN_tree.dot into `out` (which
+/// exists); prints a line per step and a summary starting with `label`.
+engine::EpisodeResult solveIntoFolder(const Config& cfg, std::shared_ptr<const sim::Scene> scene,
+                                      const EvalOptions& eo, const std::string& out,
+                                      const char* label);
+
 /// The JSON record of a plan and its outcome.
 nlohmann::json stepJson(const engine::StepRecord& r, const sim::Workspace& ws);
 /// Metrics of an episode (no steps).

@@ -2,10 +2,14 @@
 # Builds the tests with a sanitizer (CPU only) and runs them:
 #   scripts/sanitize.sh asan     AddressSanitizer + UndefinedBehaviorSanitizer (build-asan)
 #   scripts/sanitize.sh tsan     ThreadSanitizer (build-tsan)
+#   scripts/sanitize.sh KIND engine   only the GoogleTest suites of the threaded parts (search,
+#                                     batching server, transition cache, pool, recording); CI
+#                                     runs `tsan engine` after the tests
 # A clean build takes about 6 minutes on 2 cores.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 kind=${1:-asan}
+scope=${2:-all}
 case "$kind" in
   asan) flags="-fsanitize=address,undefined -fno-omit-frame-pointer"
         export ASAN_OPTIONS=${ASAN_OPTIONS:-detect_leaks=1} UBSAN_OPTIONS=${UBSAN_OPTIONS:-print_stacktrace=1:halt_on_error=1} ;;
@@ -16,5 +20,11 @@ esac
 bash scripts/setup.sh --no-build
 cmake -S . -B "build-$kind" -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo -DMORE_CUDA=OFF \
   -DCMAKE_CXX_FLAGS="$flags" -DCMAKE_EXE_LINKER_FLAGS="$flags"
-cmake --build "build-$kind" --parallel "$(nproc)"
-ctest --test-dir "build-$kind" --output-on-failure --parallel "$(nproc)"
+if [ "$scope" = engine ]; then
+  cmake --build "build-$kind" --parallel "$(nproc)" --target moretree_tests
+  "build-$kind/tests/moretree_tests" \
+    --gtest_filter='Search*:BatchingServer*:TransitionCache*:SimPool*:Recording*:Formulas*:Tree*'
+else
+  cmake --build "build-$kind" --parallel "$(nproc)"
+  ctest --test-dir "build-$kind" --output-on-failure --parallel "$(nproc)"
+fi
