@@ -13,6 +13,7 @@ add_executable(moretree_tests
   experiments/png_io_test.cpp
   nets/batching_server_test.cpp
   nets/grasp_oracle_test.cpp
+  nets/network_test.cpp
   nets/push_data_test.cpp
   sim/case_generator_test.cpp
   sim/grasp_check_test.cpp
