@@ -15,6 +15,8 @@ add_executable(moretree_tests
   nets/grasp_oracle_test.cpp
   nets/network_test.cpp
   nets/push_data_test.cpp
+  nets/rotation_test.cpp
+  nets/torch_evaluator_test.cpp
   sim/case_generator_test.cpp
   sim/grasp_check_test.cpp
   sim/renderer_test.cpp

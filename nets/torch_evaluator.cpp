@@ -1,0 +1,203 @@
+#include "nets/torch_evaluator.h"
+
+#include <ATen/Context.h>
+
+#include <cmath>
+#include <stdexcept>
+
+#include "nets/network_impl.h"
+#include "nets/rotation.h"
+#include "nets/rotation_impl.h"
+
+namespace nets {
+namespace F = torch::nn::functional;
+using detail::rotate;
+using detail::rotationGrid;
+
+namespace {
+
+constexpr double kPi = 3.14159265358979323846;
+
+}  // namespace
+
+struct TorchEvaluator::Impl {
+  TorchEvalConfig cfg;
+  std::shared_ptr<Network> gpn, ppn;
+  torch::Device device{torch::kCPU};
+  torch::Dtype dtype = torch::kFloat32;
+
+  void prepare(Network& n) {
+    n.impl().net->to(device, dtype);
+    n.impl().net->eval();
+  }
+  torch::Tensor normalise(const Network& n, torch::Tensor x) const {
+    const auto& norm = n.normalisation();
+    const torch::Tensor m = torch::tensor(norm.mean).view({1, -1, 1, 1}).to(device);
+    const torch::Tensor s = torch::tensor(norm.stdev).view({1, -1, 1, 1}).to(device);
+    return (x - m) / s;
+  }
+  torch::Tensor forward(Network& n, const torch::Tensor& x) {
+    std::vector<torch::Tensor> outs;
+    for (int64_t i = 0; i < x.size(0); i += cfg.max_images)
+      outs.push_back(n.impl().net->forward(x.slice(0, i, std::min<int64_t>(x.size(0), i + cfg.max_images)).to(dtype)).to(torch::kFloat32));
+    return torch::cat(outs, 0);
+  }
+};
+
+TorchEvaluator::TorchEvaluator(std::shared_ptr<Network> gpn, std::shared_ptr<Network> ppn,
+                               const TorchEvalConfig& cfg)
+    : impl_(std::make_unique<Impl>()) {
+  impl_->cfg = cfg;
+  impl_->gpn = std::move(gpn);
+  impl_->ppn = std::move(ppn);
+  if (cfg.device != "cpu" && cfg.device.rfind("cuda", 0) != 0)
+    throw std::invalid_argument("device: expected cpu or cuda[:N], got '" + cfg.device + "'");
+  if (cfg.device != "cpu" && !torch::cuda::is_available())
+    throw std::runtime_error("device " + cfg.device + ": no CUDA device is visible to LibTorch");
+  impl_->device = torch::Device(cfg.device);
+  if (cfg.precision == "fp16") impl_->dtype = torch::kHalf;
+  else if (cfg.precision == "bf16") impl_->dtype = torch::kBFloat16;
+  else if (cfg.precision != "fp32")
+    throw std::invalid_argument("precision: expected fp32, fp16 or bf16, got '" + cfg.precision + "'");
+  if (impl_->dtype != torch::kFloat32 && impl_->device.is_cpu())
+    throw std::invalid_argument("precision " + cfg.precision + ": reduced precision runs on CUDA only");
+  if (impl_->gpn && (impl_->gpn->spec().kind != "gpn" || impl_->gpn->spec().channels != 4))
+    throw std::invalid_argument("the grasp network must be a 4-channel GPN");
+  if (impl_->ppn && (impl_->ppn->spec().kind != "ppn" || impl_->ppn->spec().channels != 2))
+    throw std::invalid_argument("the push network must be a 2-channel PPN");
+  if (impl_->device.is_cuda()) at::globalContext().setBenchmarkCuDNN(true);
+  if (impl_->gpn) impl_->prepare(*impl_->gpn);
+  if (impl_->ppn) impl_->prepare(*impl_->ppn);
+}
+
+TorchEvaluator::~TorchEvaluator() = default;
+
+std::string TorchEvaluator::name() const {
+  std::string s;
+  if (impl_->gpn) s += "gpn resnet" + std::to_string(impl_->gpn->spec().depth) + " w" + std::to_string(impl_->gpn->spec().width).substr(0, 5);
+  if (impl_->ppn) s += std::string(s.empty() ? "" : " + ") + "ppn resnet" + std::to_string(impl_->ppn->spec().depth) + " w" + std::to_string(impl_->ppn->spec().width).substr(0, 5);
+  return s + " " + impl_->cfg.device + " " + impl_->cfg.precision;
+}
+
+std::vector<GraspResult> TorchEvaluator::evaluateGrasps(const std::vector<GraspQuery>& batch) {
+  if (!impl_->gpn) throw std::runtime_error("no grasp network loaded");
+  if (batch.empty()) return {};
+  torch::InferenceMode guard;
+  Impl& m = *impl_;
+  const int64_t n = batch.front().obs->size, pad = m.cfg.pad, big = n + 2 * pad;
+  const int64_t b = static_cast<int64_t>(batch.size()), k = kGraspAngles;
+  // [B, 4, n, n] colour (0..1) and height (m); [B, 1, n, n] masks.
+  std::vector<torch::Tensor> imgs, masks;
+  for (const GraspQuery& q : batch) {
+    if (!q.obs || q.obs->size != n) throw std::invalid_argument("grasp batch: observations must share one size");
+    const torch::Tensor rgb = torch::from_blob(const_cast<uint8_t*>(q.obs->color.data()), {n, n, 3}, torch::kUInt8)
+                                  .permute({2, 0, 1}).to(torch::kFloat32) / 255.0;
+    const torch::Tensor h = torch::from_blob(const_cast<float*>(q.obs->height.data()), {1, n, n}, torch::kFloat32);
+    imgs.push_back(torch::cat({rgb, h}, 0));
+    masks.push_back(torch::from_blob(const_cast<uint8_t*>(q.obs->mask.data()), {1, n, n}, torch::kUInt8).to(torch::kFloat32));
+  }
+  torch::Tensor x = m.normalise(*m.gpn, torch::stack(imgs).to(m.device));
+  torch::Tensor ids = torch::stack(masks).to(m.device);
+  x = F::pad(x, F::PadFuncOptions({pad, pad, pad, pad}));
+  const torch::Tensor ids_p = F::pad(ids, F::PadFuncOptions({pad, pad, pad, pad}));
+  // Rotation a turns the closing axis (cos theta, sin theta) of (row, col) onto +column.
+  std::vector<double> phi_v;
+  for (int64_t i = 0; i < b; ++i)
+    for (int64_t a = 0; a < k; ++a) phi_v.push_back(rotationToColumns(2 * kPi * a / k));
+  const torch::Tensor phis = torch::tensor(phi_v, torch::kFloat64);
+  const torch::TensorOptions fo = torch::TensorOptions().device(m.device).dtype(torch::kFloat32);
+  const torch::Tensor grid = rotationGrid(phis, big, fo);
+  const torch::Tensor xr = rotate(x.repeat_interleave(k, 0), grid, false);
+  torch::Tensor out = torch::sigmoid(m.forward(*m.gpn, xr));  // [B*16, 1, big, big]
+  if (m.cfg.gating) {
+    // In the rotated frame the fingers close along the columns: a 13 x 40 window across them
+    // counts other objects' pixels (halve above 1/20, zero above 1/10), and 11 x 63 pads with
+    // the middle 40 free must not overlap anything.
+    const torch::Tensor idr = rotate(ids_p.repeat_interleave(k, 0), grid, true);
+    const torch::Tensor other = (idr > 1.5).to(torch::kFloat32);
+    const torch::Tensor any = (idr > 0.5).to(torch::kFloat32);
+    const torch::Tensor window = torch::ones({1, 1, 13, 40}, fo);
+    torch::Tensor pads = torch::ones({1, 1, 11, 63}, fo);
+    pads.index_put_({torch::indexing::Slice(), torch::indexing::Slice(), torch::indexing::Slice(),
+                     torch::indexing::Slice(11, 51)}, 0.0);
+    const torch::Tensor cnt = F::conv2d(F::pad(other, F::PadFuncOptions({20, 19, 6, 6})), window);
+    const torch::Tensor hit = F::conv2d(F::pad(any, F::PadFuncOptions({31, 31, 5, 5})), pads);
+    const double area = 13.0 * 40.0;
+    torch::Tensor gate = torch::where(cnt > area / 10, torch::zeros_like(cnt),
+                                      torch::where(cnt > area / 20, 0.5 * torch::ones_like(cnt), torch::ones_like(cnt)));
+    gate = gate * (hit < 0.5).to(torch::kFloat32);
+    out = out * gate;
+  }
+  // Back to the observation's frame, cropped, truncated to the target.
+  const torch::Tensor back = rotationGrid(-phis, big, fo);
+  out = rotate(out, back, false).view({b, k, big, big});
+  out = out.slice(2, pad, pad + n).slice(3, pad, pad + n);
+  out = out * (ids == 1.0).to(torch::kFloat32);  // [B, 16, n, n] * [B, 1, n, n]
+  out = out.clamp(0.0, 1.0);
+  const torch::Tensor flat = out.reshape({b, -1});
+  const auto best = flat.max(1);
+  const torch::Tensor vals = std::get<0>(best).to(torch::kCPU), idx = std::get<1>(best).to(torch::kCPU);
+  torch::Tensor cpu_maps;
+  std::vector<GraspResult> res(b);
+  for (int64_t i = 0; i < b; ++i) {
+    GraspResult& r = res[i];
+    r.value = vals[i].item<float>();
+    const int64_t j = idx[i].item<int64_t>();
+    r.angle = static_cast<int>(j / (n * n));
+    r.row = static_cast<int>((j / n) % n);
+    r.col = static_cast<int>(j % n);
+    if (r.value <= 0) r.angle = r.row = r.col = -1, r.value = 0;
+    if (batch[i].want_map) {
+      const torch::Tensor mp = out[i].contiguous().to(torch::kCPU);
+      r.map.assign(mp.data_ptr<float>(), mp.data_ptr<float>() + mp.numel());
+    }
+  }
+  return res;
+}
+
+std::vector<std::vector<float>> TorchEvaluator::evaluatePushes(const std::vector<PushQuery>& batch) {
+  if (!impl_->ppn) throw std::runtime_error("no push network loaded");
+  torch::InferenceMode guard;
+  Impl& m = *impl_;
+  std::vector<std::vector<float>> res(batch.size());
+  std::vector<torch::Tensor> imgs;
+  std::vector<double> phi_v;
+  int64_t n = 0;
+  for (size_t i = 0; i < batch.size(); ++i) {
+    const PushQuery& q = batch[i];
+    if (!q.obs) throw std::invalid_argument("push batch: a query without an observation");
+    if (n == 0) n = q.obs->size;
+    if (q.obs->size != n) throw std::invalid_argument("push batch: observations must share one size");
+    const torch::Tensor ids = torch::from_blob(const_cast<uint8_t*>(q.obs->mask.data()), {n, n}, torch::kUInt8);
+    const torch::Tensor two = torch::stack({(ids > 0), (ids == 1)}).to(torch::kFloat32);
+    for (const PushPoint& p : q.pushes) {
+      imgs.push_back(two);
+      phi_v.push_back(rotationToColumns(p.angle));
+    }
+    res[i].resize(q.pushes.size());
+  }
+  if (imgs.empty()) return res;
+  const int64_t pad = m.cfg.pad, big = n + 2 * pad;
+  const torch::TensorOptions fo = torch::TensorOptions().device(m.device).dtype(torch::kFloat32);
+  torch::Tensor x = m.normalise(*m.ppn, torch::stack(imgs).to(m.device));
+  x = F::pad(x, F::PadFuncOptions({pad, pad, pad, pad}));
+  const torch::Tensor phis = torch::tensor(phi_v, torch::kFloat64);
+  const torch::Tensor xr = rotate(x, rotationGrid(phis, big, fo), true);
+  torch::Tensor out = m.forward(*m.ppn, xr).squeeze(1);  // [P, big, big], rotated frame
+  if (m.cfg.max_window) out = F::max_pool2d(out.unsqueeze(1), F::MaxPool2dFuncOptions(7).stride(1).padding(3)).squeeze(1);
+  out = out.clamp(0.0, m.cfg.eta).to(torch::kCPU);
+  // Where each start pixel lands in its rotated frame: p = R(-phi) q (normalised coordinates).
+  int64_t j = 0;
+  for (size_t i = 0; i < batch.size(); ++i)
+    for (size_t u = 0; u < batch[i].pushes.size(); ++u, ++j) {
+      const PushPoint& p = batch[i].pushes[u];
+      double pr, pc;
+      rotatedPixel(p.row + pad, p.col + pad, static_cast<int>(big), phi_v[j], pr, pc);
+      const int64_t row = std::clamp<int64_t>(std::llround(pr), 0, big - 1);
+      const int64_t col = std::clamp<int64_t>(std::llround(pc), 0, big - 1);
+      res[i][u] = out[j][row][col].item<float>();
+    }
+  return res;
+}
+
+}  // namespace nets

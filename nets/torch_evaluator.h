@@ -1,0 +1,40 @@
+// The networks behind the Evaluator interface: GPN over 16 rotations of the padded RGB-D
+// heightmap, PPN over one rotation per push (the push pointing to +x of the image), on the CPU
+// or CUDA, in fp32, fp16 or bf16, without autograd.
+#pragma once
+
+#include <memory>
+#include <string>
+
+#include "nets/evaluator.h"
+#include "nets/network.h"
+
+namespace nets {
+
+struct TorchEvalConfig {
+  std::string device = "cpu";      ///< cpu | cuda | cuda:N
+  std::string precision = "fp32";  ///< fp32 | fp16 | bf16 (the reduced ones on CUDA only)
+  int pad = 48;                    ///< 224 -> 320
+  bool gating = true;              ///< the published finger-window gating of the grasp map
+  bool max_window = true;          ///< a push's value: max of the 7x7 window (else its pixel)
+  double eta = 1.2;                ///< push values are clipped to [0, eta]
+  int max_images = 1024;           ///< images per forward pass (larger batches are split)
+};
+
+class TorchEvaluator : public Evaluator {
+ public:
+  /// Either network may be null (then that half of the interface throws).
+  TorchEvaluator(std::shared_ptr<Network> gpn, std::shared_ptr<Network> ppn,
+                 const TorchEvalConfig& cfg);
+  ~TorchEvaluator() override;
+  std::vector<GraspResult> evaluateGrasps(const std::vector<GraspQuery>& batch) override;
+  std::vector<std::vector<float>> evaluatePushes(const std::vector<PushQuery>& batch) override;
+  std::string name() const override;
+
+  struct Impl;
+
+ private:
+  std::unique_ptr<Impl> impl_;
+};
+
+}  // namespace nets

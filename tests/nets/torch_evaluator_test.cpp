@@ -1,0 +1,122 @@
+#include "nets/torch_evaluator.h"
+
+#include <gtest/gtest.h>
+
+#include "nets/batching_server.h"
+#include "sim/renderer.h"
+#include "sim/world.h"
+#include "tests/sim/test_scenes.h"
+
+namespace nets {
+namespace {
+
+using sim::ShapeType;
+using sim::testing::object;
+
+std::shared_ptr<const sim::Observation> clutter() {
+  sim::World w;
+  const sim::State s = w.load(sim::testing::scene(
+      {object(ShapeType::Cube, 0.50, 0.0), object(ShapeType::Rect, 0.44, 0.03, 0.4),
+       object(ShapeType::Cylinder, 0.56, -0.05)}));
+  return std::make_shared<const sim::Observation>(sim::Renderer().render(s));
+}
+
+// The centre 64 x 64 of an observation (small inputs keep the CPU tests quick).
+std::shared_ptr<const sim::Observation> crop(const sim::Observation& o, int n = 64) {
+  auto c = std::make_shared<sim::Observation>();
+  c->size = n;
+  const int off = (o.size - n) / 2;
+  for (int r = 0; r < n; ++r)
+    for (int k = 0; k < n; ++k) {
+      const int i = (r + off) * o.size + k + off;
+      c->height.push_back(o.height[i]);
+      c->mask.push_back(o.mask[i]);
+      for (int ch = 0; ch < 3; ++ch) c->color.push_back(o.color[3 * i + ch]);
+    }
+  return c;
+}
+
+TorchEvaluator tiny(TorchEvalConfig cfg = {}) {
+  return TorchEvaluator(std::make_shared<Network>(gpnSpec(0.125), 1),
+                        std::make_shared<Network>(ppnSpec(0.125), 2), cfg);
+}
+
+TEST(TorchEvaluator, GraspMapsHaveTheShapeAndRangeAndStayOnTheTarget) {
+  TorchEvaluator ev = tiny();
+  const auto obs = clutter();
+  const auto r = ev.evaluateGrasps({{obs, true}, {obs, false}});
+  ASSERT_EQ(r.size(), 2u);
+  const int n = obs->size;
+  ASSERT_EQ(r[0].map.size(), static_cast<size_t>(16) * n * n);
+  EXPECT_TRUE(r[1].map.empty());
+  float mx = 0;
+  for (size_t i = 0; i < r[0].map.size(); ++i) {
+    const float v = r[0].map[i];
+    ASSERT_GE(v, 0.0f);
+    ASSERT_LE(v, 1.0f);
+    if (v > 0) {
+      ASSERT_EQ(obs->mask[i % (n * n)], 1);
+    }
+    mx = std::max(mx, v);
+  }
+  EXPECT_FLOAT_EQ(mx, r[0].value);
+  EXPECT_FLOAT_EQ(r[0].value, r[1].value);
+  if (r[0].value > 0) {
+    EXPECT_EQ(obs->maskAt(r[0].row, r[0].col), 1);
+    EXPECT_GE(r[0].angle, 0);
+    EXPECT_LT(r[0].angle, 16);
+  }
+}
+
+TEST(TorchEvaluator, PushValuesAreClippedAndIndependentOfTheBatch) {
+  TorchEvalConfig cfg;
+  cfg.eta = 1.2;
+  TorchEvaluator ev = tiny(cfg);
+  const auto obs = clutter();
+  const PushQuery q{obs, {{30, 40, 0.0}, {100, 100, 1.0}, {150, 60, -2.0}}};
+  const auto alone = ev.evaluatePushes({q});
+  const auto together = ev.evaluatePushes({{obs, {{5, 5, 0.5}}}, q});
+  ASSERT_EQ(alone[0].size(), 3u);
+  for (size_t i = 0; i < 3; ++i) {
+    EXPECT_GE(alone[0][i], 0.0f);
+    EXPECT_LE(alone[0][i], 1.2f);
+    EXPECT_NEAR(alone[0][i], together[1][i], 1e-5);
+  }
+}
+
+TEST(TorchEvaluator, EightCallersThroughTheServerGetTheirUnbatchedResults) {
+  TorchEvalConfig cfg;
+  cfg.pad = 16;
+  TorchEvaluator ev = tiny(cfg);
+  const auto obs = crop(*clutter());
+  std::vector<std::shared_ptr<const sim::Observation>> views;
+  for (int k = 0; k < 8; ++k) {
+    auto o = std::make_shared<sim::Observation>(*obs);
+    for (float& h : o->height) h *= 1.0f + 0.1f * k;  // eight different inputs
+    views.push_back(o);
+  }
+  std::vector<float> direct;
+  for (const auto& v : views) direct.push_back(ev.evaluateGrasps({{v, false}}).front().value);
+  BatchingServer server({&ev}, {8, 50.0});
+  std::vector<std::future<GraspResult>> fs(8);
+  std::vector<std::thread> ts;
+  for (int k = 0; k < 8; ++k) ts.emplace_back([&, k] { fs[k] = server.submitGrasp({views[k], false}); });
+  for (auto& t : ts) t.join();
+  for (int k = 0; k < 8; ++k) EXPECT_NEAR(fs[k].get().value, direct[k], 1e-5) << k;
+}
+
+TEST(TorchEvaluator, RejectsBadSettings) {
+  auto g = std::make_shared<Network>(gpnSpec(0.125), 1);
+  TorchEvalConfig cfg;
+  cfg.precision = "fp8";
+  EXPECT_THROW(TorchEvaluator(g, nullptr, cfg), std::invalid_argument);
+  cfg.precision = "fp16";  // reduced precision on the CPU
+  EXPECT_THROW(TorchEvaluator(g, nullptr, cfg), std::invalid_argument);
+  cfg = {};
+  cfg.device = "tpu";
+  EXPECT_THROW(TorchEvaluator(g, nullptr, cfg), std::invalid_argument);
+  EXPECT_THROW(TorchEvaluator(nullptr, g, TorchEvalConfig{}), std::invalid_argument);  // a GPN as PPN
+}
+
+}  // namespace
+}  // namespace nets
