@@ -7,6 +7,7 @@ add_library(more_experiments STATIC
   cmd_config.cpp
   cmd_demo.cpp
   cmd_info.cpp
+  cmd_nets.cpp
   cmd_sim.cpp
   cmd_solve.cpp
   config.cpp

@@ -3,11 +3,14 @@
 // mean batch size, planning time per decision and actions per case, as a table and JSON.
 #include <spdlog/spdlog.h>
 
+#include <chrono>
 #include <cstdio>
 
 #include "experiments/cli.h"
 #include "experiments/commands.h"
 #include "experiments/solver.h"
+#include "nets/torch_evaluator.h"
+#include "sim/renderer.h"
 
 namespace experiments {
 
@@ -135,10 +138,79 @@ int benchSearch(int argc, char** argv) {
   return 0;
 }
 
+int benchNets(int argc, char** argv) {
+  cxxopts::Options opts("moretree bench nets",
+                        "GPN states/s (16 rotations each) and PPN pushes/s through the evaluator, "
+                        "and the networks' forward passes alone");
+  opts.add_options()("device", "cpu | cuda", cxxopts::value<std::string>()->default_value("cpu"))
+      ("batch", "states (GPN) / pushes (PPN) per call, comma-separated", cxxopts::value<std::string>()->default_value("1,4,16"))
+      ("precision", "comma-separated: fp32, fp16, bf16", cxxopts::value<std::string>()->default_value("fp32"))
+      ("width", "network width (1.0: the paper's)", cxxopts::value<double>()->default_value("1.0"))
+      ("iterations", "timed calls per point", cxxopts::value<int>()->default_value("5"))
+      ("out", "JSON results", cxxopts::value<std::string>()->default_value("runs/bench_nets.json"));
+  addCommonOptions(opts);
+  cxxopts::ParseResult args;
+  if (!parseOrHelp(opts, argc, argv, args)) return 0;
+  const Config cfg = resolveConfig(args);
+  const std::vector<int> batches = parseIntList(args["batch"].as<std::string>(), "--batch");
+  const std::vector<std::string> precisions = splitList(args["precision"].as<std::string>());
+  const int iters = args["iterations"].as<int>();
+  if (iters < 1 || iters > 100000) throw std::invalid_argument("--iterations: expected 1..100000");
+  const double width = args["width"].as<double>();
+  // Observations of a generated case; pushes from the method's sampler.
+  sim::World world(cfg.sim);
+  const sim::State st = world.load(caseOrGenerated("", cfg));
+  const auto obs = std::make_shared<const sim::Observation>(sim::Renderer(cfg.sim.workspace).render(st));
+  const auto gpn = std::make_shared<nets::Network>(nets::gpnSpec(width), cfg.seed);
+  const auto ppn = std::make_shared<nets::Network>(nets::ppnSpec(width), cfg.seed + 1);
+  json rows = json::array();
+  std::printf("%-9s %6s %14s %14s %14s %14s\n", "precision", "batch", "GPN states/s",
+              "GPN fwd img/s", "PPN pushes/s", "PPN fwd img/s");
+  for (const std::string& prec : precisions) {
+    nets::TorchEvalConfig tc;
+    tc.device = args["device"].as<std::string>();
+    tc.precision = prec;
+    tc.max_images = 1 << 20;
+    nets::TorchEvaluator ev(gpn, ppn, tc);
+    for (int b : batches) {
+      if (b < 1 || b > 100000) throw std::invalid_argument("--batch: expected 1..100000");
+      std::vector<nets::GraspQuery> gq(b, nets::GraspQuery{obs, false});
+      std::vector<nets::PushPoint> pts;
+      for (int i = 0; i < b; ++i) pts.push_back({60 + i % 100, 50 + (7 * i) % 120, 0.1 * i});
+      const std::vector<nets::PushQuery> pq = {{obs, pts}};
+      ev.evaluateGrasps(gq);  // warm-up (and cudnn's algorithm search)
+      ev.evaluatePushes(pq);
+      auto t0 = std::chrono::steady_clock::now();
+      for (int i = 0; i < iters; ++i) ev.evaluateGrasps(gq);
+      const double g_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count() / iters;
+      t0 = std::chrono::steady_clock::now();
+      for (int i = 0; i < iters; ++i) ev.evaluatePushes(pq);
+      const double p_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count() / iters;
+      const double g_fwd = ev.timeForward("gpn", 16 * b, iters);
+      const double p_fwd = ev.timeForward("ppn", b, iters);
+      json row = {{"precision", prec}, {"batch", b}, {"device", tc.device}, {"width", width},
+                  {"gpn_states_per_s", b / g_s}, {"gpn_forward_images_per_s", 16 * b / g_fwd},
+                  {"ppn_pushes_per_s", b / p_s}, {"ppn_forward_images_per_s", b / p_fwd}};
+      rows.push_back(row);
+      std::printf("%-9s %6d %14.1f %14.1f %14.1f %14.1f\n", prec.c_str(), b, b / g_s,
+                  16 * b / g_fwd, b / p_s, b / p_fwd);
+      std::fflush(stdout);
+    }
+  }
+  const std::string out = args["out"].as<std::string>();
+  const auto slash = out.find_last_of('/');
+  if (slash != std::string::npos) makeOutputDir(out.substr(0, slash));
+  writeText(out, json({{"benchmark", "nets"}, {"rows", rows}}).dump(2) + "\n");
+  std::printf("results in %s\n", out.c_str());
+  return 0;
+}
+
 }  // namespace
 
 int runBench(int argc, char** argv) {
-  return dispatchVerbs("bench", {{"search", "planners: throughput and quality over cases", benchSearch}},
+  return dispatchVerbs("bench",
+                       {{"search", "planners: throughput and quality over cases", benchSearch},
+                        {"nets", "GPN and PPN throughput over batch sizes and precisions", benchNets}},
                        argc, argv);
 }
 

@@ -20,6 +20,7 @@ int runConfig(int argc, char** argv); // cmd_config.cpp
 int runSolve(int argc, char** argv);  // cmd_solve.cpp
 int runBench(int argc, char** argv);  // cmd_bench.cpp
 int runCollect(int argc, char** argv); // cmd_collect.cpp
+int runNets(int argc, char** argv);    // cmd_nets.cpp
 
 /// Every subcommand, in the order `moretree --help` lists them.
 const std::vector<Command>& commands();

@@ -1,5 +1,6 @@
 // Builds the evaluators a run asks for: the stand-ins (geometric grasp oracle, constant push
-// prior) or, once they land, the networks; behind the batching server or answered directly.
+// prior) or trained networks (GPN / PPN checkpoints), behind the batching server or answered
+// directly.
 #pragma once
 
 #include <cxxopts.hpp>
@@ -10,35 +11,39 @@
 #include "experiments/config.h"
 #include "nets/batching_server.h"
 #include "nets/grasp_oracle.h"
+#include "nets/network.h"
+#include "nets/torch_evaluator.h"
 
 namespace experiments {
 
 struct EvalOptions {
   std::string gpn = "oracle";    ///< "oracle" or a GPN checkpoint
   std::string ppn = "constant";  ///< "constant" or a PPN checkpoint
-  std::string device = "cpu";    ///< cpu | cuda
-  std::string server = "auto";   ///< on | off | auto (on for networks, off for the oracle)
+  std::string device = "cpu";    ///< cpu | cuda | cuda:N
+  std::string precision = "fp32";  ///< fp32 | fp16 | bf16
+  std::string server = "auto";   ///< on | off | auto (on with a network, off for the stand-ins)
   int server_threads = 1;        ///< server threads (one per device for networks)
 };
 
 class EvalStack {
  public:
   EvalStack(const Config& cfg, const EvalOptions& opts);
-  nets::AsyncEvaluator& gpn() { return *gpn_; }
-  nets::AsyncEvaluator& ppn() { return *ppn_; }
+  nets::AsyncEvaluator& gpn() { return *async_; }
+  nets::AsyncEvaluator& ppn() { return *async_; }
   /// The server, when one is used (for its statistics), else nullptr.
   nets::BatchingServer* server() { return server_.get(); }
   std::string describe() const;
 
  private:
   std::unique_ptr<nets::OracleEvaluator> oracle_;
+  std::unique_ptr<nets::TorchEvaluator> torch_;
+  std::unique_ptr<nets::SplitEvaluator> split_;
   std::unique_ptr<nets::BatchingServer> server_;
   std::unique_ptr<nets::DirectEvaluator> direct_;
-  nets::AsyncEvaluator* gpn_ = nullptr;
-  nets::AsyncEvaluator* ppn_ = nullptr;
+  nets::AsyncEvaluator* async_ = nullptr;
 };
 
-/// Adds --gpn, --ppn, --device and --server.
+/// Adds --gpn, --ppn, --device, --precision, --server and --server-threads.
 void addEvalOptions(cxxopts::Options& opts);
 EvalOptions evalOptions(const cxxopts::ParseResult& args);
 

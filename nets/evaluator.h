@@ -55,6 +55,25 @@ class Evaluator {
   virtual std::string name() const = 0;
 };
 
+/// Grasps from one evaluator, pushes from another (e.g. a trained GPN with a constant prior).
+class SplitEvaluator : public Evaluator {
+ public:
+  SplitEvaluator(Evaluator& grasps, Evaluator& pushes) : g_(grasps), p_(pushes) {}
+  std::vector<GraspResult> evaluateGrasps(const std::vector<GraspQuery>& b) override {
+    return g_.evaluateGrasps(b);
+  }
+  std::vector<std::vector<float>> evaluatePushes(const std::vector<PushQuery>& b) override {
+    return p_.evaluatePushes(b);
+  }
+  std::string name() const override {
+    return &g_ == &p_ ? g_.name() : g_.name() + " + " + p_.name();
+  }
+
+ private:
+  Evaluator& g_;
+  Evaluator& p_;
+};
+
 /// The asynchronous face of an evaluator: many threads submit single queries and wait on
 /// futures. BatchingServer gathers them into batches; DirectEvaluator answers at once.
 class AsyncEvaluator {

@@ -2,6 +2,7 @@
 
 #include <ATen/Context.h>
 
+#include <chrono>
 #include <cmath>
 #include <stdexcept>
 
@@ -77,6 +78,26 @@ std::string TorchEvaluator::name() const {
   if (impl_->gpn) s += "gpn resnet" + std::to_string(impl_->gpn->spec().depth) + " w" + std::to_string(impl_->gpn->spec().width).substr(0, 5);
   if (impl_->ppn) s += std::string(s.empty() ? "" : " + ") + "ppn resnet" + std::to_string(impl_->ppn->spec().depth) + " w" + std::to_string(impl_->ppn->spec().width).substr(0, 5);
   return s + " " + impl_->cfg.device + " " + impl_->cfg.precision;
+}
+
+double TorchEvaluator::timeForward(const std::string& kind, int images, int iterations,
+                                   int warmup) {
+  Network* net = kind == "gpn" ? impl_->gpn.get() : kind == "ppn" ? impl_->ppn.get() : nullptr;
+  if (!net) throw std::invalid_argument("timeForward: no " + kind + " network");
+  torch::InferenceMode guard;
+  const int64_t big = 224 + 2 * impl_->cfg.pad;
+  const torch::Tensor x = torch::rand({images, net->spec().channels, big, big},
+                                      torch::TensorOptions().device(impl_->device).dtype(impl_->dtype));
+  auto sync = [&] {
+    if (impl_->device.is_cuda()) torch::cuda::synchronize();
+  };
+  for (int i = 0; i < warmup; ++i) net->impl().net->forward(x);
+  sync();
+  const auto t0 = std::chrono::steady_clock::now();
+  for (int i = 0; i < iterations; ++i) net->impl().net->forward(x);
+  sync();
+  return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count() /
+         std::max(1, iterations);
 }
 
 std::vector<GraspResult> TorchEvaluator::evaluateGrasps(const std::vector<GraspQuery>& batch) {

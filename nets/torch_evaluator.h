@@ -31,6 +31,11 @@ class TorchEvaluator : public Evaluator {
   std::vector<std::vector<float>> evaluatePushes(const std::vector<PushQuery>& batch) override;
   std::string name() const override;
 
+  /// Seconds per forward pass of `kind` ("gpn" or "ppn") over `images` random inputs of the
+  /// padded size, averaged over `iterations` after `warmup` passes (synchronised on CUDA): the
+  /// network alone, for comparison with other implementations.
+  double timeForward(const std::string& kind, int images, int iterations, int warmup = 3);
+
   struct Impl;
 
  private:
