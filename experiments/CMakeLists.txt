@@ -10,6 +10,7 @@ add_library(more_experiments STATIC
   cmd_nets.cpp
   cmd_sim.cpp
   cmd_solve.cpp
+  cmd_train.cpp
   config.cpp
   drawing.cpp
   eval_setup.cpp

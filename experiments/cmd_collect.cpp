@@ -14,6 +14,9 @@
 #include <thread>
 
 #include "engine/recording.h"
+#include "nets/grasp_data.h"
+#include "sim/random_push.h"
+#include "sim/renderer.h"
 #include "experiments/cli.h"
 #include "experiments/commands.h"
 #include "experiments/solver.h"
@@ -153,11 +156,153 @@ int collectMcts(int argc, char** argv) {
   return 0;
 }
 
+int collectGrasps(int argc, char** argv) {
+  cxxopts::Options opts("moretree collect grasps",
+                        "Self-supervised grasp attempts for GPN training: generated cluttered "
+                        "scenes, also after random pushes; grasps on and around the target at "
+                        "all 16 angles, run with the physics grasp primitive");
+  opts.add_options()("scenes", "scenes to generate", cxxopts::value<int>()->default_value("10"))
+      ("pushes", "states per scene: the initial one and after 1..P random pushes", cxxopts::value<int>()->default_value("3"))
+      ("on-target", "grasp centres per state on the target (x 16 angles)", cxxopts::value<int>()->default_value("6"))
+      ("around", "grasp centres per state around the target (x 16 angles)", cxxopts::value<int>()->default_value("2"))
+      ("adversarial", "every other scene adversarial (else all loose: gathered, unchecked)",
+       cxxopts::value<bool>()->default_value("true"))
+      ("workers", "scenes at once (0: one per core)", cxxopts::value<int>()->default_value("0"))
+      ("out", "output folder (resumable)", cxxopts::value<std::string>()->default_value("runs/collect_grasps"));
+  addCommonOptions(opts);
+  cxxopts::ParseResult args;
+  if (!parseOrHelp(opts, argc, argv, args)) return 0;
+  const Config cfg = resolveConfig(args);
+  const int scenes = args["scenes"].as<int>(), pushes = args["pushes"].as<int>();
+  const int on = args["on-target"].as<int>(), around = args["around"].as<int>();
+  if (scenes < 1 || scenes > 1000000) throw std::invalid_argument("--scenes: expected 1..1000000");
+  if (pushes < 0 || pushes > 50) throw std::invalid_argument("--pushes: expected 0..50");
+  if (on < 0 || around < 0 || on + around < 1 || on + around > 1000)
+    throw std::invalid_argument("--on-target/--around: expected a total of 1..1000");
+  int workers = args["workers"].as<int>();
+  if (workers <= 0) workers = std::max(1u, std::thread::hardware_concurrency());
+  workers = std::min(workers, scenes);
+  const std::string out = args["out"].as<std::string>();
+  makeOutputDir(out);
+  writeResolvedConfig(cfg, out);
+  constexpr double kPi = 3.14159265358979323846;
+  std::atomic<int> next{0}, done{0}, skipped{0};
+  std::atomic<long long> attempts{0}, successes{0}, physics{0};
+  std::mutex error_mutex;
+  std::string first_error;
+  const auto t0 = std::chrono::steady_clock::now();
+  auto elapsed = [&] { return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count(); };
+  auto work = [&] {
+    try {
+      sim::World world(cfg.sim);
+      sim::Renderer renderer(cfg.sim.workspace);
+      const sim::Workspace& ws = cfg.sim.workspace;
+      for (;;) {
+        const int i = next++;
+        if (i >= scenes) break;
+        char name[64];
+        std::snprintf(name, sizeof name, "/grasps_%05d.shard", i);
+        const std::string path = out + name;
+        if (std::filesystem::exists(path)) {
+          ++skipped, ++done;
+          continue;
+        }
+        // Loose scenes (packed, not checked) give the successful grasps; adversarial ones the
+        // near misses of the hard cases.
+        sim::CaseGeneratorConfig gen = cfg.cases;
+        gen.adversarial = args["adversarial"].as<bool>() && i % 2 == 1;
+        const sim::Scene scene = sim::generateCase(cfg.seed, i, gen, cfg.sim).scene;
+        world.load(std::make_shared<const sim::Scene>(scene));
+        std::mt19937_64 rng(cfg.seed * 7919ULL + static_cast<uint64_t>(i));
+        std::vector<nets::GraspSample> samples;
+        for (int p = 0; p <= pushes; ++p) {
+          if (p > 0) {
+            const auto push = sim::randomValidPush(world, rng);
+            if (!push) break;
+            world.push(*push);
+            if (world.state().pose(0).x < ws.x_min || world.state().pose(0).x > ws.x_max ||
+                world.state().pose(0).y < ws.y_min || world.state().pose(0).y > ws.y_max)
+              break;  // the target left
+          }
+          const sim::State st = world.state();
+          nets::GraspSample smp;
+          smp.obs = renderer.render(st);
+          smp.scene = i;
+          smp.pushes = p;
+          smp.state_hash = st.hash();
+          // Target pixels, and pixels within 8 px of the target but off it.
+          std::vector<int> on_px, near_px;
+          const int n = smp.obs.size;
+          for (int r = 0; r < n; ++r)
+            for (int c = 0; c < n; ++c) {
+              if (smp.obs.maskAt(r, c) == 1) {
+                on_px.push_back(r * n + c);
+                continue;
+              }
+              bool near = false;
+              for (int dr = -8; dr <= 8 && !near; dr += 4)
+                for (int dc = -8; dc <= 8 && !near; dc += 4) {
+                  const int rr = r + dr, cc = c + dc;
+                  near = rr >= 0 && cc >= 0 && rr < n && cc < n && smp.obs.maskAt(rr, cc) == 1;
+                }
+              if (near) near_px.push_back(r * n + c);
+            }
+          if (on_px.empty()) break;
+          std::vector<int> centres;
+          for (int k = 0; k < on; ++k) centres.push_back(on_px[rng() % on_px.size()]);
+          for (int k = 0; k < around && !near_px.empty(); ++k) centres.push_back(near_px[rng() % near_px.size()]);
+          for (int px : centres)
+            for (int a = 0; a < nets::kGraspAngles; ++a) {
+              sim::Grasp g;
+              sim::pixelToWorld(ws, {px / n, px % n}, g.x, g.y);
+              g.theta = 2 * kPi * a / nets::kGraspAngles;
+              nets::GraspAttempt at{px / n, px % n, a, 1};
+              if (world.graspDescentCollision(g) < 0) {
+                ++physics;
+                at.outcome = static_cast<uint8_t>(world.grasp(g).outcome);
+              }
+              smp.attempts.push_back(at);
+              ++attempts;
+              successes += at.success();
+            }
+          samples.push_back(std::move(smp));
+          world.restore(st);
+        }
+        nets::writeGraspShard(path, samples);
+        const int d = ++done;
+        std::fprintf(stderr, "\r%d/%d scenes, %lld attempts (%lld successful), %.0f s ", d, scenes,
+                     attempts.load(), successes.load(), elapsed());
+      }
+    } catch (const std::exception& e) {
+      std::lock_guard<std::mutex> lock(error_mutex);
+      if (first_error.empty()) first_error = e.what();
+      next = scenes;
+    }
+  };
+  std::vector<std::thread> pool;
+  for (int w = 0; w < workers; ++w) pool.emplace_back(work);
+  for (std::thread& t : pool) t.join();
+  std::fprintf(stderr, "\n");
+  if (!first_error.empty()) throw std::runtime_error(first_error);
+  const json manifest = {{"scenes", scenes}, {"pushes", pushes}, {"on_target", on}, {"around", around},
+                         {"seed", cfg.seed}, {"shard_format", "docs/data-formats.md (MOREGRSP v1)"},
+                         {"skipped_existing", skipped.load()}, {"new_attempts", attempts.load()},
+                         {"new_successes", successes.load()}, {"physics_grasps", physics.load()},
+                         {"seconds", elapsed()}};
+  writeText(out + "/manifest.json", manifest.dump(2) + "\n");
+  std::printf("collect grasps: %d scenes (%d already there), %lld new attempts (%lld successful, "
+              "%lld run with physics) in %.1f s with %d workers; shards in %s\n",
+              scenes, skipped.load(), attempts.load(), successes.load(), physics.load(), elapsed(),
+              workers, out.c_str());
+  return 0;
+}
+
 }  // namespace
 
 int runCollect(int argc, char** argv) {
   return dispatchVerbs("collect",
-                       {{"mcts", "solve generated scenes with MCTS, record PPN training data", collectMcts}},
+                       {{"mcts", "solve generated scenes with MCTS, record PPN training data", collectMcts},
+                        {"grasps", "physics grasp attempts in generated scenes (GPN training data)", collectGrasps}},
                        argc, argv);
 }
 

@@ -21,6 +21,8 @@ int runSolve(int argc, char** argv);  // cmd_solve.cpp
 int runBench(int argc, char** argv);  // cmd_bench.cpp
 int runCollect(int argc, char** argv); // cmd_collect.cpp
 int runNets(int argc, char** argv);    // cmd_nets.cpp
+int runTrain(int argc, char** argv);   // cmd_train.cpp
+int runEval(int argc, char** argv);    // cmd_train.cpp
 
 /// Every subcommand, in the order `moretree --help` lists them.
 const std::vector<Command>& commands();

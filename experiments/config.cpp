@@ -72,6 +72,8 @@ std::vector<Field> fields(Config& c) {
   i("cases.max_attempts", g.max_attempts, 1, 100000, "arrangements tried per case");
   d("cases.gather_accel", g.gather_accel, 0, 50, false, "pull towards the target that packs a case, m/s^2");
   i("cases.gather_steps", g.gather_steps, 0, 10000, "steps of that pull");
+  f.push_back({"cases.adversarial", Field::Bool, &g.adversarial, 0, 1, false, {},
+               "keep only arrangements whose target cannot be grasped before a push"});
   i("cases.grasp_search.stride", g.grasp_search.stride, 1, 16, "grasp centres every n target pixels");
   i("cases.grasp_search.angles", g.grasp_search.angles, 1, 64, "grasp orientations over 2 pi");
   i("cases.grasp_search.max_candidates", g.grasp_search.max_candidates, 1, 100000,

@@ -16,7 +16,9 @@ const std::vector<Command>& commands() {
   static const std::vector<Command> list = {
       {"demo", "the main job: generate a case, push in it, write the renders", runDemo},
       {"solve", "one episode on a case: mcts | more | ppn", runSolve},
-      {"collect", "training data: mcts", runCollect},
+      {"collect", "training data: mcts | grasps", runCollect},
+      {"train", "training: gpn", runTrain},
+      {"eval", "checks of trained networks: gpn", runEval},
       {"nets", "networks: info | init", runNets},
       {"bench", "benchmarks: search | nets", runBench},
       {"sim", "simulator: render | push | bench", runSim},

@@ -180,8 +180,11 @@ GeneratedCase generateCase(uint64_t seed, int index, const CaseGeneratorConfig& 
     }
     Scene written = parseScene(formatScene(scene), "generated", sim.workspace);
     const State again = world.load(std::make_shared<const Scene>(written));
-    GraspSearchResult check = searchTargetGrasps(world, renderer.render(again), gen.grasp_search, true);
-    if (!check.successes.empty() || !check.exhausted) continue;
+    GraspSearchResult check;
+    if (gen.adversarial) {
+      check = searchTargetGrasps(world, renderer.render(again), gen.grasp_search, true);
+      if (!check.successes.empty() || !check.exhausted) continue;
+    }
     scene.name = "case" + std::to_string(index);
     out.scene = std::move(scene);
     out.attempts = attempt;

@@ -20,6 +20,7 @@ struct CaseGeneratorConfig {
   double gather_accel = 6.0;  ///< pull towards the target that packs a case, m/s^2, [0, 50]
   int gather_steps = 160;     ///< steps of that pull, [0, 10000]
   GraspSearch grasp_search;
+  bool adversarial = true;    ///< keep only arrangements whose target cannot be grasped yet
 };
 
 struct GeneratedCase {

@@ -1,0 +1,180 @@
+// `moretree train gpn` and `moretree eval gpn`: a GPN trained from the project's own simulated
+// grasp attempts, and its checks against the physics.
+#include <spdlog/spdlog.h>
+
+#include <cstdio>
+#include <filesystem>
+#include <random>
+
+#include "experiments/cli.h"
+#include "experiments/commands.h"
+#include "experiments/solver.h"
+#include "nets/grasp_data.h"
+#include "nets/torch_evaluator.h"
+#include "nets/train.h"
+#include "sim/case_generator.h"
+#include "sim/grasp_check.h"
+#include "sim/random_push.h"
+#include "sim/renderer.h"
+
+namespace experiments {
+namespace {
+
+using nlohmann::json;
+constexpr double kPi = 3.14159265358979323846;
+
+std::string commandLine(const char* verb, int argc, char** argv) {
+  std::string s = std::string("moretree train ") + verb;
+  for (int i = 1; i < argc; ++i) s += std::string(" ") + argv[i];
+  return s;
+}
+
+int trainGpn(int argc, char** argv) {
+  cxxopts::Options opts("moretree train gpn",
+                        "Train a GPN on grasp shards (collect grasps); held-out scenes give the "
+                        "precision and recall of 'value > R_g*' against the physics outcome");
+  opts.add_options()("data", "folder of grasps_*.shard", cxxopts::value<std::string>())
+      ("out", "checkpoint to write", cxxopts::value<std::string>())
+      ("width", "network width (1.0: the paper's)", cxxopts::value<double>()->default_value("0.25"))
+      ("epochs", "passes over the attempts", cxxopts::value<int>()->default_value("10"))
+      ("batch", "attempts per step", cxxopts::value<int>()->default_value("32"))
+      ("lr", "Adam learning rate", cxxopts::value<double>()->default_value("1e-3"))
+      ("device", "cpu | cuda", cxxopts::value<std::string>()->default_value("cpu"))
+      ("holdout", "scenes with index % N == 0 are held out", cxxopts::value<int>()->default_value("10"));
+  addCommonOptions(opts);
+  cxxopts::ParseResult args;
+  if (!parseOrHelp(opts, argc, argv, args)) return 0;
+  if (!args.count("data") || !args.count("out")) throw std::invalid_argument("--data and --out are required");
+  const Config cfg = resolveConfig(args);
+  const std::string dir = args["data"].as<std::string>();
+  std::vector<std::string> files;
+  if (!std::filesystem::is_directory(dir)) throw std::invalid_argument("--data: " + dir + " is not a folder");
+  for (const auto& e : std::filesystem::directory_iterator(dir))
+    if (e.path().extension() == ".shard") files.push_back(e.path().string());
+  std::sort(files.begin(), files.end());
+  if (files.empty()) throw std::invalid_argument("--data: no .shard files in " + dir);
+  std::vector<nets::GraspSample> samples;
+  for (const std::string& f : files) {
+    auto s = nets::readGraspShard(f);
+    samples.insert(samples.end(), std::make_move_iterator(s.begin()), std::make_move_iterator(s.end()));
+  }
+  nets::TrainConfig tc;
+  tc.device = args["device"].as<std::string>();
+  tc.epochs = args["epochs"].as<int>();
+  tc.batch = args["batch"].as<int>();
+  tc.lr = args["lr"].as<double>();
+  tc.seed = cfg.seed;
+  tc.holdout_every = args["holdout"].as<int>();
+  tc.threshold = cfg.search.grasp_threshold;
+  nets::Network net(nets::gpnSpec(args["width"].as<double>()), cfg.seed);
+  net.setCommand(commandLine("gpn", argc, argv));
+  std::printf("train gpn: %zu observations from %zu shards\n", samples.size(), files.size());
+  const nets::TrainReport r = nets::trainGpn(net, samples, tc, [](const std::string& l) {
+    std::printf("  %s\n", l.c_str());
+    std::fflush(stdout);
+  });
+  net.save(args["out"].as<std::string>());
+  std::printf("train gpn: %lld training / %lld held-out attempts, %d steps, loss %.4f -> %.4f, "
+              "%.1f s; held out: precision %.3f, recall %.3f (tp %lld fp %lld fn %lld tn %lld); %s\n",
+              r.train_attempts, r.test_attempts, r.steps, r.first_loss, r.last_loss, r.seconds,
+              r.precision(), r.recall(), r.tp, r.fp, r.fn, r.tn, args["out"].as<std::string>().c_str());
+  return 0;
+}
+
+int evalGpn(int argc, char** argv) {
+  cxxopts::Options opts("moretree eval gpn",
+                        "Check a GPN against the physics: on fresh generated scenes (and after "
+                        "random pushes), the best grasp of every state that has a feasible grasp "
+                        "is executed; on a folder of cases, no false 'graspable' before a push");
+  opts.add_options()("model", "GPN checkpoint", cxxopts::value<std::string>())
+      ("scenes", "fresh scenes (from --seed)", cxxopts::value<int>()->default_value("20"))
+      ("pushes", "random pushes per scene", cxxopts::value<int>()->default_value("3"))
+      ("cases", "folder of cases whose initial states must not look graspable", cxxopts::value<std::string>()->default_value(""))
+      ("device", "cpu | cuda", cxxopts::value<std::string>()->default_value("cpu"))
+      ("gating", "the published finger-window gating of the map", cxxopts::value<bool>()->default_value("true"))
+      ("out", "JSON report", cxxopts::value<std::string>()->default_value("runs/eval_gpn.json"));
+  addCommonOptions(opts);
+  cxxopts::ParseResult args;
+  if (!parseOrHelp(opts, argc, argv, args)) return 0;
+  if (!args.count("model")) throw std::invalid_argument("--model is required");
+  const Config cfg = resolveConfig(args);
+  nets::TorchEvalConfig tc;
+  tc.device = args["device"].as<std::string>();
+  tc.gating = args["gating"].as<bool>();
+  nets::TorchEvaluator ev(std::make_shared<nets::Network>(nets::Network::load(args["model"].as<std::string>())), nullptr, tc);
+  const double thr = cfg.search.grasp_threshold;
+  sim::World world(cfg.sim);
+  sim::Renderer renderer(cfg.sim.workspace);
+  sim::GraspSearch exhaustive = cfg.cases.grasp_search;
+  exhaustive.max_candidates = 100000;
+  int feasible = 0, held = 0, states = 0;
+  sim::CaseGeneratorConfig gen = cfg.cases;
+  gen.adversarial = false;
+  for (int i = 0; i < args["scenes"].as<int>(); ++i) {
+    world.load(std::make_shared<const sim::Scene>(sim::generateCase(cfg.seed, i, gen, cfg.sim).scene));
+    std::mt19937_64 rng(cfg.seed * 31 + i);
+    for (int p = 0; p <= args["pushes"].as<int>(); ++p) {
+      if (p > 0) {
+        const auto push = sim::randomValidPush(world, rng);
+        if (!push) break;
+        world.push(*push);
+      }
+      const sim::State st = world.state();
+      const auto obs = std::make_shared<const sim::Observation>(renderer.render(st));
+      ++states;
+      if (sim::searchTargetGrasps(world, *obs, exhaustive, true).successes.empty()) continue;
+      ++feasible;
+      world.restore(st);
+      const nets::GraspResult g = ev.evaluateGrasps({{obs, false}}).front();
+      if (g.angle >= 0) {
+        sim::Grasp gr;
+        sim::pixelToWorld(cfg.sim.workspace, {g.row, g.col}, gr.x, gr.y);
+        gr.theta = 2 * kPi * g.angle / nets::kGraspAngles;
+        held += world.grasp(gr).success();
+      }
+      world.restore(st);
+    }
+  }
+  json report = {{"model", args["model"].as<std::string>()}, {"states", states},
+                 {"feasible_states", feasible}, {"best_grasp_held", held},
+                 {"best_grasp_success", feasible ? double(held) / feasible : 0.0}};
+  std::printf("eval gpn: %d states, %d with a feasible grasp; the GPN's best grasp held the "
+              "target in %d (%.1f%%)\n", states, feasible, held, feasible ? 100.0 * held / feasible : 0.0);
+  const std::string cases = args["cases"].as<std::string>();
+  if (!cases.empty()) {
+    int below = 0, total = 0;
+    json per = json::array();
+    for (const std::string& f : sim::listCaseFiles(cases)) {
+      const sim::State st = world.load(std::make_shared<const sim::Scene>(sim::loadScene(f, cfg.sim.workspace)));
+      const auto obs = std::make_shared<const sim::Observation>(renderer.render(st));
+      const nets::GraspResult g = ev.evaluateGrasps({{obs, true}}).front();
+      double sum = 0;
+      for (float x : g.map) sum += x;
+      below += g.value <= thr;
+      ++total;
+      per.push_back({{"case", std::filesystem::path(f).filename().string()}, {"max_r", g.value},
+                     {"row", g.row}, {"col", g.col}, {"angle", g.angle}, {"map_sum", sum}});
+    }
+    report["cases"] = per;
+    report["cases_below_threshold"] = below;
+    std::printf("eval gpn: %d of %d cases in %s have max R <= %.2f before a push\n", below, total,
+                cases.c_str(), thr);
+  }
+  const std::string out = args["out"].as<std::string>();
+  const auto slash = out.find_last_of('/');
+  if (slash != std::string::npos) makeOutputDir(out.substr(0, slash));
+  writeText(out, report.dump(2) + "\n");
+  return 0;
+}
+
+}  // namespace
+
+int runTrain(int argc, char** argv) {
+  return dispatchVerbs("train", {{"gpn", "train a GPN on grasp shards", trainGpn}}, argc, argv);
+}
+
+int runEval(int argc, char** argv) {
+  return dispatchVerbs("eval", {{"gpn", "a GPN against the physics and the hard cases", evalGpn}}, argc, argv);
+}
+
+}  // namespace experiments
