@@ -20,7 +20,10 @@ struct SearchConfig {
   int budget = 50;                  ///< N_max: rollouts per decision, [1, 100000]
   int threads = 1;                  ///< tree threads on one tree, [1, 256]
   int pending = 1;                  ///< leaves a thread keeps waiting on evaluation, [1, 64]
-  std::string virtual_loss = "visits";  ///< visits (WU-UCT) | weighted (KataGo-style)
+  /// visits (WU-UCT) or weighted (KataGo-style). Weighted is the default: on the H100 host, 22
+  /// hard cases x 2 trials, MCTS-50 at 16 threads took 2.68 actions per case with it (1 thread:
+  /// 2.67) against 2.83 with virtual visits, and 0.092 against 0.098 s per case.
+  std::string virtual_loss = "weighted";
   double virtual_loss_weight = 1.0; ///< weighted: virtual zero rewards per pending visit, [0, 100]
 
   double grasp_threshold = 0.8;     ///< R_g*: graspable when max R exceeds it, [0, 2]

@@ -73,6 +73,16 @@ set_tests_properties(cli.collect_mcts PROPERTIES DEPENDS cli.collect_clean PASS_
 add_test(NAME cli.collect_mcts_resume COMMAND ${MT} collect mcts --scenes 3 --budget 20 --targets 2 --out ${RUNS}/collect)
 set_tests_properties(cli.collect_mcts_resume PROPERTIES DEPENDS cli.collect_mcts PASS_REGULAR_EXPRESSION "3 scenes \\(2 already there\\)")
 
+add_test(NAME cli.nets_info COMMAND ${MT} nets info)
+set_tests_properties(cli.nets_info PROPERTIES PASS_REGULAR_EXPRESSION "body 11176512.*body 21284672")
+add_test(NAME cli.nets_init COMMAND ${MT} nets init --kind ppn --width 0.125 --out ${RUNS}/ppn_init.pt)
+add_test(NAME cli.nets_info_model COMMAND ${MT} nets info --model ${RUNS}/ppn_init.pt)
+set_tests_properties(cli.nets_info_model PROPERTIES DEPENDS cli.nets_init PASS_REGULAR_EXPRESSION "ppn ResNet-34 FPN, width 0.125.*untrained")
+add_test(NAME cli.nets_info_bad COMMAND ${MT} nets info --model ${PROJECT_SOURCE_DIR}/data/cases/case000.txt)
+set_tests_properties(cli.nets_info_bad PROPERTIES PASS_REGULAR_EXPRESSION "case000.txt: not a readable checkpoint")
+add_test(NAME cli.collect_grasps COMMAND ${MT} collect grasps --scenes 2 --pushes 1 --out ${RUNS}/collect_grasps)
+set_tests_properties(cli.collect_grasps PROPERTIES PASS_REGULAR_EXPRESSION "collect grasps: 2 scenes .* new attempts")
+
 # `ctest -L integration` selects the runs of the program, `-L unit` the GoogleTest suite.
 get_property(MORE_CLI_TESTS DIRECTORY PROPERTY TESTS)
 set_tests_properties(${MORE_CLI_TESTS} PROPERTIES LABELS integration)
