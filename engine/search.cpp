@@ -168,6 +168,7 @@ struct TreeSearch::Iteration {
   bool rolling = false;
   std::vector<PushCandidate> cands;
   std::future<std::vector<float>> priors;
+  std::vector<float> values;  // PPN values of cands, once known
   double reward = 0;
   int reward_depth = 0;
 };
@@ -405,8 +406,8 @@ void TreeSearch::worker(int thread, uint64_t seed) {
     }
     for (Iteration& it : wave) {
       if (!it.fresh || it.rejected) continue;
-      std::vector<float> priors;
-      if (!it.terminal && rules_->usesPriors() && !it.cands.empty()) priors = it.priors.get();
+      if (!it.terminal && rules_->usesPriors() && !it.cands.empty()) it.values = it.priors.get();
+      const std::vector<float>& priors = it.values;
       std::lock_guard<std::mutex> lock(mutex_);
       Node& n = tree_.node(it.leaf);
       n.state = it.state;
@@ -430,7 +431,8 @@ void TreeSearch::worker(int thread, uint64_t seed) {
       for (Iteration& it : wave) {
         if (!it.rolling) continue;
         if (it.cands.empty()) it.cands = candidatesOf(it);
-        if (rules_->greedyRollout() && !it.cands.empty()) {
+        // The leaf's own candidates were valued for its children's priors already.
+        if (rules_->greedyRollout() && !it.cands.empty() && it.values.size() != it.cands.size()) {
           it.priors = ctx_.ppn->submitPushes({it.obs, pushPoints(it.cands)});
           ++st.push_evals;
           st.pushes_valued += it.cands.size();
@@ -441,7 +443,8 @@ void TreeSearch::worker(int thread, uint64_t seed) {
         std::vector<int> order(it.cands.size());
         std::iota(order.begin(), order.end(), 0);
         if (rules_->greedyRollout() && !it.cands.empty()) {
-          const std::vector<float> v = it.priors.get();
+          if (it.values.size() != it.cands.size()) it.values = it.priors.get();
+          const std::vector<float>& v = it.values;
           std::stable_sort(order.begin(), order.end(), [&](int a, int b) { return v[a] > v[b]; });
         } else {
           for (size_t i = order.size(); i > 1; --i) std::swap(order[i - 1], order[rng() % i]);
@@ -455,6 +458,7 @@ void TreeSearch::worker(int thread, uint64_t seed) {
           }
         }
         it.cands.clear();
+        it.values.clear();
         if (!next) {
           // No push leads on: the rollout ends at this state.
           it.rolling = false;

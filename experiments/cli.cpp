@@ -119,10 +119,18 @@ void makeOutputDir(const std::string& dir) {
 }
 
 void writeText(const std::string& path, const std::string& text) {
+  const std::filesystem::path parent = std::filesystem::path(path).parent_path();
+  if (!parent.empty()) makeOutputDir(parent.string());
   std::ofstream f(path);
   if (!f) throw std::runtime_error(path + ": cannot write");
   f << text;
   if (!f) throw std::runtime_error(path + ": write failed");
+}
+
+std::string commandLine(const std::string& command, int argc, char** argv) {
+  std::string s = "moretree " + command;
+  for (int i = 0; i < argc; ++i) s += std::string(" ") + argv[i];
+  return s;
 }
 
 void writeObservation(const sim::Observation& obs, const std::string& dir,

@@ -52,7 +52,10 @@ void makeOutputDir(const std::string& dir);
 void writeObservation(const sim::Observation& obs, const std::string& dir,
                       const std::string& prefix = "");
 
-/// Writes text to a file; throws naming the path on failure.
+/// "moretree <command> argv[0] argv[1] ...": the command line of a verb, for the records.
+std::string commandLine(const std::string& command, int argc, char** argv);
+
+/// Writes text to a file (creating its folder); throws naming the path on failure.
 void writeText(const std::string& path, const std::string& text);
 
 }  // namespace experiments

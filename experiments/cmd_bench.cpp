@@ -130,8 +130,6 @@ int benchSearch(int argc, char** argv) {
         std::fflush(stdout);
       }
   const std::string out = args["out"].as<std::string>();
-  const auto slash = out.find_last_of('/');
-  if (slash != std::string::npos) makeOutputDir(out.substr(0, slash));
   json doc = {{"benchmark", "search"}, {"rows", rows}};
   writeText(out, doc.dump(2) + "\n");
   std::printf("results in %s\n", out.c_str());
@@ -198,8 +196,6 @@ int benchNets(int argc, char** argv) {
     }
   }
   const std::string out = args["out"].as<std::string>();
-  const auto slash = out.find_last_of('/');
-  if (slash != std::string::npos) makeOutputDir(out.substr(0, slash));
   writeText(out, json({{"benchmark", "nets"}, {"rows", rows}}).dump(2) + "\n");
   std::printf("results in %s\n", out.c_str());
   return 0;

@@ -9,6 +9,7 @@
 #include <chrono>
 #include <cstdio>
 #include <filesystem>
+#include <functional>
 #include <mutex>
 #include <random>
 #include <thread>
@@ -46,6 +47,49 @@ void progress(int done, int total, long long records, double secs) {
   std::fflush(stderr);
 }
 
+/// One thread's work on scene `index`, whose shard is to be written at `path`.
+using SceneWork = std::function<void(int index, const std::string& path)>;
+
+/// Runs the scenes [0, scenes) whose shard `out/<stem>_NNNNN.shard` does not exist yet, on
+/// `workers` threads (0: one per core; resolved in place). Each thread gets its own work
+/// function from `make_work` (its worlds, evaluators, ...). The first error stops every thread
+/// and is rethrown. Returns the number of scenes skipped because their shard exists.
+int forEachMissingShard(int scenes, int& workers, const std::string& out, const char* stem,
+                        const std::function<SceneWork()>& make_work) {
+  if (workers <= 0) workers = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
+  workers = std::min(workers, scenes);
+  std::atomic<int> next{0}, skipped{0};
+  std::mutex error_mutex;
+  std::string first_error;
+  auto loop = [&] {
+    try {
+      const SceneWork work = make_work();
+      for (;;) {
+        const int i = next++;
+        if (i >= scenes) break;
+        char name[96];
+        std::snprintf(name, sizeof name, "/%s_%05d.shard", stem, i);
+        const std::string path = out + name;
+        if (std::filesystem::exists(path)) {
+          ++skipped;
+          continue;
+        }
+        work(i, path);
+      }
+    } catch (const std::exception& e) {
+      std::lock_guard<std::mutex> lock(error_mutex);
+      if (first_error.empty()) first_error = e.what();
+      next = scenes;  // stop the others
+    }
+  };
+  std::vector<std::thread> pool;
+  for (int w = 0; w < workers; ++w) pool.emplace_back(loop);
+  for (std::thread& t : pool) t.join();
+  std::fprintf(stderr, "\n");
+  if (!first_error.empty()) throw std::runtime_error(first_error);
+  return skipped.load();
+}
+
 int collectMcts(int argc, char** argv) {
   cxxopts::Options opts("moretree collect mcts",
                         "Solve generated scenes with plain MCTS and record the labelled pushes "
@@ -71,35 +115,21 @@ int collectMcts(int argc, char** argv) {
   cfg.search.collection = true;
   cfg.search.threads = 1;  // one scene per core instead
   int workers = args["workers"].as<int>();
-  if (workers <= 0) workers = std::max(1u, std::thread::hardware_concurrency());
-  workers = std::min(workers, scenes);
   const std::string out = args["out"].as<std::string>();
   makeOutputDir(out);
   writeResolvedConfig(cfg, out);
   const EvalOptions eo = evalOptions(args);
 
-  std::atomic<int> next{0}, done{0}, skipped{0};
+  std::atomic<int> done{0};
   std::atomic<long long> records{0}, episodes{0}, retrieved{0};
-  std::mutex error_mutex;
-  std::string first_error;
   const auto t0 = std::chrono::steady_clock::now();
   auto elapsed = [&] {
     return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   };
-  auto work = [&] {
-    try {
-      EvalStack evals(cfg, eo);
-      Solver solver(cfg, evals);
-      for (;;) {
-        const int i = next++;
-        if (i >= scenes) break;
-        char name[64];
-        std::snprintf(name, sizeof name, "/scene_%05d.shard", i);
-        const std::string path = out + name;
-        if (std::filesystem::exists(path)) {
-          ++skipped, ++done;
-          continue;
-        }
+  const int skipped = forEachMissingShard(scenes, workers, out, "scene", [&]() -> SceneWork {
+    auto evals = std::make_shared<EvalStack>(cfg, eo);
+    auto solver = std::make_shared<Solver>(cfg, *evals);
+    return [&, evals, solver](int i, const std::string& path) {
         sim::Scene scene = sim::generateCase(cfg.seed, i, cfg.cases, cfg.sim).scene;
         scene.name = "scene" + std::to_string(i);
         // The original target, then others drawn without repetition.
@@ -110,11 +140,11 @@ int collectMcts(int argc, char** argv) {
         std::vector<nets::PushRecord> recs;
         for (int k = 0; k < std::min<int>(targets, order.size()); ++k) {
           const auto s = withTarget(scene, order[k]);
-          const engine::EpisodeResult ep = solver.solve(
+          const engine::EpisodeResult ep = solver->solve(
               s, cfg.seed + static_cast<uint64_t>(i) * 7919 + k,
               [&](const engine::StepRecord&, const robot::Observed&, const engine::Planner& p) {
                 if (const engine::Tree* t = p.lastTree()) {
-                  auto r = engine::recordTree(*t, *p.rules(), solver.renderer(), i, order[k]);
+                  auto r = engine::recordTree(*t, *p.rules(), solver->renderer(), i, order[k]);
                   recs.insert(recs.end(), std::make_move_iterator(r.begin()),
                               std::make_move_iterator(r.end()));
                 }
@@ -125,25 +155,15 @@ int collectMcts(int argc, char** argv) {
         nets::writePushShard(path, cfg.sim.workspace.size, recs);
         records += static_cast<long long>(recs.size());
         progress(++done, scenes, records, elapsed());
-      }
-    } catch (const std::exception& e) {
-      std::lock_guard<std::mutex> lock(error_mutex);
-      if (first_error.empty()) first_error = e.what();
-      next = scenes;  // stop the others
-    }
-  };
-  std::vector<std::thread> pool;
-  for (int w = 0; w < workers; ++w) pool.emplace_back(work);
-  for (std::thread& t : pool) t.join();
-  std::fprintf(stderr, "\n");
-  if (!first_error.empty()) throw std::runtime_error(first_error);
+    };
+  });
   const json manifest = {{"scenes", scenes},
                          {"targets_per_scene", targets},
                          {"budget", cfg.search.budget},
                          {"seed", cfg.seed},
                          {"evaluator", eo.gpn + "/" + eo.ppn},
                          {"shard_format", "docs/data-formats.md (MOREPUSH v1)"},
-                         {"skipped_existing", skipped.load()},
+                         {"skipped_existing", skipped},
                          {"new_transitions", records.load()},
                          {"episodes", episodes.load()},
                          {"retrieved", retrieved.load()},
@@ -151,7 +171,7 @@ int collectMcts(int argc, char** argv) {
   writeText(out + "/manifest.json", manifest.dump(2) + "\n");
   std::printf("collect mcts: %d scenes (%d already there), %lld episodes (%lld retrieved), %lld "
               "new transitions in %.1f s with %d workers; shards in %s\n",
-              scenes, skipped.load(), episodes.load(), retrieved.load(), records.load(), elapsed(),
+              scenes, skipped, episodes.load(), retrieved.load(), records.load(), elapsed(),
               workers, out.c_str());
   return 0;
 }
@@ -180,33 +200,20 @@ int collectGrasps(int argc, char** argv) {
   if (on < 0 || around < 0 || on + around < 1 || on + around > 1000)
     throw std::invalid_argument("--on-target/--around: expected a total of 1..1000");
   int workers = args["workers"].as<int>();
-  if (workers <= 0) workers = std::max(1u, std::thread::hardware_concurrency());
-  workers = std::min(workers, scenes);
   const std::string out = args["out"].as<std::string>();
   makeOutputDir(out);
   writeResolvedConfig(cfg, out);
   constexpr double kPi = 3.14159265358979323846;
-  std::atomic<int> next{0}, done{0}, skipped{0};
+  std::atomic<int> done{0};
   std::atomic<long long> attempts{0}, successes{0}, physics{0};
-  std::mutex error_mutex;
-  std::string first_error;
   const auto t0 = std::chrono::steady_clock::now();
   auto elapsed = [&] { return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count(); };
-  auto work = [&] {
-    try {
-      sim::World world(cfg.sim);
-      sim::Renderer renderer(cfg.sim.workspace);
-      const sim::Workspace& ws = cfg.sim.workspace;
-      for (;;) {
-        const int i = next++;
-        if (i >= scenes) break;
-        char name[64];
-        std::snprintf(name, sizeof name, "/grasps_%05d.shard", i);
-        const std::string path = out + name;
-        if (std::filesystem::exists(path)) {
-          ++skipped, ++done;
-          continue;
-        }
+  const int skipped = forEachMissingShard(scenes, workers, out, "grasps", [&]() -> SceneWork {
+    auto owned = std::make_shared<sim::World>(cfg.sim);
+    return [&, owned](int i, const std::string& path) {
+        sim::World& world = *owned;
+        const sim::Renderer renderer(cfg.sim.workspace);
+        const sim::Workspace& ws = cfg.sim.workspace;
         // Loose scenes (packed, not checked) give the successful grasps; adversarial ones the
         // near misses of the hard cases.
         sim::CaseGeneratorConfig gen = cfg.cases;
@@ -272,27 +279,17 @@ int collectGrasps(int argc, char** argv) {
         const int d = ++done;
         std::fprintf(stderr, "\r%d/%d scenes, %lld attempts (%lld successful), %.0f s ", d, scenes,
                      attempts.load(), successes.load(), elapsed());
-      }
-    } catch (const std::exception& e) {
-      std::lock_guard<std::mutex> lock(error_mutex);
-      if (first_error.empty()) first_error = e.what();
-      next = scenes;
-    }
-  };
-  std::vector<std::thread> pool;
-  for (int w = 0; w < workers; ++w) pool.emplace_back(work);
-  for (std::thread& t : pool) t.join();
-  std::fprintf(stderr, "\n");
-  if (!first_error.empty()) throw std::runtime_error(first_error);
+    };
+  });
   const json manifest = {{"scenes", scenes}, {"pushes", pushes}, {"on_target", on}, {"around", around},
                          {"seed", cfg.seed}, {"shard_format", "docs/data-formats.md (MOREGRSP v1)"},
-                         {"skipped_existing", skipped.load()}, {"new_attempts", attempts.load()},
+                         {"skipped_existing", skipped}, {"new_attempts", attempts.load()},
                          {"new_successes", successes.load()}, {"physics_grasps", physics.load()},
                          {"seconds", elapsed()}};
   writeText(out + "/manifest.json", manifest.dump(2) + "\n");
   std::printf("collect grasps: %d scenes (%d already there), %lld new attempts (%lld successful, "
               "%lld run with physics) in %.1f s with %d workers; shards in %s\n",
-              scenes, skipped.load(), attempts.load(), successes.load(), physics.load(), elapsed(),
+              scenes, skipped, attempts.load(), successes.load(), physics.load(), elapsed(),
               workers, out.c_str());
   return 0;
 }

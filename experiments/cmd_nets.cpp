@@ -9,12 +9,6 @@
 namespace experiments {
 namespace {
 
-std::string commandLine(int argc, char** argv) {
-  std::string s = "moretree nets";
-  for (int i = 0; i < argc; ++i) s += std::string(" ") + argv[i];
-  return s;
-}
-
 void printCounts(const char* label, const nets::NetSpec& s, const nets::ParamCounts& c) {
   std::printf("%-28s %s ResNet-%d FPN, width %.3f, %d input channels: body %lld, FPN %lld, "
               "head %lld, total %lld parameters\n",
@@ -70,7 +64,7 @@ int netsInit(int argc, char** argv) {
   if (kind != "gpn" && kind != "ppn") throw std::invalid_argument("--kind: expected gpn or ppn");
   const double w = args["width"].as<double>();
   nets::Network n(kind == "gpn" ? nets::gpnSpec(w) : nets::ppnSpec(w), cfg.seed);
-  n.setCommand(commandLine(argc, argv) + " (untrained)");
+  n.setCommand(commandLine("nets", argc, argv) + " (untrained)");
   n.save(args["out"].as<std::string>());
   printCounts(args["out"].as<std::string>().c_str(), n.spec(), n.params());
   return 0;

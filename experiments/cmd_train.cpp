@@ -6,6 +6,7 @@
 #include <filesystem>
 #include <random>
 
+#include "engine/planner.h"
 #include "experiments/cli.h"
 #include "experiments/commands.h"
 #include "experiments/solver.h"
@@ -21,13 +22,6 @@ namespace experiments {
 namespace {
 
 using nlohmann::json;
-constexpr double kPi = 3.14159265358979323846;
-
-std::string commandLine(const char* verb, int argc, char** argv) {
-  std::string s = std::string("moretree train ") + verb;
-  for (int i = 1; i < argc; ++i) s += std::string(" ") + argv[i];
-  return s;
-}
 
 int trainGpn(int argc, char** argv) {
   cxxopts::Options opts("moretree train gpn",
@@ -67,7 +61,7 @@ int trainGpn(int argc, char** argv) {
   tc.holdout_every = args["holdout"].as<int>();
   tc.threshold = cfg.search.grasp_threshold;
   nets::Network net(nets::gpnSpec(args["width"].as<double>()), cfg.seed);
-  net.setCommand(commandLine("gpn", argc, argv));
+  net.setCommand(commandLine("train", argc, argv));
   std::printf("train gpn: %zu observations from %zu shards\n", samples.size(), files.size());
   const nets::TrainReport r = nets::trainGpn(net, samples, tc, [](const std::string& l) {
     std::printf("  %s\n", l.c_str());
@@ -127,10 +121,7 @@ int evalGpn(int argc, char** argv) {
       world.restore(st);
       const nets::GraspResult g = ev.evaluateGrasps({{obs, false}}).front();
       if (g.angle >= 0) {
-        sim::Grasp gr;
-        sim::pixelToWorld(cfg.sim.workspace, {g.row, g.col}, gr.x, gr.y);
-        gr.theta = 2 * kPi * g.angle / nets::kGraspAngles;
-        held += world.grasp(gr).success();
+        held += world.grasp(engine::graspFromResult(g, cfg.sim.workspace)).success();
       }
       world.restore(st);
     }
@@ -161,8 +152,6 @@ int evalGpn(int argc, char** argv) {
                 cases.c_str(), thr);
   }
   const std::string out = args["out"].as<std::string>();
-  const auto slash = out.find_last_of('/');
-  if (slash != std::string::npos) makeOutputDir(out.substr(0, slash));
   writeText(out, report.dump(2) + "\n");
   return 0;
 }

@@ -1,5 +1,7 @@
 #include "nets/grasp_data.h"
 
+#include "nets/binary_io.h"
+
 #include <algorithm>
 #include <cmath>
 #include <cstring>
@@ -10,68 +12,18 @@
 namespace nets {
 namespace {
 
+using detail::getRuns;
+using detail::put;
+using detail::putRuns;
+
 constexpr char kMagic[8] = {'M', 'O', 'R', 'E', 'G', 'R', 'S', 'P'};
 constexpr uint32_t kVersion = 1;
 
-template <typename T>
-void put(std::string& b, T v) {
-  char raw[sizeof(T)];
-  std::memcpy(raw, &v, sizeof(T));
-  b.append(raw, sizeof(T));
-}
-
-// Run-length encoding of a sequence of fixed-size items: uint32 runs, then (item, uint16 n).
-template <typename T>
-void putRuns(std::string& b, const std::vector<T>& v) {
-  std::string runs;
-  uint32_t n = 0;
-  for (size_t i = 0; i < v.size();) {
-    size_t j = i;
-    while (j < v.size() && std::memcmp(&v[j], &v[i], sizeof(T)) == 0 && j - i < 65535) ++j;
-    put<T>(runs, v[i]);
-    put<uint16_t>(runs, static_cast<uint16_t>(j - i));
-    ++n, i = j;
-  }
-  put<uint32_t>(b, n);
-  b += runs;
-}
 
 struct Rgb {
   uint8_t c[3];
 };
 
-struct Reader {
-  const std::string& data;
-  size_t pos;
-  const std::string& path;
-  size_t sample = 0;
-  template <typename T>
-  T get() {
-    if (pos + sizeof(T) > data.size())
-      throw std::runtime_error(path + ": truncated in sample " + std::to_string(sample));
-    T v;
-    std::memcpy(&v, data.data() + pos, sizeof(T));
-    pos += sizeof(T);
-    return v;
-  }
-  template <typename T>
-  std::vector<T> runs(size_t count, const char* what) {
-    std::vector<T> out;
-    out.reserve(count);
-    const uint32_t n = get<uint32_t>();
-    for (uint32_t i = 0; i < n; ++i) {
-      const T v = get<T>();
-      const uint16_t len = get<uint16_t>();
-      if (out.size() + len > count)
-        throw std::runtime_error(path + ": sample " + std::to_string(sample) + ": " + what + " runs overflow the image");
-      out.insert(out.end(), len, v);
-    }
-    if (out.size() != count)
-      throw std::runtime_error(path + ": sample " + std::to_string(sample) + ": " + what + " runs cover " +
-                               std::to_string(out.size()) + " of " + std::to_string(count) + " pixels");
-    return out;
-  }
-};
 
 }  // namespace
 
@@ -105,23 +57,14 @@ void writeGraspShard(const std::string& path, const std::vector<GraspSample>& sa
       put<uint8_t>(b, a.outcome);
     }
   }
-  const std::string tmp = path + ".tmp";
-  {
-    std::ofstream out(tmp, std::ios::binary);
-    if (!out) throw std::runtime_error(tmp + ": cannot write");
-    out.write(b.data(), static_cast<std::streamsize>(b.size()));
-    if (!out) throw std::runtime_error(tmp + ": write failed");
-  }
-  std::filesystem::rename(tmp, path);
+  detail::writeFileAtomically(path, b);
 }
 
 std::vector<GraspSample> readGraspShard(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw std::runtime_error(path + ": cannot open");
-  const std::string data((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  const std::string data = detail::readFileBytes(path);
   if (data.size() < 16 || std::memcmp(data.data(), kMagic, 8) != 0)
     throw std::runtime_error(path + ": not a grasp shard (bad magic)");
-  Reader rd{data, 8, path};
+  detail::ByteReader rd{data, 8, path, "sample"};
   const uint32_t version = rd.get<uint32_t>();
   if (version != kVersion)
     throw std::runtime_error(path + ": grasp shard version " + std::to_string(version) +
@@ -129,7 +72,7 @@ std::vector<GraspSample> readGraspShard(const std::string& path) {
   const uint32_t count = rd.get<uint32_t>();
   std::vector<GraspSample> out;
   for (uint32_t k = 0; k < count; ++k) {
-    rd.sample = k;
+    rd.index = k;
     GraspSample s;
     const uint32_t n = rd.get<uint32_t>();
     if (n == 0 || n > 4096) throw std::runtime_error(path + ": sample " + std::to_string(k) + ": bad image size");
@@ -138,13 +81,13 @@ std::vector<GraspSample> readGraspShard(const std::string& path) {
     s.scene = rd.get<int32_t>();
     s.pushes = rd.get<int32_t>();
     s.state_hash = rd.get<uint64_t>();
-    const std::vector<Rgb> rgb = rd.runs<Rgb>(px, "colour");
+    const std::vector<Rgb> rgb = getRuns<Rgb>(rd, px, "colour");
     s.obs.color.resize(3 * px);
     std::memcpy(s.obs.color.data(), rgb.data(), 3 * px);
-    const std::vector<uint16_t> h = rd.runs<uint16_t>(px, "height");
+    const std::vector<uint16_t> h = getRuns<uint16_t>(rd, px, "height");
     s.obs.height.resize(px);
     for (size_t i = 0; i < px; ++i) s.obs.height[i] = static_cast<float>(h[i] * 1e-4);
-    s.obs.mask = rd.runs<uint8_t>(px, "mask");
+    s.obs.mask = getRuns<uint8_t>(rd, px, "mask");
     const uint32_t na = rd.get<uint32_t>();
     for (uint32_t i = 0; i < na; ++i) {
       GraspAttempt a;

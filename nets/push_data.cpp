@@ -1,5 +1,7 @@
 #include "nets/push_data.h"
 
+#include "nets/binary_io.h"
+
 #include <cstdio>
 #include <cstring>
 #include <filesystem>
@@ -9,31 +11,14 @@
 namespace nets {
 namespace {
 
+using detail::getRuns;
+using detail::put;
+using detail::putRuns;
+
 constexpr char kMagic[8] = {'M', 'O', 'R', 'E', 'P', 'U', 'S', 'H'};
 constexpr uint32_t kVersion = 1;
 
-template <typename T>
-void put(std::string& b, T v) {
-  char raw[sizeof(T)];
-  std::memcpy(raw, &v, sizeof(T));
-  b.append(raw, sizeof(T));
-}
 
-struct Reader {
-  const std::string& data;
-  size_t pos = 0;
-  std::string path;
-  size_t record = 0;
-  template <typename T>
-  T get() {
-    if (pos + sizeof(T) > data.size())
-      throw std::runtime_error(path + ": truncated in record " + std::to_string(record));
-    T v;
-    std::memcpy(&v, data.data() + pos, sizeof(T));
-    pos += sizeof(T);
-    return v;
-  }
-};
 
 }  // namespace
 
@@ -58,36 +43,16 @@ void writePushShard(const std::string& path, int size, const std::vector<PushRec
     put<uint64_t>(b, r.state_hash);
     put<int32_t>(b, r.scene);
     put<int32_t>(b, r.target);
-    std::string runs;
-    uint32_t n = 0;
-    for (size_t i = 0; i < pixels;) {
-      size_t j = i;
-      while (j < pixels && r.mask[j] == r.mask[i] && j - i < 65535) ++j;
-      put<uint8_t>(runs, r.mask[i]);
-      put<uint16_t>(runs, static_cast<uint16_t>(j - i));
-      ++n;
-      i = j;
-    }
-    put<uint32_t>(b, n);
-    b += runs;
+    putRuns(b, r.mask);
   }
-  const std::string tmp = path + ".tmp";
-  {
-    std::ofstream out(tmp, std::ios::binary);
-    if (!out) throw std::runtime_error(tmp + ": cannot write");
-    out.write(b.data(), static_cast<std::streamsize>(b.size()));
-    if (!out) throw std::runtime_error(tmp + ": write failed");
-  }
-  std::filesystem::rename(tmp, path);
+  detail::writeFileAtomically(path, b);
 }
 
 std::vector<PushRecord> readPushShard(const std::string& path, int* size_out) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw std::runtime_error(path + ": cannot open");
-  const std::string data((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  const std::string data = detail::readFileBytes(path);
   if (data.size() < 20 || std::memcmp(data.data(), kMagic, 8) != 0)
     throw std::runtime_error(path + ": not a push shard (bad magic)");
-  Reader rd{data, 8, path};
+  detail::ByteReader rd{data, 8, path, "record"};
   const uint32_t version = rd.get<uint32_t>();
   if (version != kVersion)
     throw std::runtime_error(path + ": push shard version " + std::to_string(version) +
@@ -98,7 +63,7 @@ std::vector<PushRecord> readPushShard(const std::string& path, int* size_out) {
   const size_t pixels = static_cast<size_t>(size) * size;
   std::vector<PushRecord> out;
   for (uint32_t k = 0; k < count; ++k) {
-    rd.record = k;
+    rd.index = k;
     PushRecord r;
     r.row = rd.get<int16_t>();
     r.col = rd.get<int16_t>();
@@ -115,18 +80,7 @@ std::vector<PushRecord> readPushShard(const std::string& path, int* size_out) {
     r.state_hash = rd.get<uint64_t>();
     r.scene = rd.get<int32_t>();
     r.target = rd.get<int32_t>();
-    const uint32_t n = rd.get<uint32_t>();
-    r.mask.reserve(pixels);
-    for (uint32_t i = 0; i < n; ++i) {
-      const uint8_t v = rd.get<uint8_t>();
-      const uint16_t len = rd.get<uint16_t>();
-      if (r.mask.size() + len > pixels)
-        throw std::runtime_error(path + ": record " + std::to_string(k) + ": mask runs overflow the image");
-      r.mask.insert(r.mask.end(), len, v);
-    }
-    if (r.mask.size() != pixels)
-      throw std::runtime_error(path + ": record " + std::to_string(k) + ": mask runs cover " +
-                               std::to_string(r.mask.size()) + " of " + std::to_string(pixels) + " pixels");
+    r.mask = getRuns<uint8_t>(rd, pixels, "mask");
     out.push_back(std::move(r));
   }
   if (rd.pos != data.size()) throw std::runtime_error(path + ": trailing bytes after the last record");
