@@ -27,15 +27,15 @@ struct TorchEvaluator::Impl {
   torch::Device device{torch::kCPU};
   torch::Dtype dtype = torch::kFloat32;
 
-  void prepare(Network& n) {
+  // Made once on the device: each network's normalisation, and the gating kernels (a 13 x 40
+  // window; 11 x 63 pads with the middle 40 columns free).
+  torch::Tensor gpn_mean, gpn_stdev, ppn_mean, ppn_stdev, window, pads;
+
+  void prepare(Network& n, torch::Tensor& mean, torch::Tensor& stdev) {
     n.impl().net->to(device, dtype);
     n.impl().net->eval();
-  }
-  torch::Tensor normalise(const Network& n, torch::Tensor x) const {
-    const auto& norm = n.normalisation();
-    const torch::Tensor m = torch::tensor(norm.mean).view({1, -1, 1, 1}).to(device);
-    const torch::Tensor s = torch::tensor(norm.stdev).view({1, -1, 1, 1}).to(device);
-    return (x - m) / s;
+    mean = torch::tensor(n.normalisation().mean).view({1, -1, 1, 1}).to(device);
+    stdev = torch::tensor(n.normalisation().stdev).view({1, -1, 1, 1}).to(device);
   }
   torch::Tensor forward(Network& n, const torch::Tensor& x) {
     std::vector<torch::Tensor> outs;
@@ -67,8 +67,13 @@ TorchEvaluator::TorchEvaluator(std::shared_ptr<Network> gpn, std::shared_ptr<Net
   if (impl_->ppn && (impl_->ppn->spec().kind != "ppn" || impl_->ppn->spec().channels != 2))
     throw std::invalid_argument("the push network must be a 2-channel PPN");
   if (impl_->device.is_cuda()) at::globalContext().setBenchmarkCuDNN(true);
-  if (impl_->gpn) impl_->prepare(*impl_->gpn);
-  if (impl_->ppn) impl_->prepare(*impl_->ppn);
+  if (impl_->gpn) impl_->prepare(*impl_->gpn, impl_->gpn_mean, impl_->gpn_stdev);
+  if (impl_->ppn) impl_->prepare(*impl_->ppn, impl_->ppn_mean, impl_->ppn_stdev);
+  const torch::TensorOptions fo = torch::TensorOptions().device(impl_->device).dtype(torch::kFloat32);
+  impl_->window = torch::ones({1, 1, 13, 40}, fo);
+  impl_->pads = torch::ones({1, 1, 11, 63}, fo);
+  impl_->pads.index_put_({torch::indexing::Slice(), torch::indexing::Slice(), torch::indexing::Slice(),
+                          torch::indexing::Slice(11, 51)}, 0.0);
 }
 
 TorchEvaluator::~TorchEvaluator() = default;
@@ -117,7 +122,7 @@ std::vector<GraspResult> TorchEvaluator::evaluateGrasps(const std::vector<GraspQ
     imgs.push_back(torch::cat({rgb, h}, 0));
     masks.push_back(torch::from_blob(const_cast<uint8_t*>(q.obs->mask.data()), {1, n, n}, torch::kUInt8).to(torch::kFloat32));
   }
-  torch::Tensor x = m.normalise(*m.gpn, torch::stack(imgs).to(m.device));
+  torch::Tensor x = (torch::stack(imgs).to(m.device) - m.gpn_mean) / m.gpn_stdev;
   torch::Tensor ids = torch::stack(masks).to(m.device);
   x = F::pad(x, F::PadFuncOptions({pad, pad, pad, pad}));
   const torch::Tensor ids_p = F::pad(ids, F::PadFuncOptions({pad, pad, pad, pad}));
@@ -137,12 +142,8 @@ std::vector<GraspResult> TorchEvaluator::evaluateGrasps(const std::vector<GraspQ
     const torch::Tensor idr = rotate(ids_p.repeat_interleave(k, 0), grid, true);
     const torch::Tensor other = (idr > 1.5).to(torch::kFloat32);
     const torch::Tensor any = (idr > 0.5).to(torch::kFloat32);
-    const torch::Tensor window = torch::ones({1, 1, 13, 40}, fo);
-    torch::Tensor pads = torch::ones({1, 1, 11, 63}, fo);
-    pads.index_put_({torch::indexing::Slice(), torch::indexing::Slice(), torch::indexing::Slice(),
-                     torch::indexing::Slice(11, 51)}, 0.0);
-    const torch::Tensor cnt = F::conv2d(F::pad(other, F::PadFuncOptions({20, 19, 6, 6})), window);
-    const torch::Tensor hit = F::conv2d(F::pad(any, F::PadFuncOptions({31, 31, 5, 5})), pads);
+    const torch::Tensor cnt = F::conv2d(F::pad(other, F::PadFuncOptions({20, 19, 6, 6})), m.window);
+    const torch::Tensor hit = F::conv2d(F::pad(any, F::PadFuncOptions({31, 31, 5, 5})), m.pads);
     const double area = 13.0 * 40.0;
     torch::Tensor gate = torch::where(cnt > area / 10, torch::zeros_like(cnt),
                                       torch::where(cnt > area / 20, 0.5 * torch::ones_like(cnt), torch::ones_like(cnt)));
@@ -200,7 +201,7 @@ std::vector<std::vector<float>> TorchEvaluator::evaluatePushes(const std::vector
   if (imgs.empty()) return res;
   const int64_t pad = m.cfg.pad, big = n + 2 * pad;
   const torch::TensorOptions fo = torch::TensorOptions().device(m.device).dtype(torch::kFloat32);
-  torch::Tensor x = m.normalise(*m.ppn, torch::stack(imgs).to(m.device));
+  torch::Tensor x = (torch::stack(imgs).to(m.device) - m.ppn_mean) / m.ppn_stdev;
   x = F::pad(x, F::PadFuncOptions({pad, pad, pad, pad}));
   const torch::Tensor phis = torch::tensor(phi_v, torch::kFloat64);
   const torch::Tensor xr = rotate(x, rotationGrid(phis, big, fo), true);

@@ -55,6 +55,14 @@ SearchConfig config(const char* method, int budget, int threads = 1) {
   return c;
 }
 
+// One search from the blocked case's resting state.
+SearchResult searchBlocked(TreeSearch& search, Rig& rig, uint64_t seed) {
+  robot::SimExecutor exec(blockedCase(), sim::SimConfig{});
+  const robot::Observed o = exec.observe();
+  return search.run(o.state, std::make_shared<const sim::Observation>(o.image),
+                    rig.oracle.evaluate(o.image, false), seed);
+}
+
 TEST(Search, SingleCubeIsGraspedAtOnce) {
   for (const char* m : {"mcts", "more", "ppn"}) {
     Rig rig(config(m, 10));
@@ -97,12 +105,8 @@ TEST(Search, VirtualLossReturnsToZero) {
       c.pending = 2;
       c.virtual_loss = vl;
       Rig rig(c, true);
-      robot::SimExecutor exec(blockedCase(), sim::SimConfig{});
-      const robot::Observed o = exec.observe();
       TreeSearch search(c, rig.ctx);
-      const auto obs = std::make_shared<const sim::Observation>(o.image);
-      const nets::GraspResult g = rig.oracle.evaluate(o.image, false);
-      const SearchResult r = search.run(o.state, obs, g, 11);
+      const SearchResult r = searchBlocked(search, rig, 11);
       EXPECT_TRUE(r.found);
       EXPECT_EQ(search.outstandingVirtualLoss(), 0) << m << " " << vl;
       EXPECT_GE(r.stats.iterations, 1);
@@ -138,11 +142,8 @@ TEST(Search, ThreadsShareOneTreeAndStayWithinBudget) {
   c.pending = 3;
   c.early_stop = false;
   Rig rig(c, true);
-  robot::SimExecutor exec(blockedCase(), sim::SimConfig{});
-  const robot::Observed o = exec.observe();
   TreeSearch search(c, rig.ctx);
-  const SearchResult r = search.run(o.state, std::make_shared<const sim::Observation>(o.image),
-                                    rig.oracle.evaluate(o.image, false), 2);
+  const SearchResult r = searchBlocked(search, rig, 2);
   EXPECT_EQ(r.stats.iterations, 40);
   EXPECT_EQ(search.outstandingVirtualLoss(), 0);
   EXPECT_GT(rig.server->stats().meanBatch(), 1.0);  // pending leaves of 4 threads batch up
@@ -159,11 +160,8 @@ TEST(Search, EarlyStopInCollectionModeWaitsForTheMinimum) {
   c.collection = true;
   c.min_rollouts = 50;
   Rig rig(c);
-  robot::SimExecutor exec(blockedCase(), sim::SimConfig{});
-  const robot::Observed o = exec.observe();
   TreeSearch search(c, rig.ctx);
-  const SearchResult r = search.run(o.state, std::make_shared<const sim::Observation>(o.image),
-                                    rig.oracle.evaluate(o.image, false), 2);
+  const SearchResult r = searchBlocked(search, rig, 2);
   EXPECT_GE(r.stats.iterations, 50);
   EXPECT_LT(r.stats.iterations, 300);
   EXPECT_TRUE(r.stats.early_stop);
