@@ -183,7 +183,10 @@ int collectGrasps(int argc, char** argv) {
                         "all 16 angles, run with the physics grasp primitive");
   opts.add_options()("scenes", "scenes to generate", cxxopts::value<int>()->default_value("10"))
       ("pushes", "states per scene: the initial one and after 1..P random pushes", cxxopts::value<int>()->default_value("3"))
-      ("on-target", "grasp centres per state on the target (x 16 angles)", cxxopts::value<int>()->default_value("6"))
+      ("stride", "grasp centres on every stride-th target pixel (x 16 angles); a descent that "
+                 "collides is labelled without physics", cxxopts::value<int>()->default_value("2"))
+      ("physics", "collision-free descents on the target run with physics per state (at random)",
+       cxxopts::value<int>()->default_value("24"))
       ("around", "grasp centres per state around the target (x 16 angles)", cxxopts::value<int>()->default_value("2"))
       ("adversarial", "every other scene adversarial (else all loose: gathered, unchecked)",
        cxxopts::value<bool>()->default_value("true"))
@@ -194,11 +197,13 @@ int collectGrasps(int argc, char** argv) {
   if (!parseOrHelp(opts, argc, argv, args)) return 0;
   const Config cfg = resolveConfig(args);
   const int scenes = args["scenes"].as<int>(), pushes = args["pushes"].as<int>();
-  const int on = args["on-target"].as<int>(), around = args["around"].as<int>();
+  const int stride = args["stride"].as<int>(), physics_per_state = args["physics"].as<int>();
+  const int around = args["around"].as<int>();
   if (scenes < 1 || scenes > 1000000) throw std::invalid_argument("--scenes: expected 1..1000000");
   if (pushes < 0 || pushes > 50) throw std::invalid_argument("--pushes: expected 0..50");
-  if (on < 0 || around < 0 || on + around < 1 || on + around > 1000)
-    throw std::invalid_argument("--on-target/--around: expected a total of 1..1000");
+  if (stride < 1 || stride > 64) throw std::invalid_argument("--stride: expected 1..64");
+  if (physics_per_state < 0 || physics_per_state > 10000) throw std::invalid_argument("--physics: expected 0..10000");
+  if (around < 0 || around > 1000) throw std::invalid_argument("--around: expected 0..1000");
   int workers = args["workers"].as<int>();
   const std::string out = args["out"].as<std::string>();
   makeOutputDir(out);
@@ -255,23 +260,50 @@ int collectGrasps(int argc, char** argv) {
               if (near) near_px.push_back(r * n + c);
             }
           if (on_px.empty()) break;
-          std::vector<int> centres;
-          for (int k = 0; k < on; ++k) centres.push_back(on_px[rng() % on_px.size()]);
-          for (int k = 0; k < around && !near_px.empty(); ++k) centres.push_back(near_px[rng() % near_px.size()]);
-          for (int px : centres)
+          auto graspAt = [&](int px, int a) {
+            sim::Grasp g;
+            sim::pixelToWorld(ws, {px / n, px % n}, g.x, g.y);
+            g.theta = 2 * kPi * a / nets::kGraspAngles;
+            return g;
+          };
+          auto record = [&](const nets::GraspAttempt& at) {
+            smp.attempts.push_back(at);
+            ++attempts;
+            successes += at.success();
+          };
+          auto runPhysics = [&](int px, int a) {
+            ++physics;
+            nets::GraspAttempt at{px / n, px % n, a, 0};
+            at.outcome = static_cast<uint8_t>(world.grasp(graspAt(px, a)).outcome);
+            record(at);
+          };
+          // On the target: every stride-th pixel at every angle. A colliding descent is a
+          // failure without physics; of the collision-free ones, some run with physics (the
+          // others stay unlabelled).
+          std::vector<std::pair<int, int>> free;
+          for (int px : on_px) {
+            if ((px / n) % stride != 0 || (px % n) % stride != 0) continue;
             for (int a = 0; a < nets::kGraspAngles; ++a) {
-              sim::Grasp g;
-              sim::pixelToWorld(ws, {px / n, px % n}, g.x, g.y);
-              g.theta = 2 * kPi * a / nets::kGraspAngles;
-              nets::GraspAttempt at{px / n, px % n, a, 1};
-              if (world.graspDescentCollision(g) < 0) {
-                ++physics;
-                at.outcome = static_cast<uint8_t>(world.grasp(g).outcome);
-              }
-              smp.attempts.push_back(at);
-              ++attempts;
-              successes += at.success();
+              if (world.graspDescentCollision(graspAt(px, a)) < 0)
+                free.emplace_back(px, a);
+              else
+                record({px / n, px % n, a, static_cast<uint8_t>(sim::GraspOutcome::CollisionOnDescent)});
             }
+          }
+          for (size_t k = 0; k < free.size() && k < static_cast<size_t>(physics_per_state); ++k) {
+            std::swap(free[k], free[k + rng() % (free.size() - k)]);
+            runPhysics(free[k].first, free[k].second);
+          }
+          // Around the target: whatever the fingers meet there.
+          for (int k = 0; k < around && !near_px.empty(); ++k) {
+            const int px = near_px[rng() % near_px.size()];
+            for (int a = 0; a < nets::kGraspAngles; ++a) {
+              if (world.graspDescentCollision(graspAt(px, a)) < 0)
+                runPhysics(px, a);
+              else
+                record({px / n, px % n, a, static_cast<uint8_t>(sim::GraspOutcome::CollisionOnDescent)});
+            }
+          }
           samples.push_back(std::move(smp));
           world.restore(st);
         }
@@ -281,7 +313,8 @@ int collectGrasps(int argc, char** argv) {
                      attempts.load(), successes.load(), elapsed());
     };
   });
-  const json manifest = {{"scenes", scenes}, {"pushes", pushes}, {"on_target", on}, {"around", around},
+  const json manifest = {{"scenes", scenes}, {"pushes", pushes}, {"stride", stride},
+                         {"physics_per_state", physics_per_state}, {"around", around},
                          {"seed", cfg.seed}, {"shard_format", "docs/data-formats.md (MOREGRSP v1)"},
                          {"skipped_existing", skipped}, {"new_attempts", attempts.load()},
                          {"new_successes", successes.load()}, {"physics_grasps", physics.load()},

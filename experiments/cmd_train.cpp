@@ -31,7 +31,10 @@ int trainGpn(int argc, char** argv) {
       ("out", "checkpoint to write", cxxopts::value<std::string>())
       ("width", "network width (1.0: the paper's)", cxxopts::value<double>()->default_value("0.25"))
       ("epochs", "passes over the attempts", cxxopts::value<int>()->default_value("10"))
-      ("batch", "attempts per step", cxxopts::value<int>()->default_value("32"))
+      ("batch", "(state, angle) images per step", cxxopts::value<int>()->default_value("32"))
+      ("collision-weight", "loss weight of a descent collision (labelled without physics)",
+       cxxopts::value<double>()->default_value("0.1"))
+      ("minutes", "stop training after this long (0: the epochs decide)", cxxopts::value<double>()->default_value("0"))
       ("lr", "Adam learning rate", cxxopts::value<double>()->default_value("1e-3"))
       ("device", "cpu | cuda", cxxopts::value<std::string>()->default_value("cpu"))
       ("holdout", "scenes with index % N == 0 are held out", cxxopts::value<int>()->default_value("10"));
@@ -59,6 +62,9 @@ int trainGpn(int argc, char** argv) {
   tc.lr = args["lr"].as<double>();
   tc.seed = cfg.seed;
   tc.holdout_every = args["holdout"].as<int>();
+  tc.collision_weight = args["collision-weight"].as<double>();
+  tc.max_seconds = 60.0 * args["minutes"].as<double>();
+  tc.log_every = 500;
   tc.threshold = cfg.search.grasp_threshold;
   nets::Network net(nets::gpnSpec(args["width"].as<double>()), cfg.seed);
   net.setCommand(commandLine("train", argc, argv));
@@ -69,9 +75,12 @@ int trainGpn(int argc, char** argv) {
   });
   net.save(args["out"].as<std::string>());
   std::printf("train gpn: %lld training / %lld held-out attempts, %d steps, loss %.4f -> %.4f, "
-              "%.1f s; held out: precision %.3f, recall %.3f (tp %lld fp %lld fn %lld tn %lld); %s\n",
+              "%.1f s; held out, value > %.2f against the outcome: precision %.3f, recall %.3f (tp %lld "
+              "fp %lld fn %lld tn %lld); of those run with physics: precision %.3f, recall %.3f (tp "
+              "%lld fp %lld fn %lld tn %lld); %s\n",
               r.train_attempts, r.test_attempts, r.steps, r.first_loss, r.last_loss, r.seconds,
-              r.precision(), r.recall(), r.tp, r.fp, r.fn, r.tn, args["out"].as<std::string>().c_str());
+              tc.threshold, r.precision(), r.recall(), r.tp, r.fp, r.fn, r.tn, r.simPrecision(),
+              r.simRecall(), r.sim_tp, r.sim_fp, r.sim_fn, r.sim_tn, args["out"].as<std::string>().c_str());
   return 0;
 }
 

@@ -6,6 +6,7 @@
 #include <random>
 #include <stdexcept>
 
+#include "nets/evaluator.h"
 #include "nets/network_impl.h"
 #include "nets/rotation.h"
 #include "nets/rotation_impl.h"
@@ -16,6 +17,7 @@ namespace F = torch::nn::functional;
 namespace {
 
 constexpr double kPi = 3.14159265358979323846;
+constexpr uint8_t kCollisionOnDescent = 1;  // GraspAttempt::outcome
 
 torch::Tensor obsTensor(const sim::Observation& o) {
   const int64_t n = o.size;
@@ -25,8 +27,18 @@ torch::Tensor obsTensor(const sim::Observation& o) {
   return torch::cat({rgb, h}, 0);
 }
 
+// One forward pass: a state rotated to one grasp angle, with every attempt of that angle.
 struct Item {
-  int sample, attempt;
+  int sample, angle;
+  std::vector<int> attempts;
+};
+
+double secondsSince(std::chrono::steady_clock::time_point t0) {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+}
+
+struct Confusion {
+  long long tp = 0, fp = 0, fn = 0, tn = 0;
 };
 
 }  // namespace
@@ -41,12 +53,18 @@ TrainReport trainGpn(Network& net, const std::vector<GraspSample>& samples, cons
   std::vector<Item> train, test;
   for (size_t s = 0; s < samples.size(); ++s) {
     const bool held = cfg.holdout_every > 0 && samples[s].scene % cfg.holdout_every == 0;
-    for (size_t a = 0; a < samples[s].attempts.size(); ++a)
-      (held ? test : train).push_back({static_cast<int>(s), static_cast<int>(a)});
+    std::vector<Item> per(kGraspAngles);
+    for (size_t a = 0; a < samples[s].attempts.size(); ++a) {
+      const int angle = samples[s].attempts[a].angle;
+      per[angle].sample = static_cast<int>(s);
+      per[angle].angle = angle;
+      per[angle].attempts.push_back(static_cast<int>(a));
+      ++(held ? rep.test_attempts : rep.train_attempts);
+    }
+    for (Item& it : per)
+      if (!it.attempts.empty()) (held ? test : train).push_back(std::move(it));
   }
   if (train.empty()) throw std::invalid_argument("train gpn: no training attempts (all held out?)");
-  rep.train_attempts = static_cast<long long>(train.size());
-  rep.test_attempts = static_cast<long long>(test.size());
   // Normalisation from the training observations.
   {
     std::vector<double> sum(4, 0.0), sq(4, 0.0);
@@ -71,6 +89,11 @@ TrainReport trainGpn(Network& net, const std::vector<GraspSample>& samples, cons
     net.setNormalisation(norm);
   }
   const torch::Device device(cfg.device);
+  if (device.is_cuda()) {  // TF32 matmuls and convolutions, tuned kernels for the fixed shapes
+    at::globalContext().setAllowTF32CuBLAS(true);
+    at::globalContext().setAllowTF32CuDNN(true);
+    at::globalContext().setBenchmarkCuDNN(true);
+  }
   auto& model = net.impl().net;
   model->to(device, torch::kFloat32);
   const torch::Tensor mean = torch::tensor(net.normalisation().mean).view({1, 4, 1, 1}).to(device);
@@ -79,26 +102,34 @@ TrainReport trainGpn(Network& net, const std::vector<GraspSample>& samples, cons
   std::mt19937_64 rng(cfg.seed);
   torch::manual_seed(cfg.seed);
 
-  // One batch: inputs rotated so each attempt's closing axis lies along the columns, and the
-  // attempt's pixel in that frame.
-  auto forwardItems = [&](const std::vector<Item>& items, size_t begin, size_t end, torch::Tensor& labels) {
+  // One batch: each item's state rotated so that its grasp angle's closing axis lies along the
+  // columns; the logits at every attempt's pixel in that frame, with labels and loss weights
+  // (a descent that collided, labelled without physics, weighs cfg.collision_weight).
+  auto forwardItems = [&](const std::vector<Item>& items, size_t begin, size_t end, torch::Tensor& labels,
+                          torch::Tensor& weights, torch::Tensor& simulated) {
     std::vector<torch::Tensor> xs;
     std::vector<double> phis;
-    std::vector<int64_t> rows, cols;
-    std::vector<float> ys;
+    std::vector<int64_t> which, rows, cols;
+    std::vector<float> ys, ws, sim;
     int64_t big = 0;
     for (size_t i = begin; i < end; ++i) {
       const GraspSample& s = samples[items[i].sample];
-      const GraspAttempt& a = s.attempts[items[i].attempt];
       big = s.obs.size + 2 * cfg.pad;
       xs.push_back(obsTensor(s.obs));
-      const double phi = rotationToColumns(2 * kPi * a.angle / 16);
+      const double phi = rotationToColumns(2 * kPi * items[i].angle / kGraspAngles);
       phis.push_back(phi);
-      double pr, pc;
-      rotatedPixel(a.row + cfg.pad, a.col + cfg.pad, static_cast<int>(big), phi, pr, pc);
-      rows.push_back(std::clamp<int64_t>(std::llround(pr), 0, big - 1));
-      cols.push_back(std::clamp<int64_t>(std::llround(pc), 0, big - 1));
-      ys.push_back(a.success() ? 1.0f : 0.0f);
+      for (int k : items[i].attempts) {
+        const GraspAttempt& a = s.attempts[k];
+        double pr, pc;
+        rotatedPixel(a.row + cfg.pad, a.col + cfg.pad, static_cast<int>(big), phi, pr, pc);
+        which.push_back(static_cast<int64_t>(i - begin));
+        rows.push_back(std::clamp<int64_t>(std::llround(pr), 0, big - 1));
+        cols.push_back(std::clamp<int64_t>(std::llround(pc), 0, big - 1));
+        ys.push_back(a.success() ? 1.0f : 0.0f);
+        const bool collided = a.outcome == kCollisionOnDescent;
+        ws.push_back(collided ? static_cast<float>(cfg.collision_weight) : 1.0f);
+        sim.push_back(collided ? 0.0f : 1.0f);
+      }
     }
     torch::Tensor x = (torch::stack(xs).to(device) - mean) / stdev;
     x = F::pad(x, F::PadFuncOptions({cfg.pad, cfg.pad, cfg.pad, cfg.pad}));
@@ -106,11 +137,10 @@ TrainReport trainGpn(Network& net, const std::vector<GraspSample>& samples, cons
                                                     torch::TensorOptions().device(device).dtype(torch::kFloat32));
     x = detail::rotate(x, grid, false);
     const torch::Tensor out = model->forward(x).squeeze(1);  // [B, big, big] logits
-    const int64_t b = static_cast<int64_t>(end - begin);
-    const torch::Tensor idx = torch::arange(b, torch::TensorOptions().dtype(torch::kLong).device(device));
-    const torch::Tensor r = torch::tensor(rows).to(device), c = torch::tensor(cols).to(device);
     labels = torch::tensor(ys).to(device);
-    return out.index({idx, r, c});
+    weights = torch::tensor(ws).to(device);
+    simulated = torch::tensor(sim);
+    return out.index({torch::tensor(which).to(device), torch::tensor(rows).to(device), torch::tensor(cols).to(device)});
   };
 
   std::vector<double> recent;
@@ -120,9 +150,11 @@ TrainReport trainGpn(Network& net, const std::vector<GraspSample>& samples, cons
     double total = 0;
     int steps = 0;
     for (size_t b = 0; b < train.size(); b += cfg.batch) {
-      torch::Tensor y;
-      const torch::Tensor logit = forwardItems(train, b, std::min(train.size(), b + cfg.batch), y);
-      const torch::Tensor loss = F::binary_cross_entropy_with_logits(logit, y);
+      torch::Tensor y, w, simulated;
+      const torch::Tensor logit = forwardItems(train, b, std::min(train.size(), b + cfg.batch), y, w, simulated);
+      const torch::Tensor loss =
+          (F::binary_cross_entropy_with_logits(logit, y, F::BinaryCrossEntropyWithLogitsFuncOptions().reduction(torch::kNone)) * w).sum() /
+          w.sum();
       opt.zero_grad();
       loss.backward();
       opt.step();
@@ -131,11 +163,16 @@ TrainReport trainGpn(Network& net, const std::vector<GraspSample>& samples, cons
       if (rep.steps <= 10) rep.first_loss += l / 10;
       recent.push_back(l);
       if (recent.size() > 10) recent.erase(recent.begin());
+      if (log && cfg.log_every > 0 && rep.steps % cfg.log_every == 0)
+        log("step " + std::to_string(rep.steps) + ": loss " + std::to_string(total / steps) + ", " +
+            std::to_string(static_cast<int>(secondsSince(t0))) + " s");
       if (cfg.max_steps > 0 && rep.steps >= cfg.max_steps) break;
+      if (cfg.max_seconds > 0 && secondsSince(t0) > cfg.max_seconds) break;
     }
     rep.epoch_loss.push_back(total / std::max(1, steps));
     if (log) log("epoch " + std::to_string(epoch + 1) + ": loss " + std::to_string(rep.epoch_loss.back()));
     if (cfg.max_steps > 0 && rep.steps >= cfg.max_steps) break;
+    if (cfg.max_seconds > 0 && secondsSince(t0) > cfg.max_seconds) break;
   }
   if (rep.steps < 10) rep.first_loss *= 10.0 / rep.steps;
   rep.last_loss = std::accumulate(recent.begin(), recent.end(), 0.0) / std::max<size_t>(1, recent.size());
@@ -143,15 +180,21 @@ TrainReport trainGpn(Network& net, const std::vector<GraspSample>& samples, cons
   model->eval();
   {
     torch::NoGradGuard ng;
-    for (size_t b = 0; b < test.size(); b += 64) {
-      torch::Tensor y;
-      const torch::Tensor v = torch::sigmoid(forwardItems(test, b, std::min(test.size(), b + 64), y)).to(torch::kCPU);
+    Confusion all, sim;
+    for (size_t b = 0; b < test.size(); b += 32) {
+      torch::Tensor y, w, simulated;
+      const torch::Tensor v = torch::sigmoid(forwardItems(test, b, std::min(test.size(), b + 32), y, w, simulated)).to(torch::kCPU);
       const torch::Tensor yc = y.to(torch::kCPU);
+      const auto va = v.accessor<float, 1>(), ya = yc.accessor<float, 1>(), sa = simulated.accessor<float, 1>();
       for (int64_t i = 0; i < v.size(0); ++i) {
-        const bool pos = v[i].item<float>() > cfg.threshold, ok = yc[i].item<float>() > 0.5f;
-        pos ? (ok ? ++rep.tp : ++rep.fp) : (ok ? ++rep.fn : ++rep.tn);
+        const bool pos = va[i] > cfg.threshold, ok = ya[i] > 0.5f;
+        for (Confusion* c : {&all, sa[i] > 0.5f ? &sim : nullptr}) {
+          if (c) pos ? (ok ? ++c->tp : ++c->fp) : (ok ? ++c->fn : ++c->tn);
+        }
       }
     }
+    rep.tp = all.tp, rep.fp = all.fp, rep.fn = all.fn, rep.tn = all.tn;
+    rep.sim_tp = sim.tp, rep.sim_fp = sim.fp, rep.sim_fn = sim.fn, rep.sim_tn = sim.tn;
   }
   model->to(torch::kCPU);
   rep.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();

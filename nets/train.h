@@ -14,7 +14,7 @@ namespace nets {
 struct TrainConfig {
   std::string device = "cpu";
   int epochs = 10;
-  int batch = 16;               ///< attempts per step
+  int batch = 16;               ///< (state, angle) images per step
   double lr = 1e-4;
   double weight_decay = 0.0;
   int pad = 48;
@@ -22,6 +22,9 @@ struct TrainConfig {
   int holdout_every = 10;       ///< scenes with index % holdout_every == 0 are held out (0: none)
   double threshold = 0.8;       ///< R_g*: "graspable" for precision and recall
   int max_steps = 0;            ///< stop after this many steps (0: the epochs decide)
+  int log_every = 0;            ///< a progress line every this many steps (0: per epoch only)
+  double max_seconds = 0;       ///< stop training after this long (0: no limit)
+  double collision_weight = 0.1;  ///< loss weight of a descent collision (labelled without physics)
 };
 
 struct TrainReport {
@@ -33,6 +36,10 @@ struct TrainReport {
   long long tp = 0, fp = 0, fn = 0, tn = 0;
   double precision() const { return tp + fp ? double(tp) / (tp + fp) : 0.0; }
   double recall() const { return tp + fn ? double(tp) / (tp + fn) : 0.0; }
+  // The same over the held-out attempts that ran with physics (collision-free descents).
+  long long sim_tp = 0, sim_fp = 0, sim_fn = 0, sim_tn = 0;
+  double simPrecision() const { return sim_tp + sim_fp ? double(sim_tp) / (sim_tp + sim_fp) : 0.0; }
+  double simRecall() const { return sim_tp + sim_fn ? double(sim_tp) / (sim_tp + sim_fn) : 0.0; }
   double seconds = 0;
 };
 

@@ -3,7 +3,7 @@
 # Needs offline/debs from scripts/bundle-offline.sh and a Python with PyTorch (its LibTorch).
 #   scripts/cuda-host-build.sh [ctest flags...]
 # Environment: PREFIX (default /tmp/more-prefix), BUILD (default build-cuda), CMAKE_ARGS
-# (extra configure flags, e.g. -DMORE_SHARED_CASES=/path/to/cases).
+# (extra configure flags, e.g. -DMORE_SHARED_CASES=/path/to/cases), SKIP_TESTS (set: build only).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 PREFIX=${PREFIX:-/tmp/more-prefix}
@@ -28,4 +28,4 @@ cmake -S . -B "$BUILD" "${GEN[@]}" -DCMAKE_BUILD_TYPE=Release -DMORE_CUDA=ON \
   -DCMAKE_EXE_LINKER_FLAGS="-Wl,-rpath-link,$LIB -Wl,--disable-new-dtags -Wl,-rpath,$LIB" ${CMAKE_ARGS:-}
 cmake --build "$BUILD" --parallel "$(nproc)"
 "$BUILD/moretree" info
-ctest --test-dir "$BUILD" --output-on-failure --parallel "$(nproc)" "$@"
+[ -n "${SKIP_TESTS:-}" ] || ctest --test-dir "$BUILD" --output-on-failure --parallel "$(nproc)" "$@"

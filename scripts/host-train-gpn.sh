@@ -1,0 +1,19 @@
+#!/usr/bin/env bash
+# The GPN of data/models/gpn.pt, trained on the CUDA host (after scripts/cuda-host-build.sh):
+# simulated grasp attempts in generated scenes, training, and the two checks of the Networks
+# issue (best grasp held on fresh scenes; no false "graspable" on the hard cases).
+#   OUT=results CASES=path/to/cases scripts/host-train-gpn.sh
+# Environment: BIN, OUT, CASES (a folder with hard/), SCENES, MINUTES (training time cap),
+# WIDTH, EVAL_SCENES, DATA (grasp shards, resumable).
+set -euo pipefail
+cd "$(dirname "$0")/.."
+B=${BIN:-build-cuda/moretree}
+OUT=${OUT:-runs/host-gpn}
+CASES=${CASES:-../shared/cases}
+DATA=${DATA:-runs/grasps}
+mkdir -p "$OUT"
+"$B" collect grasps --scenes "${SCENES:-1500}" --seed 1 --out "$DATA" 2>/dev/null | tee "$OUT/collect.txt"
+"$B" train gpn --data "$DATA" --out "$OUT/gpn.pt" --device cuda --width "${WIDTH:-0.25}" \
+  --epochs "${EPOCHS:-4}" --minutes "${MINUTES:-4}" --batch 32 --lr 1e-3 --seed 1 | tee "$OUT/train.txt"
+"$B" eval gpn --model "$OUT/gpn.pt" --device cuda --seed 1000 --scenes "${EVAL_SCENES:-60}" \
+  --cases "$CASES/hard" --out "$OUT/eval_gpn.json" | tee "$OUT/eval.txt"
