@@ -13,6 +13,7 @@ add_library(more_experiments STATIC
   cmd_train.cpp
   config.cpp
   drawing.cpp
+  prediction.cpp
   eval_setup.cpp
   png_io.cpp
   reports.cpp

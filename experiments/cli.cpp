@@ -25,6 +25,9 @@ void addCommonOptions(cxxopts::Options& opts) {
 
 bool parseOrHelp(cxxopts::Options& opts, int argc, char** argv, cxxopts::ParseResult& out) {
   out = opts.parse(argc, argv);
+  if (!out.unmatched().empty())
+    throw std::invalid_argument("unexpected argument '" + out.unmatched().front() +
+                                "' (a switch takes its value as --name=false)");
   if (out.count("help")) {
     std::cout << opts.help() << std::endl;
     return false;

@@ -1,10 +1,19 @@
 // `moretree nets info|init`: what a network checkpoint holds, and freshly initialised
 // (untrained) networks for benchmarks and pipeline checks.
 #include <cstdio>
+#include <filesystem>
 
+#include "engine/planner.h"
+#include "engine/push_sampler.h"
 #include "experiments/cli.h"
 #include "experiments/commands.h"
+#include "experiments/drawing.h"
+#include "experiments/png_io.h"
+#include "experiments/prediction.h"
+#include "experiments/solver.h"
 #include "nets/network.h"
+#include "nets/torch_evaluator.h"
+#include "sim/renderer.h"
 
 namespace experiments {
 namespace {
@@ -70,12 +79,85 @@ int netsInit(int argc, char** argv) {
   return 0;
 }
 
+int netsPredict(int argc, char** argv) {
+  cxxopts::Options opts("moretree nets predict",
+                        "The networks on one case: the grasp map with the best grasp (grasp.png), "
+                        "the PPN map of the best push's direction in jet colours with its arrow "
+                        "(push.png), and prediction.json");
+  opts.add_options()("case", "case file (default: the generated case of --seed)", cxxopts::value<std::string>()->default_value(""))
+      ("model", "GPN checkpoint", cxxopts::value<std::string>()->default_value(""))
+      ("ppn", "PPN checkpoint", cxxopts::value<std::string>()->default_value(""))
+      ("device", "cpu | cuda", cxxopts::value<std::string>()->default_value("cpu"))
+      ("precision", "fp32 | fp16 | bf16", cxxopts::value<std::string>()->default_value("fp32"))
+      ("gating", "the published finger-window gating of the grasp map", cxxopts::value<bool>()->default_value("true"))
+      ("out", "output folder", cxxopts::value<std::string>()->default_value("runs/predict"));
+  addCommonOptions(opts);
+  cxxopts::ParseResult args;
+  if (!parseOrHelp(opts, argc, argv, args)) return 0;
+  const std::string gpn_file = args["model"].as<std::string>(), ppn_file = args["ppn"].as<std::string>();
+  if (gpn_file.empty() && ppn_file.empty()) throw std::invalid_argument("--model (a GPN) or --ppn is required");
+  const Config cfg = resolveConfig(args);
+  const std::string out = args["out"].as<std::string>();
+  makeOutputDir(out);
+  nets::TorchEvalConfig tc;
+  tc.device = args["device"].as<std::string>();
+  tc.precision = args["precision"].as<std::string>();
+  tc.gating = args["gating"].as<bool>();
+  auto load = [](const std::string& f) { return f.empty() ? nullptr : std::make_shared<nets::Network>(nets::Network::load(f)); };
+  nets::TorchEvaluator ev(load(gpn_file), load(ppn_file), tc);
+  const auto scene = caseOrGenerated(args["case"].as<std::string>(), cfg);
+  sim::World world(cfg.sim);
+  const sim::State st = world.load(scene);
+  const sim::Renderer renderer(cfg.sim.workspace);
+  const auto obs = std::make_shared<const sim::Observation>(renderer.render(st));
+  const int n = obs->size;
+  nets::GraspResult g;
+  std::vector<engine::PushCandidate> cands;
+  Prediction pred = predict(ev, obs, !gpn_file.empty(), !ppn_file.empty(), cfg, &g, &cands);
+  pred.device = tc.device + " " + tc.precision;
+  pred.gating = tc.gating;
+  const uint8_t green[3] = {40, 230, 40}, white[3] = {255, 255, 255};
+  if (pred.has_grasp) {
+    // The maximum over orientations on the target, jet-coloured, with the best grasp drawn.
+    std::vector<float> best(static_cast<size_t>(n) * n, 0.0f);
+    for (int a = 0; a < nets::kGraspAngles; ++a)
+      for (size_t i = 0; i < best.size(); ++i) best[i] = std::max(best[i], g.map[a * best.size() + i]);
+    std::vector<uint8_t> img = obs->color;
+    std::vector<uint8_t> on(obs->mask.size());
+    for (size_t i = 0; i < on.size(); ++i) on[i] = obs->mask[i] == 1;
+    blendJet(img, n, best, 1.0f, on, 0.8f);
+    if (g.angle >= 0) drawGrasp(img, n, cfg.sim, engine::graspFromResult(g, cfg.sim.workspace), white);
+    writePng8(out + "/grasp.png", n, n, 3, img.data());
+    std::printf("GPN: max R %.4f at pixel (%d, %d), angle %d of 16 (%s)\n", g.value, g.row, g.col,
+                g.angle, g.value > cfg.search.grasp_threshold ? "graspable" : "not graspable");
+  }
+  if (!ppn_file.empty()) {
+    if (cands.empty()) throw std::runtime_error("nets predict: no valid push in this case");
+    const std::vector<float>& v = pred.push_values;
+    size_t b = 0;
+    for (size_t i = 1; i < v.size(); ++i)
+      if (v[i] > v[b]) b = i;
+    const std::vector<float> map = ev.pushMap(obs, cands[b].angle);
+    std::vector<uint8_t> img = obs->color;
+    blendJet(img, n, map, static_cast<float>(tc.eta), {}, 0.65f);
+    drawPush(img, n, cfg.sim.workspace, cands[b].push, green);
+    writePng8(out + "/push.png", n, n, 3, img.data());
+    std::printf("PPN: %zu pushes, best %.4f (push %zu, towards %.0f degrees)\n", v.size(), v[b], b,
+                cands[b].angle * 180 / 3.14159265358979323846);
+  }
+  writeText(out + "/prediction.json", pred.toJson().dump(2) + "\n");
+  std::printf("wrote %s/prediction.json%s%s\n", out.c_str(), gpn_file.empty() ? "" : ", grasp.png",
+              ppn_file.empty() ? "" : ", push.png");
+  return 0;
+}
+
 }  // namespace
 
 int runNets(int argc, char** argv) {
   return dispatchVerbs("nets",
                        {{"info", "a checkpoint's network, or the paper's architectures", netsInfo},
-                        {"init", "write an untrained network (benchmarks, pipeline checks)", netsInit}},
+                        {"init", "write an untrained network (benchmarks, pipeline checks)", netsInit},
+                        {"predict", "grasp and push maps of one case as images and JSON", netsPredict}},
                        argc, argv);
 }
 

@@ -1,6 +1,8 @@
 #include "experiments/drawing.h"
 
+#include <algorithm>
 #include <cmath>
+#include <stdexcept>
 #include <opencv2/imgproc.hpp>
 
 namespace experiments {
@@ -47,6 +49,23 @@ void drawGrasp(std::vector<uint8_t>& rgb, int size, const sim::SimConfig& cfg,
            toPoint(ws, g.x + off * std::cos(g.theta), g.y + off * std::sin(g.theta)), colour, 1,
            cv::LINE_AA);
   cv::circle(img, toPoint(ws, g.x, g.y), 3, colour, -1, cv::LINE_AA);
+}
+
+void blendJet(std::vector<uint8_t>& rgb, int size, const std::vector<float>& values, float vmax,
+              const std::vector<uint8_t>& where, float alpha) {
+  const size_t px = static_cast<size_t>(size) * size;
+  if (values.size() != px || rgb.size() != 3 * px || (!where.empty() && where.size() != px))
+    throw std::invalid_argument("blendJet: sizes do not match the image");
+  cv::Mat grey(size, size, CV_8UC1);
+  for (size_t i = 0; i < px; ++i)
+    grey.data[i] = static_cast<uint8_t>(std::lround(255.0 * std::clamp(values[i] / std::max(vmax, 1e-6f), 0.0f, 1.0f)));
+  cv::Mat jet;
+  cv::applyColorMap(grey, jet, cv::COLORMAP_JET);  // BGR
+  for (size_t i = 0; i < px; ++i) {
+    if (!where.empty() && where[i] == 0) continue;
+    for (int c = 0; c < 3; ++c)
+      rgb[3 * i + c] = static_cast<uint8_t>(std::lround((1 - alpha) * rgb[3 * i + c] + alpha * jet.data[3 * i + 2 - c]));
+  }
 }
 
 }  // namespace experiments

@@ -17,4 +17,10 @@ void drawPush(std::vector<uint8_t>& rgb, int size, const sim::Workspace& ws, con
 void drawGrasp(std::vector<uint8_t>& rgb, int size, const sim::SimConfig& cfg,
                const sim::Grasp& g, const uint8_t colour[3]);
 
+/// Blends `values` ([size*size], scaled by 1/vmax and clipped to [0, 1]) over the image in the
+/// jet colours (blue low, red high) where `where` is non-zero (everywhere if it is empty);
+/// `alpha` is the weight of the colours.
+void blendJet(std::vector<uint8_t>& rgb, int size, const std::vector<float>& values, float vmax,
+              const std::vector<uint8_t>& where, float alpha);
+
 }  // namespace experiments

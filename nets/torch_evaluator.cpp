@@ -37,6 +37,7 @@ struct TorchEvaluator::Impl {
     mean = torch::tensor(n.normalisation().mean).view({1, -1, 1, 1}).to(device);
     stdev = torch::tensor(n.normalisation().stdev).view({1, -1, 1, 1}).to(device);
   }
+  torch::Tensor pushOutputs(const std::vector<PushQuery>& batch, std::vector<double>& phis, int64_t& n);
   torch::Tensor forward(Network& n, const torch::Tensor& x) {
     std::vector<torch::Tensor> outs;
     for (int64_t i = 0; i < x.size(0); i += cfg.max_images)
@@ -177,16 +178,13 @@ std::vector<GraspResult> TorchEvaluator::evaluateGrasps(const std::vector<GraspQ
   return res;
 }
 
-std::vector<std::vector<float>> TorchEvaluator::evaluatePushes(const std::vector<PushQuery>& batch) {
-  if (!impl_->ppn) throw std::runtime_error("no push network loaded");
-  torch::InferenceMode guard;
-  Impl& m = *impl_;
-  std::vector<std::vector<float>> res(batch.size());
+// The PPN's output for every push of the batch, in each push's rotated frame (the push along
+// +columns): [P, big, big], windowed and clipped as configured; `phis` gets each rotation.
+torch::Tensor TorchEvaluator::Impl::pushOutputs(const std::vector<PushQuery>& batch, std::vector<double>& phis,
+                                               int64_t& n) {
   std::vector<torch::Tensor> imgs;
-  std::vector<double> phi_v;
-  int64_t n = 0;
-  for (size_t i = 0; i < batch.size(); ++i) {
-    const PushQuery& q = batch[i];
+  n = 0;
+  for (const PushQuery& q : batch) {
     if (!q.obs) throw std::invalid_argument("push batch: a query without an observation");
     if (n == 0) n = q.obs->size;
     if (q.obs->size != n) throw std::invalid_argument("push batch: observations must share one size");
@@ -194,20 +192,32 @@ std::vector<std::vector<float>> TorchEvaluator::evaluatePushes(const std::vector
     const torch::Tensor two = torch::stack({(ids > 0), (ids == 1)}).to(torch::kFloat32);
     for (const PushPoint& p : q.pushes) {
       imgs.push_back(two);
-      phi_v.push_back(rotationToColumns(p.angle));
+      phis.push_back(rotationToColumns(p.angle));
     }
-    res[i].resize(q.pushes.size());
   }
-  if (imgs.empty()) return res;
-  const int64_t pad = m.cfg.pad, big = n + 2 * pad;
-  const torch::TensorOptions fo = torch::TensorOptions().device(m.device).dtype(torch::kFloat32);
-  torch::Tensor x = (torch::stack(imgs).to(m.device) - m.ppn_mean) / m.ppn_stdev;
+  if (imgs.empty()) return {};
+  const int64_t pad = cfg.pad, big = n + 2 * pad;
+  const torch::TensorOptions fo = torch::TensorOptions().device(device).dtype(torch::kFloat32);
+  torch::Tensor x = (torch::stack(imgs).to(device) - ppn_mean) / ppn_stdev;
   x = F::pad(x, F::PadFuncOptions({pad, pad, pad, pad}));
-  const torch::Tensor phis = torch::tensor(phi_v, torch::kFloat64);
-  const torch::Tensor xr = rotate(x, rotationGrid(phis, big, fo), true);
-  torch::Tensor out = m.forward(*m.ppn, xr).squeeze(1);  // [P, big, big], rotated frame
-  if (m.cfg.max_window) out = F::max_pool2d(out.unsqueeze(1), F::MaxPool2dFuncOptions(7).stride(1).padding(3)).squeeze(1);
-  out = out.clamp(0.0, m.cfg.eta).to(torch::kCPU);
+  const torch::Tensor xr = rotate(x, rotationGrid(torch::tensor(phis, torch::kFloat64), big, fo), true);
+  torch::Tensor out = forward(*ppn, xr).squeeze(1);  // [P, big, big], rotated frame
+  if (cfg.max_window) out = F::max_pool2d(out.unsqueeze(1), F::MaxPool2dFuncOptions(7).stride(1).padding(3)).squeeze(1);
+  return out.clamp(0.0, cfg.eta);
+}
+
+std::vector<std::vector<float>> TorchEvaluator::evaluatePushes(const std::vector<PushQuery>& batch) {
+  if (!impl_->ppn) throw std::runtime_error("no push network loaded");
+  torch::InferenceMode guard;
+  std::vector<std::vector<float>> res(batch.size());
+  for (size_t i = 0; i < batch.size(); ++i) res[i].resize(batch[i].pushes.size());
+  std::vector<double> phi_v;
+  int64_t n = 0;
+  const torch::Tensor t = impl_->pushOutputs(batch, phi_v, n);
+  if (!t.defined()) return res;
+  const torch::Tensor out = t.to(torch::kCPU).contiguous();
+  const auto acc = out.accessor<float, 3>();
+  const int64_t pad = impl_->cfg.pad, big = n + 2 * pad;
   // Where each start pixel lands in its rotated frame: p = R(-phi) q (normalised coordinates).
   int64_t j = 0;
   for (size_t i = 0; i < batch.size(); ++i)
@@ -217,9 +227,22 @@ std::vector<std::vector<float>> TorchEvaluator::evaluatePushes(const std::vector
       rotatedPixel(p.row + pad, p.col + pad, static_cast<int>(big), phi_v[j], pr, pc);
       const int64_t row = std::clamp<int64_t>(std::llround(pr), 0, big - 1);
       const int64_t col = std::clamp<int64_t>(std::llround(pc), 0, big - 1);
-      res[i][u] = out[j][row][col].item<float>();
+      res[i][u] = acc[j][row][col];
     }
   return res;
+}
+
+std::vector<float> TorchEvaluator::pushMap(std::shared_ptr<const sim::Observation> obs, double angle) {
+  if (!impl_->ppn) throw std::runtime_error("no push network loaded");
+  torch::InferenceMode guard;
+  std::vector<double> phi_v;
+  int64_t n = 0;
+  const torch::Tensor out = impl_->pushOutputs({{obs, {{0, 0, angle}}}}, phi_v, n);
+  const int64_t pad = impl_->cfg.pad, big = n + 2 * pad;
+  const torch::TensorOptions fo = torch::TensorOptions().device(impl_->device).dtype(torch::kFloat32);
+  const torch::Tensor back = rotate(out.unsqueeze(1), rotationGrid(-torch::tensor(phi_v, torch::kFloat64), big, fo), false);
+  const torch::Tensor crop = back.squeeze(1)[0].slice(0, pad, pad + n).slice(1, pad, pad + n).contiguous().to(torch::kCPU);
+  return {crop.data_ptr<float>(), crop.data_ptr<float>() + crop.numel()};
 }
 
 }  // namespace nets

@@ -31,6 +31,10 @@ class TorchEvaluator : public Evaluator {
   std::vector<std::vector<float>> evaluatePushes(const std::vector<PushQuery>& batch) override;
   std::string name() const override;
 
+  /// The push values (windowed and clipped as configured) of pushes in direction `angle`
+  /// (as PushPoint::angle) starting at every pixel of `obs`, in the observation's frame: [H*W].
+  std::vector<float> pushMap(std::shared_ptr<const sim::Observation> obs, double angle);
+
   /// Seconds per forward pass of `kind` ("gpn" or "ppn") over `images` random inputs of the
   /// padded size, averaged over `iterations` after `warmup` passes (synchronised on CUDA): the
   /// network alone, for comparison with other implementations.
