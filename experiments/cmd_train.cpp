@@ -32,8 +32,8 @@ int trainGpn(int argc, char** argv) {
       ("width", "network width (1.0: the paper's)", cxxopts::value<double>()->default_value("0.25"))
       ("epochs", "passes over the attempts", cxxopts::value<int>()->default_value("10"))
       ("batch", "(state, angle) images per step", cxxopts::value<int>()->default_value("32"))
-      ("collision-weight", "loss weight of a descent collision (labelled without physics)",
-       cxxopts::value<double>()->default_value("0.1"))
+      ("collision-weight", "loss: mean over the grasps run with physics + this x mean over the "
+                           "colliding descents", cxxopts::value<double>()->default_value("0.5"))
       ("minutes", "stop training after this long (0: the epochs decide)", cxxopts::value<double>()->default_value("0"))
       ("lr", "Adam learning rate", cxxopts::value<double>()->default_value("1e-3"))
       ("device", "cpu | cuda", cxxopts::value<std::string>()->default_value("cpu"))
@@ -111,6 +111,7 @@ int evalGpn(int argc, char** argv) {
   sim::GraspSearch exhaustive = cfg.cases.grasp_search;
   exhaustive.max_candidates = 100000;
   int feasible = 0, held = 0, states = 0;
+  json per_state = json::array();  // the feasible states: the GPN's best grasp and its outcome
   sim::CaseGeneratorConfig gen = cfg.cases;
   gen.adversarial = false;
   for (int i = 0; i < args["scenes"].as<int>(); ++i) {
@@ -129,9 +130,11 @@ int evalGpn(int argc, char** argv) {
       ++feasible;
       world.restore(st);
       const nets::GraspResult g = ev.evaluateGrasps({{obs, false}}).front();
-      if (g.angle >= 0) {
-        held += world.grasp(engine::graspFromResult(g, cfg.sim.workspace)).success();
-      }
+      sim::GraspOutcome outcome = sim::GraspOutcome::Empty;
+      if (g.angle >= 0) outcome = world.grasp(engine::graspFromResult(g, cfg.sim.workspace)).outcome;
+      held += outcome == sim::GraspOutcome::Success;
+      per_state.push_back({{"scene", i}, {"pushes", p}, {"max_r", g.value}, {"row", g.row}, {"col", g.col},
+                           {"angle", g.angle}, {"outcome", g.angle >= 0 ? sim::graspOutcomeName(outcome) : "none"}});
       world.restore(st);
     }
   }

@@ -92,15 +92,21 @@ double TorchEvaluator::timeForward(const std::string& kind, int images, int iter
   if (!net) throw std::invalid_argument("timeForward: no " + kind + " network");
   torch::InferenceMode guard;
   const int64_t big = 224 + 2 * impl_->cfg.pad;
-  const torch::Tensor x = torch::rand({images, net->spec().channels, big, big},
+  // In passes of at most max_images, as the evaluator runs them.
+  const int64_t chunk = std::min<int64_t>(images, impl_->cfg.max_images);
+  const torch::Tensor x = torch::rand({chunk, net->spec().channels, big, big},
                                       torch::TensorOptions().device(impl_->device).dtype(impl_->dtype));
   auto sync = [&] {
     if (impl_->device.is_cuda()) torch::cuda::synchronize();
   };
-  for (int i = 0; i < warmup; ++i) net->impl().net->forward(x);
+  auto pass = [&] {
+    for (int64_t done = 0; done < images; done += chunk)
+      net->impl().net->forward(done + chunk <= images ? x : x.slice(0, 0, images - done));
+  };
+  for (int i = 0; i < warmup; ++i) pass();
   sync();
   const auto t0 = std::chrono::steady_clock::now();
-  for (int i = 0; i < iterations; ++i) net->impl().net->forward(x);
+  for (int i = 0; i < iterations; ++i) pass();
   sync();
   return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count() /
          std::max(1, iterations);

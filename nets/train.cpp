@@ -103,14 +103,14 @@ TrainReport trainGpn(Network& net, const std::vector<GraspSample>& samples, cons
   torch::manual_seed(cfg.seed);
 
   // One batch: each item's state rotated so that its grasp angle's closing axis lies along the
-  // columns; the logits at every attempt's pixel in that frame, with labels and loss weights
-  // (a descent that collided, labelled without physics, weighs cfg.collision_weight).
+  // columns; the logits at every attempt's pixel in that frame, with labels and whether the
+  // attempt ran with physics (else its descent collided).
   auto forwardItems = [&](const std::vector<Item>& items, size_t begin, size_t end, torch::Tensor& labels,
-                          torch::Tensor& weights, torch::Tensor& simulated) {
+                          torch::Tensor& simulated) {
     std::vector<torch::Tensor> xs;
     std::vector<double> phis;
     std::vector<int64_t> which, rows, cols;
-    std::vector<float> ys, ws, sim;
+    std::vector<float> ys, sim;
     int64_t big = 0;
     for (size_t i = begin; i < end; ++i) {
       const GraspSample& s = samples[items[i].sample];
@@ -126,9 +126,7 @@ TrainReport trainGpn(Network& net, const std::vector<GraspSample>& samples, cons
         rows.push_back(std::clamp<int64_t>(std::llround(pr), 0, big - 1));
         cols.push_back(std::clamp<int64_t>(std::llround(pc), 0, big - 1));
         ys.push_back(a.success() ? 1.0f : 0.0f);
-        const bool collided = a.outcome == kCollisionOnDescent;
-        ws.push_back(collided ? static_cast<float>(cfg.collision_weight) : 1.0f);
-        sim.push_back(collided ? 0.0f : 1.0f);
+        sim.push_back(a.outcome == kCollisionOnDescent ? 0.0f : 1.0f);
       }
     }
     torch::Tensor x = (torch::stack(xs).to(device) - mean) / stdev;
@@ -138,7 +136,6 @@ TrainReport trainGpn(Network& net, const std::vector<GraspSample>& samples, cons
     x = detail::rotate(x, grid, false);
     const torch::Tensor out = model->forward(x).squeeze(1);  // [B, big, big] logits
     labels = torch::tensor(ys).to(device);
-    weights = torch::tensor(ws).to(device);
     simulated = torch::tensor(sim);
     return out.index({torch::tensor(which).to(device), torch::tensor(rows).to(device), torch::tensor(cols).to(device)});
   };
@@ -150,11 +147,23 @@ TrainReport trainGpn(Network& net, const std::vector<GraspSample>& samples, cons
     double total = 0;
     int steps = 0;
     for (size_t b = 0; b < train.size(); b += cfg.batch) {
-      torch::Tensor y, w, simulated;
-      const torch::Tensor logit = forwardItems(train, b, std::min(train.size(), b + cfg.batch), y, w, simulated);
-      const torch::Tensor loss =
-          (F::binary_cross_entropy_with_logits(logit, y, F::BinaryCrossEntropyWithLogitsFuncOptions().reduction(torch::kNone)) * w).sum() /
-          w.sum();
+      torch::Tensor y, simulated;
+      const torch::Tensor logit = forwardItems(train, b, std::min(train.size(), b + cfg.batch), y, simulated);
+      // Cosine decay of the learning rate to a tenth, over the epochs or the time cap.
+      const double steps_total = static_cast<double>(cfg.epochs) * ((train.size() + cfg.batch - 1) / cfg.batch);
+      double progress = rep.steps / steps_total;
+      if (cfg.max_steps > 0) progress = std::max(progress, rep.steps / static_cast<double>(cfg.max_steps));
+      if (cfg.max_seconds > 0) progress = std::max(progress, secondsSince(t0) / cfg.max_seconds);
+      for (auto& group : opt.param_groups())
+        static_cast<torch::optim::AdamOptions&>(group.options()).lr(
+            cfg.lr * (0.1 + 0.45 * (1 + std::cos(kPi * std::min(1.0, progress)))));
+      // The mean over the attempts run with physics plus collision_weight times the mean over
+      // the colliding descents (far more numerous; labelled without physics).
+      const torch::Tensor each = F::binary_cross_entropy_with_logits(
+          logit, y, F::BinaryCrossEntropyWithLogitsFuncOptions().reduction(torch::kNone));
+      const torch::Tensor ran = simulated.to(device), hit = 1 - ran;
+      const torch::Tensor loss = (each * ran).sum() / ran.sum().clamp_min(1) +
+                                 cfg.collision_weight * (each * hit).sum() / hit.sum().clamp_min(1);
       opt.zero_grad();
       loss.backward();
       opt.step();
@@ -182,8 +191,8 @@ TrainReport trainGpn(Network& net, const std::vector<GraspSample>& samples, cons
     torch::NoGradGuard ng;
     Confusion all, sim;
     for (size_t b = 0; b < test.size(); b += 32) {
-      torch::Tensor y, w, simulated;
-      const torch::Tensor v = torch::sigmoid(forwardItems(test, b, std::min(test.size(), b + 32), y, w, simulated)).to(torch::kCPU);
+      torch::Tensor y, simulated;
+      const torch::Tensor v = torch::sigmoid(forwardItems(test, b, std::min(test.size(), b + 32), y, simulated)).to(torch::kCPU);
       const torch::Tensor yc = y.to(torch::kCPU);
       const auto va = v.accessor<float, 1>(), ya = yc.accessor<float, 1>(), sa = simulated.accessor<float, 1>();
       for (int64_t i = 0; i < v.size(0); ++i) {

@@ -24,7 +24,9 @@ struct TrainConfig {
   int max_steps = 0;            ///< stop after this many steps (0: the epochs decide)
   int log_every = 0;            ///< a progress line every this many steps (0: per epoch only)
   double max_seconds = 0;       ///< stop training after this long (0: no limit)
-  double collision_weight = 0.1;  ///< loss weight of a descent collision (labelled without physics)
+  /// Loss: the mean over attempts run with physics plus collision_weight times the mean over
+  /// colliding descents (labelled without physics).
+  double collision_weight = 0.5;
 };
 
 struct TrainReport {
