@@ -140,7 +140,8 @@ int evalGpn(int argc, char** argv) {
   }
   json report = {{"model", args["model"].as<std::string>()}, {"states", states},
                  {"feasible_states", feasible}, {"best_grasp_held", held},
-                 {"best_grasp_success", feasible ? double(held) / feasible : 0.0}};
+                 {"best_grasp_success", feasible ? double(held) / feasible : 0.0},
+                 {"feasible", per_state}};
   std::printf("eval gpn: %d states, %d with a feasible grasp; the GPN's best grasp held the "
               "target in %d (%.1f%%)\n", states, feasible, held, feasible ? 100.0 * held / feasible : 0.0);
   const std::string cases = args["cases"].as<std::string>();

@@ -29,8 +29,9 @@ torch::Tensor obsTensor(const sim::Observation& o) {
 
 // One forward pass: a state rotated to one grasp angle, with every attempt of that angle.
 struct Item {
-  int sample, angle;
+  int sample = 0, angle = 0;
   std::vector<int> attempts;
+  int64_t offset = 0;  ///< of its first attempt in the label tensors
 };
 
 double secondsSince(std::chrono::steady_clock::time_point t0) {
@@ -102,42 +103,64 @@ TrainReport trainGpn(Network& net, const std::vector<GraspSample>& samples, cons
   std::mt19937_64 rng(cfg.seed);
   torch::manual_seed(cfg.seed);
 
-  // One batch: each item's state rotated so that its grasp angle's closing axis lies along the
-  // columns; the logits at every attempt's pixel in that frame, with labels and whether the
-  // attempt ran with physics (else its descent collided).
-  auto forwardItems = [&](const std::vector<Item>& items, size_t begin, size_t end, torch::Tensor& labels,
-                          torch::Tensor& simulated) {
-    std::vector<torch::Tensor> xs;
-    std::vector<double> phis;
-    std::vector<int64_t> which, rows, cols;
-    std::vector<float> ys, sim;
-    int64_t big = 0;
-    for (size_t i = begin; i < end; ++i) {
-      const GraspSample& s = samples[items[i].sample];
-      big = s.obs.size + 2 * cfg.pad;
-      xs.push_back(obsTensor(s.obs));
-      const double phi = rotationToColumns(2 * kPi * items[i].angle / kGraspAngles);
-      phis.push_back(phi);
-      for (int k : items[i].attempts) {
+  // Everything a batch needs, made once on the device: the normalised observations, the 16
+  // rotation grids, and per item the flat pixel of every attempt in its rotated frame, its
+  // label and whether it ran with physics (else its descent collided).
+  const int64_t n = samples.front().obs.size, big = n + 2 * cfg.pad;
+  std::vector<torch::Tensor> obs_cpu;
+  for (const GraspSample& s : samples) {
+    if (s.obs.size != n) throw std::invalid_argument("train gpn: observations must share one size");
+    obs_cpu.push_back(obsTensor(s.obs));
+  }
+  const torch::Tensor obs_all = ((torch::stack(obs_cpu).to(device) - mean) / stdev);
+  obs_cpu.clear();
+  const torch::TensorOptions fo = torch::TensorOptions().device(device).dtype(torch::kFloat32);
+  std::vector<double> phi16;
+  for (int a = 0; a < kGraspAngles; ++a) phi16.push_back(rotationToColumns(2 * kPi * a / kGraspAngles));
+  const torch::Tensor grids = detail::rotationGrid(torch::tensor(phi16, torch::kFloat64), big, fo);
+  struct Labels {
+    torch::Tensor pixel, label, ran;  // per attempt, on the device
+  };
+  auto labelItems = [&](std::vector<Item>& items) {
+    std::vector<int64_t> pix;
+    std::vector<float> lab, ran;
+    for (Item& it : items) {
+      it.offset = static_cast<int64_t>(pix.size());
+      const GraspSample& s = samples[it.sample];
+      for (int k : it.attempts) {
         const GraspAttempt& a = s.attempts[k];
         double pr, pc;
-        rotatedPixel(a.row + cfg.pad, a.col + cfg.pad, static_cast<int>(big), phi, pr, pc);
-        which.push_back(static_cast<int64_t>(i - begin));
-        rows.push_back(std::clamp<int64_t>(std::llround(pr), 0, big - 1));
-        cols.push_back(std::clamp<int64_t>(std::llround(pc), 0, big - 1));
-        ys.push_back(a.success() ? 1.0f : 0.0f);
-        sim.push_back(a.outcome == kCollisionOnDescent ? 0.0f : 1.0f);
+        rotatedPixel(a.row + cfg.pad, a.col + cfg.pad, static_cast<int>(big), phi16[it.angle], pr, pc);
+        pix.push_back(std::clamp<int64_t>(std::llround(pr), 0, big - 1) * big + std::clamp<int64_t>(std::llround(pc), 0, big - 1));
+        lab.push_back(a.success() ? 1.0f : 0.0f);
+        ran.push_back(a.outcome == kCollisionOnDescent ? 0.0f : 1.0f);
       }
     }
-    torch::Tensor x = (torch::stack(xs).to(device) - mean) / stdev;
+    return Labels{torch::tensor(pix).to(device), torch::tensor(lab).to(device), torch::tensor(ran).to(device)};
+  };
+  const Labels train_labels = labelItems(train), test_labels = labelItems(test);
+
+  // One batch: each item's state rotated so that its grasp angle's closing axis lies along the
+  // columns; the logits at its attempts' pixels, their labels and physics flags.
+  auto forwardItems = [&](const std::vector<Item>& items, const Labels& lb, size_t begin, size_t end,
+                          torch::Tensor& labels, torch::Tensor& simulated) {
+    std::vector<int64_t> which_state, which_angle, attempt_idx, item_of;
+    for (size_t i = begin; i < end; ++i) {
+      which_state.push_back(items[i].sample);
+      which_angle.push_back(items[i].angle);
+      for (size_t k = 0; k < items[i].attempts.size(); ++k) {
+        attempt_idx.push_back(items[i].offset + static_cast<int64_t>(k));
+        item_of.push_back(static_cast<int64_t>(i - begin));
+      }
+    }
+    torch::Tensor x = obs_all.index_select(0, torch::tensor(which_state).to(device));
     x = F::pad(x, F::PadFuncOptions({cfg.pad, cfg.pad, cfg.pad, cfg.pad}));
-    const torch::Tensor grid = detail::rotationGrid(torch::tensor(phis, torch::kFloat64), big,
-                                                    torch::TensorOptions().device(device).dtype(torch::kFloat32));
-    x = detail::rotate(x, grid, false);
-    const torch::Tensor out = model->forward(x).squeeze(1);  // [B, big, big] logits
-    labels = torch::tensor(ys).to(device);
-    simulated = torch::tensor(sim);
-    return out.index({torch::tensor(which).to(device), torch::tensor(rows).to(device), torch::tensor(cols).to(device)});
+    x = detail::rotate(x, grids.index_select(0, torch::tensor(which_angle).to(device)), false);
+    const torch::Tensor out = model->forward(x).view({x.size(0), big * big});  // logits
+    const torch::Tensor idx = torch::tensor(attempt_idx).to(device);
+    labels = lb.label.index_select(0, idx);
+    simulated = lb.ran.index_select(0, idx);
+    return out.index({torch::tensor(item_of).to(device), lb.pixel.index_select(0, idx)});
   };
 
   std::vector<double> recent;
@@ -148,7 +171,7 @@ TrainReport trainGpn(Network& net, const std::vector<GraspSample>& samples, cons
     int steps = 0;
     for (size_t b = 0; b < train.size(); b += cfg.batch) {
       torch::Tensor y, simulated;
-      const torch::Tensor logit = forwardItems(train, b, std::min(train.size(), b + cfg.batch), y, simulated);
+      const torch::Tensor logit = forwardItems(train, train_labels, b, std::min(train.size(), b + cfg.batch), y, simulated);
       // Cosine decay of the learning rate to a tenth, over the epochs or the time cap.
       const double steps_total = static_cast<double>(cfg.epochs) * ((train.size() + cfg.batch - 1) / cfg.batch);
       double progress = rep.steps / steps_total;
@@ -161,7 +184,8 @@ TrainReport trainGpn(Network& net, const std::vector<GraspSample>& samples, cons
       // the colliding descents (far more numerous; labelled without physics).
       const torch::Tensor each = F::binary_cross_entropy_with_logits(
           logit, y, F::BinaryCrossEntropyWithLogitsFuncOptions().reduction(torch::kNone));
-      const torch::Tensor ran = simulated.to(device), hit = 1 - ran;
+      const torch::Tensor& ran = simulated;
+      const torch::Tensor hit = 1 - ran;
       const torch::Tensor loss = (each * ran).sum() / ran.sum().clamp_min(1) +
                                  cfg.collision_weight * (each * hit).sum() / hit.sum().clamp_min(1);
       opt.zero_grad();
@@ -192,9 +216,9 @@ TrainReport trainGpn(Network& net, const std::vector<GraspSample>& samples, cons
     Confusion all, sim;
     for (size_t b = 0; b < test.size(); b += 32) {
       torch::Tensor y, simulated;
-      const torch::Tensor v = torch::sigmoid(forwardItems(test, b, std::min(test.size(), b + 32), y, simulated)).to(torch::kCPU);
-      const torch::Tensor yc = y.to(torch::kCPU);
-      const auto va = v.accessor<float, 1>(), ya = yc.accessor<float, 1>(), sa = simulated.accessor<float, 1>();
+      const torch::Tensor v = torch::sigmoid(forwardItems(test, test_labels, b, std::min(test.size(), b + 32), y, simulated)).to(torch::kCPU);
+      const torch::Tensor yc = y.to(torch::kCPU), sc = simulated.to(torch::kCPU);
+      const auto va = v.accessor<float, 1>(), ya = yc.accessor<float, 1>(), sa = sc.accessor<float, 1>();
       for (int64_t i = 0; i < v.size(0); ++i) {
         const bool pos = va[i] > cfg.threshold, ok = ya[i] > 0.5f;
         for (Confusion* c : {&all, sa[i] > 0.5f ? &sim : nullptr}) {

@@ -4,7 +4,7 @@
 # issue (best grasp held on fresh scenes; no false "graspable" on the hard cases).
 #   OUT=results CASES=path/to/cases scripts/host-train-gpn.sh
 # Environment: BIN, OUT, CASES (a folder with hard/), SCENES, MINUTES (training time cap),
-# WIDTH, EVAL_SCENES, DATA (grasp shards, resumable).
+# WIDTH, EVAL_SCENES, PHYSICS (grasps run with physics per state), DATA (grasp shards, resumable).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 B=${BIN:-build-cuda/moretree}
@@ -12,9 +12,9 @@ OUT=${OUT:-runs/host-gpn}
 CASES=${CASES:-../shared/cases}
 DATA=${DATA:-runs/grasps}
 mkdir -p "$OUT"
-"$B" collect grasps --scenes "${SCENES:-1500}" --seed 1 --out "$DATA" 2>/dev/null | tee "$OUT/collect.txt"
+"$B" collect grasps --scenes "${SCENES:-1000}" --physics "${PHYSICS:-48}" --seed 1 --out "$DATA" 2>/dev/null | tee "$OUT/collect.txt"
 "$B" train gpn --data "$DATA" --out "$OUT/gpn.pt" --device cuda --width "${WIDTH:-0.25}" \
-  --epochs "${EPOCHS:-4}" --minutes "${MINUTES:-4}" --batch 32 --lr 1e-3 --seed 1 | tee "$OUT/train.txt"
+  --epochs "${EPOCHS:-8}" --minutes "${MINUTES:-4}" --batch 64 --lr 2e-3 --seed 1 | tee "$OUT/train.txt"
 "$B" eval gpn --model "$OUT/gpn.pt" --device cuda --seed 1000 --scenes "${EVAL_SCENES:-60}" \
   --cases "$CASES/hard" --out "$OUT/eval_gpn.json" | tee "$OUT/eval.txt"
 # The cross-version fixture (tests/nets/cross_version_test.cpp): a small untrained PPN made
