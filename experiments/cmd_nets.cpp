@@ -90,6 +90,8 @@ int netsPredict(int argc, char** argv) {
       ("device", "cpu | cuda", cxxopts::value<std::string>()->default_value("cpu"))
       ("precision", "fp32 | fp16 | bf16", cxxopts::value<std::string>()->default_value("fp32"))
       ("gating", "the published finger-window gating of the grasp map", cxxopts::value<bool>()->default_value("true"))
+      ("unclipped", "push values as the network gives them, not clipped to [0, eta] (for comparing "
+                    "builds)", cxxopts::value<bool>()->default_value("false"))
       ("out", "output folder", cxxopts::value<std::string>()->default_value("runs/predict"));
   addCommonOptions(opts);
   cxxopts::ParseResult args;
@@ -103,6 +105,7 @@ int netsPredict(int argc, char** argv) {
   tc.device = args["device"].as<std::string>();
   tc.precision = args["precision"].as<std::string>();
   tc.gating = args["gating"].as<bool>();
+  tc.clip_pushes = !args["unclipped"].as<bool>();
   auto load = [](const std::string& f) { return f.empty() ? nullptr : std::make_shared<nets::Network>(nets::Network::load(f)); };
   nets::TorchEvaluator ev(load(gpn_file), load(ppn_file), tc);
   const auto scene = caseOrGenerated(args["case"].as<std::string>(), cfg);
@@ -116,6 +119,7 @@ int netsPredict(int argc, char** argv) {
   Prediction pred = predict(ev, obs, !gpn_file.empty(), !ppn_file.empty(), cfg, &g, &cands);
   pred.device = tc.device + " " + tc.precision;
   pred.gating = tc.gating;
+  pred.clipped = tc.clip_pushes;
   const uint8_t green[3] = {40, 230, 40}, white[3] = {255, 255, 255};
   if (pred.has_grasp) {
     // The maximum over orientations on the target, jet-coloured, with the best grasp drawn.

@@ -95,6 +95,8 @@ int evalGpn(int argc, char** argv) {
       ("cases", "folder of cases whose initial states must not look graspable", cxxopts::value<std::string>()->default_value(""))
       ("device", "cpu | cuda", cxxopts::value<std::string>()->default_value("cpu"))
       ("gating", "the published finger-window gating of the map", cxxopts::value<bool>()->default_value("true"))
+      ("finger-free", "free middle of the 63 px finger check, px", cxxopts::value<int>()->default_value("40"))
+      ("finger-rows", "rows of the finger check", cxxopts::value<int>()->default_value("11"))
       ("out", "JSON report", cxxopts::value<std::string>()->default_value("runs/eval_gpn.json"));
   addCommonOptions(opts);
   cxxopts::ParseResult args;
@@ -104,6 +106,8 @@ int evalGpn(int argc, char** argv) {
   nets::TorchEvalConfig tc;
   tc.device = args["device"].as<std::string>();
   tc.gating = args["gating"].as<bool>();
+  tc.finger_free_px = args["finger-free"].as<int>();
+  tc.finger_rows = args["finger-rows"].as<int>();
   nets::TorchEvaluator ev(std::make_shared<nets::Network>(nets::Network::load(args["model"].as<std::string>())), nullptr, tc);
   const double thr = cfg.search.grasp_threshold;
   sim::World world(cfg.sim);

@@ -72,9 +72,14 @@ TorchEvaluator::TorchEvaluator(std::shared_ptr<Network> gpn, std::shared_ptr<Net
   if (impl_->ppn) impl_->prepare(*impl_->ppn, impl_->ppn_mean, impl_->ppn_stdev);
   const torch::TensorOptions fo = torch::TensorOptions().device(impl_->device).dtype(torch::kFloat32);
   impl_->window = torch::ones({1, 1, 13, 40}, fo);
-  impl_->pads = torch::ones({1, 1, 11, 63}, fo);
+  if (cfg.finger_rows < 1 || cfg.finger_rows > 41 || cfg.finger_rows % 2 == 0)
+    throw std::invalid_argument("finger_rows: expected an odd number in 1..41");
+  impl_->pads = torch::ones({1, 1, cfg.finger_rows, 63}, fo);
+  if (cfg.finger_free_px < 0 || cfg.finger_free_px > 61)
+    throw std::invalid_argument("finger_free_px: expected 0..61");
+  const int64_t free0 = (63 - cfg.finger_free_px + 1) / 2;
   impl_->pads.index_put_({torch::indexing::Slice(), torch::indexing::Slice(), torch::indexing::Slice(),
-                          torch::indexing::Slice(11, 51)}, 0.0);
+                          torch::indexing::Slice(free0, free0 + cfg.finger_free_px)}, 0.0);
 }
 
 TorchEvaluator::~TorchEvaluator() = default;
@@ -150,7 +155,8 @@ std::vector<GraspResult> TorchEvaluator::evaluateGrasps(const std::vector<GraspQ
     const torch::Tensor other = (idr > 1.5).to(torch::kFloat32);
     const torch::Tensor any = (idr > 0.5).to(torch::kFloat32);
     const torch::Tensor cnt = F::conv2d(F::pad(other, F::PadFuncOptions({20, 19, 6, 6})), m.window);
-    const torch::Tensor hit = F::conv2d(F::pad(any, F::PadFuncOptions({31, 31, 5, 5})), m.pads);
+    const int64_t half = m.cfg.finger_rows / 2;
+    const torch::Tensor hit = F::conv2d(F::pad(any, F::PadFuncOptions({31, 31, half, half})), m.pads);
     const double area = 13.0 * 40.0;
     torch::Tensor gate = torch::where(cnt > area / 10, torch::zeros_like(cnt),
                                       torch::where(cnt > area / 20, 0.5 * torch::ones_like(cnt), torch::ones_like(cnt)));
@@ -209,7 +215,7 @@ torch::Tensor TorchEvaluator::Impl::pushOutputs(const std::vector<PushQuery>& ba
   const torch::Tensor xr = rotate(x, rotationGrid(torch::tensor(phis, torch::kFloat64), big, fo), true);
   torch::Tensor out = forward(*ppn, xr).squeeze(1);  // [P, big, big], rotated frame
   if (cfg.max_window) out = F::max_pool2d(out.unsqueeze(1), F::MaxPool2dFuncOptions(7).stride(1).padding(3)).squeeze(1);
-  return out.clamp(0.0, cfg.eta);
+  return cfg.clip_pushes ? out.clamp(0.0, cfg.eta) : out;
 }
 
 std::vector<std::vector<float>> TorchEvaluator::evaluatePushes(const std::vector<PushQuery>& batch) {

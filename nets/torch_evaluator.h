@@ -16,8 +16,11 @@ struct TorchEvalConfig {
   std::string precision = "fp32";  ///< fp32 | fp16 | bf16 (the reduced ones on CUDA only)
   int pad = 48;                    ///< 224 -> 320
   bool gating = true;              ///< the published finger-window gating of the grasp map
+  int finger_free_px = 40;         ///< free middle of the 63 px finger check (published: 40)
+  int finger_rows = 11;            ///< rows of the finger check across the closing axis (published: 11)
   bool max_window = true;          ///< a push's value: max of the 7x7 window (else its pixel)
   double eta = 1.2;                ///< push values are clipped to [0, eta]
+  bool clip_pushes = true;         ///< false: raw push values (inspection and tests only)
   int max_images = 1024;           ///< images per forward pass (larger batches are split)
 };
 

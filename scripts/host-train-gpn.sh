@@ -18,10 +18,10 @@ mkdir -p "$OUT"
 "$B" eval gpn --model "$OUT/gpn.pt" --device cuda --seed 1000 --scenes "${EVAL_SCENES:-60}" \
   --cases "$CASES/hard" --out "$OUT/eval_gpn.json" | tee "$OUT/eval.txt"
 # The cross-version fixture (tests/nets/cross_version_test.cpp): a small untrained PPN made
-# here, and both networks' CPU fp32 outputs on hard/test01 (copy gpn.pt to data/models/gpn.pt,
+# here, and both networks' CPU fp32 outputs on hard/test04 (copy gpn.pt to data/models/gpn.pt,
 # host_ppn.pt and host_prediction.json to tests/nets/data/).
 "$B" nets init --kind ppn --width 0.125 --seed 3 --out "$OUT/host_ppn.pt"
-"$B" nets predict --case "$CASES/hard/test01.txt" --model "$OUT/gpn.pt" --ppn "$OUT/host_ppn.pt" \
-  --gating=false --device cpu --out "$OUT/predict_cpu"
+"$B" nets predict --case "$CASES/hard/test04.txt" --model "$OUT/gpn.pt" --ppn "$OUT/host_ppn.pt" \
+  --gating=false --unclipped --device cpu --out "$OUT/predict_cpu"
 cp "$OUT/predict_cpu/prediction.json" "$OUT/host_prediction.json"
-"$B" nets predict --case "$CASES/hard/test04.txt" --model "$OUT/gpn.pt" --device cuda --out "$OUT/predict_test04"
+"$B" nets predict --case "$CASES/hard/test04.txt" --model "$OUT/gpn.pt" --device cuda --out "$OUT/predict_cuda"
