@@ -21,6 +21,14 @@ constexpr double kPi = 3.14159265358979323846;
 
 }  // namespace
 
+int64_t bucketSize(int64_t n, int64_t cap) {
+  // 1, 2, 3, 4, 6, 8, 12, 16, 24, 32, ...: at most a third wasted.
+  for (int64_t p = 1;; p *= 2) {
+    if (n <= p) return std::min(p, cap);
+    if (n <= p + p / 2) return std::min(p + p / 2, cap);
+  }
+}
+
 struct TorchEvaluator::Impl {
   TorchEvalConfig cfg;
   std::shared_ptr<Network> gpn, ppn;
@@ -38,10 +46,22 @@ struct TorchEvaluator::Impl {
     stdev = torch::tensor(n.normalisation().stdev).view({1, -1, 1, 1}).to(device);
   }
   torch::Tensor pushOutputs(const std::vector<PushQuery>& batch, std::vector<double>& phis, int64_t& n);
+  // In passes of at most max_images; with bucketing each pass is padded (zero images, results
+  // dropped) to the next of a few sizes, so that cudnn's benchmark mode tunes its kernels for
+  // about 2 log2(max_images) shapes instead of every batch size the server happens to gather.
   torch::Tensor forward(Network& n, const torch::Tensor& x) {
+    const bool bucket = cfg.bucket_shapes == 2 || (cfg.bucket_shapes == 1 && device.is_cuda());
     std::vector<torch::Tensor> outs;
-    for (int64_t i = 0; i < x.size(0); i += cfg.max_images)
-      outs.push_back(n.impl().net->forward(x.slice(0, i, std::min<int64_t>(x.size(0), i + cfg.max_images)).to(dtype)).to(torch::kFloat32));
+    for (int64_t i = 0; i < x.size(0); i += cfg.max_images) {
+      torch::Tensor part = x.slice(0, i, std::min<int64_t>(x.size(0), i + cfg.max_images));
+      const int64_t real = part.size(0), size = bucket ? bucketSize(real, cfg.max_images) : real;
+      if (size > real) {
+        std::vector<int64_t> shape = part.sizes().vec();
+        shape[0] = size - real;
+        part = torch::cat({part, torch::zeros(shape, part.options())}, 0);
+      }
+      outs.push_back(n.impl().net->forward(part.to(dtype)).slice(0, 0, real).to(torch::kFloat32));
+    }
     return torch::cat(outs, 0);
   }
 };

@@ -21,8 +21,13 @@ struct TorchEvalConfig {
   bool max_window = true;          ///< a push's value: max of the 7x7 window (else its pixel)
   double eta = 1.2;                ///< push values are clipped to [0, eta]
   bool clip_pushes = true;         ///< false: raw push values (inspection and tests only)
-  int max_images = 1024;           ///< images per forward pass (larger batches are split)
+  int max_images = 512;            ///< images per forward pass (larger batches are split)
+  int bucket_shapes = 1;           ///< pad passes to a few sizes: 0 never, 1 on CUDA, 2 always
 };
+
+/// The pass size a batch of n images is padded to: the next of 1, 2, 3, 4, 6, 8, 12, ...,
+/// at most cap (and at least n when n <= cap).
+int64_t bucketSize(int64_t n, int64_t cap);
 
 class TorchEvaluator : public Evaluator {
  public:

@@ -84,6 +84,30 @@ TEST(TorchEvaluator, PushValuesAreClippedAndIndependentOfTheBatch) {
   }
 }
 
+TEST(TorchEvaluator, BucketedPassesGiveTheSameResults) {
+  EXPECT_EQ(bucketSize(1, 512), 1);
+  EXPECT_EQ(bucketSize(5, 512), 6);
+  EXPECT_EQ(bucketSize(7, 512), 8);
+  EXPECT_EQ(bucketSize(48, 512), 48);
+  EXPECT_EQ(bucketSize(49, 512), 64);
+  EXPECT_EQ(bucketSize(400, 512), 512);
+  TorchEvalConfig plain, padded;
+  plain.pad = padded.pad = 16;
+  plain.bucket_shapes = 0;
+  padded.bucket_shapes = 2;  // also on the CPU
+  padded.max_images = 20;    // 3 states x 16 rotations: passes of 20, 20 and 8
+  TorchEvaluator a = tiny(plain), b = tiny(padded);
+  const auto obs = crop(*clutter());
+  const auto ga = a.evaluateGrasps({{obs, true}, {obs, false}, {obs, false}});
+  const auto gb = b.evaluateGrasps({{obs, true}, {obs, false}, {obs, false}});
+  ASSERT_EQ(ga[0].map.size(), gb[0].map.size());
+  for (size_t i = 0; i < ga[0].map.size(); ++i) ASSERT_NEAR(ga[0].map[i], gb[0].map[i], 1e-5) << i;
+  for (int k = 0; k < 3; ++k) EXPECT_NEAR(ga[k].value, gb[k].value, 1e-5);
+  const PushQuery q{obs, {{30, 40, 0.0}, {20, 20, 1.0}, {50, 30, -2.0}, {10, 40, 2.5}, {33, 33, 0.2}}};
+  const auto pa = a.evaluatePushes({q}), pb = b.evaluatePushes({q});  // 5 pushes -> a pass of 6
+  for (size_t i = 0; i < 5; ++i) EXPECT_NEAR(pa[0][i], pb[0][i], 1e-5);
+}
+
 TEST(TorchEvaluator, EightCallersThroughTheServerGetTheirUnbatchedResults) {
   TorchEvalConfig cfg;
   cfg.pad = 16;
