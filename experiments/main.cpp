@@ -8,6 +8,7 @@
 
 #include "experiments/commands.h"
 #include "experiments/config.h"
+#include "nets/torch_info.h"
 #include "sim/scene.h"
 
 namespace experiments {
@@ -53,7 +54,7 @@ int main(int argc, char** argv) {
     } catch (const cxxopts::exceptions::exception& e) {
       std::fprintf(stderr, "moretree %s: %s\n", c.name, e.what());
     } catch (const std::exception& e) {
-      std::fprintf(stderr, "moretree %s: error: %s\n", c.name, e.what());
+      std::fprintf(stderr, "moretree %s: error: %s\n", c.name, nets::errorMessage(e).c_str());
     }
     return 1;
   }

@@ -32,4 +32,9 @@ std::string resolveDevice(const std::string& spec) {
   throw std::invalid_argument("device '" + spec + "': expected cpu, cuda or cuda:N");
 }
 
+std::string errorMessage(const std::exception& e) {
+  if (const auto* t = dynamic_cast<const c10::Error*>(&e)) return t->what_without_backtrace();
+  return e.what();
+}
+
 }  // namespace nets

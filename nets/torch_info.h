@@ -1,6 +1,7 @@
 // The LibTorch this build links, and the devices it can use.
 #pragma once
 
+#include <exception>
 #include <string>
 
 namespace nets {
@@ -14,5 +15,8 @@ int torchCudaDevices();
 /// Throws std::invalid_argument naming `spec` unless it is "cpu", "cuda" or "cuda:N" with a
 /// usable device N; returns the canonical form ("cpu" or "cuda:N").
 std::string resolveDevice(const std::string& spec);
+
+/// An exception's message; for LibTorch's errors without the C++ backtrace it carries.
+std::string errorMessage(const std::exception& e);
 
 }  // namespace nets
