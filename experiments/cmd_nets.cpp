@@ -1,7 +1,6 @@
-// `moretree nets info|init`: what a network checkpoint holds, and freshly initialised
-// (untrained) networks for benchmarks and pipeline checks.
+// `moretree nets info|init|predict`: what a network checkpoint holds, freshly initialised
+// (untrained) networks for benchmarks and pipeline checks, and the networks' maps of one case.
 #include <cstdio>
-#include <filesystem>
 
 #include "engine/planner.h"
 #include "engine/push_sampler.h"
@@ -89,7 +88,7 @@ int netsPredict(int argc, char** argv) {
       ("ppn", "PPN checkpoint", cxxopts::value<std::string>()->default_value(""))
       ("device", "cpu | cuda", cxxopts::value<std::string>()->default_value("cpu"))
       ("precision", "fp32 | fp16 | bf16", cxxopts::value<std::string>()->default_value("fp32"))
-      ("gating", "the published finger-window gating of the grasp map", cxxopts::value<bool>()->default_value("true"))
+      ("gating", "the published finger-window gating of the grasp map (default: nets.gating)", cxxopts::value<bool>())
       ("unclipped", "push values as the network gives them, not clipped to [0, eta] (for comparing "
                     "builds)", cxxopts::value<bool>()->default_value("false"))
       ("out", "output folder", cxxopts::value<std::string>()->default_value("runs/predict"));
@@ -101,10 +100,11 @@ int netsPredict(int argc, char** argv) {
   const Config cfg = resolveConfig(args);
   const std::string out = args["out"].as<std::string>();
   makeOutputDir(out);
-  nets::TorchEvalConfig tc;
+  nets::TorchEvalConfig tc = cfg.nets;
+  tc.grasp_depth = cfg.sim.grasp_depth;
   tc.device = args["device"].as<std::string>();
   tc.precision = args["precision"].as<std::string>();
-  tc.gating = args["gating"].as<bool>();
+  if (args.count("gating")) tc.gating = args["gating"].as<bool>();
   tc.clip_pushes = !args["unclipped"].as<bool>();
   auto load = [](const std::string& f) { return f.empty() ? nullptr : std::make_shared<nets::Network>(nets::Network::load(f)); };
   nets::TorchEvaluator ev(load(gpn_file), load(ppn_file), tc);

@@ -94,20 +94,17 @@ int evalGpn(int argc, char** argv) {
       ("pushes", "random pushes per scene", cxxopts::value<int>()->default_value("3"))
       ("cases", "folder of cases whose initial states must not look graspable", cxxopts::value<std::string>()->default_value(""))
       ("device", "cpu | cuda", cxxopts::value<std::string>()->default_value("cpu"))
-      ("gating", "the published finger-window gating of the map", cxxopts::value<bool>()->default_value("true"))
-      ("finger-free", "free middle of the 63 px finger check, px", cxxopts::value<int>()->default_value("40"))
-      ("finger-rows", "rows of the finger check", cxxopts::value<int>()->default_value("11"))
+      ("gating", "the published finger-window gating of the map (default: nets.gating)", cxxopts::value<bool>())
       ("out", "JSON report", cxxopts::value<std::string>()->default_value("runs/eval_gpn.json"));
   addCommonOptions(opts);
   cxxopts::ParseResult args;
   if (!parseOrHelp(opts, argc, argv, args)) return 0;
   if (!args.count("model")) throw std::invalid_argument("--model is required");
   const Config cfg = resolveConfig(args);
-  nets::TorchEvalConfig tc;
+  nets::TorchEvalConfig tc = cfg.nets;
+  tc.grasp_depth = cfg.sim.grasp_depth;
   tc.device = args["device"].as<std::string>();
-  tc.gating = args["gating"].as<bool>();
-  tc.finger_free_px = args["finger-free"].as<int>();
-  tc.finger_rows = args["finger-rows"].as<int>();
+  if (args.count("gating")) tc.gating = args["gating"].as<bool>();
   nets::TorchEvaluator ev(std::make_shared<nets::Network>(nets::Network::load(args["model"].as<std::string>())), nullptr, tc);
   const double thr = cfg.search.grasp_threshold;
   sim::World world(cfg.sim);

@@ -119,6 +119,17 @@ std::vector<Field> fields(Config& c) {
   i("oracle.safety_px", c.oracle.safety_px, 0, 10, "grasp oracle: pads inflated by this before the collision check, px");
   i("oracle.margin_px", c.oracle.margin_px, 0, 20, "grasp oracle: clearance of the higher value, px");
   d("oracle.push_value", c.oracle.push_value, 0, 10, false, "constant PPN stand-in: every push's value");
+  nets::TorchEvalConfig& n = c.nets;
+  f.push_back({"nets.gating", Field::Bool, &n.gating, 0, 1, false, {},
+               "GPN: the published gating (finger window and finger check)"});
+  f.push_back({"nets.finger_check", Field::String, &n.finger_check, 0, 0, false, {"published", "heightmap"},
+               "finger check: no object pixel under the fingers (published), or nothing above the fingertips"});
+  i("nets.finger_rows", n.finger_rows, 1, 41, "finger check rows across the closing axis (odd; published 11)");
+  i("nets.finger_free_px", n.finger_free_px, 0, 61, "finger check: free middle of its 63 columns (published 40)");
+  f.push_back({"nets.max_window", Field::Bool, &n.max_window, 0, 1, false, {},
+               "PPN: a push's value is the max of a 7 x 7 window (else its pixel)"});
+  i("nets.max_images", n.max_images, 1, 65536, "images per forward pass");
+  i("nets.bucket_shapes", n.bucket_shapes, 0, 2, "pad passes to a few sizes: 0 never, 1 on CUDA, 2 always");
   return f;
 }
 

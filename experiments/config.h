@@ -13,6 +13,7 @@
 #include "engine/search_config.h"
 #include "nets/batching_server.h"
 #include "nets/grasp_oracle.h"
+#include "nets/torch_evaluator.h"
 #include "sim/case_generator.h"
 #include "sim/sim_config.h"
 
@@ -25,6 +26,7 @@ struct Config {
   engine::SearchConfig search;      ///< planners and the parallel search
   nets::ServerConfig server;        ///< the batching inference server
   nets::OracleConfig oracle;        ///< the stand-in evaluator (its gripper comes from sim)
+  nets::TorchEvalConfig nets;       ///< the networks' evaluation (gating, finger check, passes)
 };
 
 /// The oracle's configuration with its gripper geometry taken from the simulator's.

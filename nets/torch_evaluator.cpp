@@ -92,6 +92,8 @@ TorchEvaluator::TorchEvaluator(std::shared_ptr<Network> gpn, std::shared_ptr<Net
   if (impl_->ppn) impl_->prepare(*impl_->ppn, impl_->ppn_mean, impl_->ppn_stdev);
   const torch::TensorOptions fo = torch::TensorOptions().device(impl_->device).dtype(torch::kFloat32);
   impl_->window = torch::ones({1, 1, 13, 40}, fo);
+  if (cfg.finger_check != "published" && cfg.finger_check != "heightmap")
+    throw std::invalid_argument("finger_check: expected published or heightmap, got '" + cfg.finger_check + "'");
   if (cfg.finger_rows < 1 || cfg.finger_rows > 41 || cfg.finger_rows % 2 == 0)
     throw std::invalid_argument("finger_rows: expected an odd number in 1..41");
   impl_->pads = torch::ones({1, 1, cfg.finger_rows, 63}, fo);
@@ -173,7 +175,20 @@ std::vector<GraspResult> TorchEvaluator::evaluateGrasps(const std::vector<GraspQ
     // the middle 40 free must not overlap anything.
     const torch::Tensor idr = rotate(ids_p.repeat_interleave(k, 0), grid, true);
     const torch::Tensor other = (idr > 1.5).to(torch::kFloat32);
-    const torch::Tensor any = (idr > 0.5).to(torch::kFloat32);
+    // What the finger check must not touch: any object pixel (published), or with
+    // finger_check "heightmap" the pixels higher than the fingertips' depth (the target's top
+    // minus grasp_depth), i.e. what the descending fingers would actually hit.
+    torch::Tensor any;
+    if (m.cfg.finger_check == "heightmap") {
+      const torch::Tensor h = x.narrow(1, 3, 1) * m.gpn_stdev.narrow(1, 3, 1) + m.gpn_mean.narrow(1, 3, 1);
+      const torch::Tensor on_target = (ids_p == 1.0);
+      const torch::Tensor top = torch::where(on_target, h, torch::zeros_like(h)).amax({1, 2, 3}, true);
+      const torch::Tensor z0 = (top - m.cfg.grasp_depth).clamp_min(0.001);
+      const torch::Tensor obstacle = ((h > z0) & (ids_p > 0.5)).to(torch::kFloat32);
+      any = (rotate(obstacle.repeat_interleave(k, 0), grid, true) > 0.5).to(torch::kFloat32);
+    } else {
+      any = (idr > 0.5).to(torch::kFloat32);
+    }
     const torch::Tensor cnt = F::conv2d(F::pad(other, F::PadFuncOptions({20, 19, 6, 6})), m.window);
     const int64_t half = m.cfg.finger_rows / 2;
     const torch::Tensor hit = F::conv2d(F::pad(any, F::PadFuncOptions({31, 31, half, half})), m.pads);

@@ -18,6 +18,10 @@ struct TorchEvalConfig {
   bool gating = true;              ///< the published finger-window gating of the grasp map
   int finger_free_px = 40;         ///< free middle of the 63 px finger check (published: 40)
   int finger_rows = 11;            ///< rows of the finger check across the closing axis (published: 11)
+  /// published: the finger check must not overlap any object's pixel; heightmap: no pixel
+  /// higher than the fingertips (the target's top minus grasp_depth).
+  std::string finger_check = "published";
+  double grasp_depth = 0.04;       ///< m, for finger_check heightmap (sim.grasp_depth)
   bool max_window = true;          ///< a push's value: max of the 7x7 window (else its pixel)
   double eta = 1.2;                ///< push values are clipped to [0, eta]
   bool clip_pushes = true;         ///< false: raw push values (inspection and tests only)

@@ -79,6 +79,10 @@ set_tests_properties(cli.nets_info PROPERTIES PASS_REGULAR_EXPRESSION "body 1117
 add_test(NAME cli.nets_init COMMAND ${MT} nets init --kind ppn --width 0.125 --out ${RUNS}/ppn_init.pt)
 add_test(NAME cli.nets_info_model COMMAND ${MT} nets info --model ${RUNS}/ppn_init.pt)
 set_tests_properties(cli.nets_info_model PROPERTIES DEPENDS cli.nets_init PASS_REGULAR_EXPRESSION "ppn ResNet-34 FPN, width 0.125.*untrained")
+add_test(NAME cli.nets_predict COMMAND ${MT} nets predict --model ${PROJECT_SOURCE_DIR}/data/models/gpn.pt
+         --ppn ${RUNS}/ppn_init.pt --out ${RUNS}/predict)
+set_tests_properties(cli.nets_predict PROPERTIES DEPENDS cli.nets_init
+                     PASS_REGULAR_EXPRESSION "GPN: max R [0-9.]+ at pixel.*PPN: [0-9]+ pushes.*prediction.json, grasp.png, push.png")
 add_test(NAME cli.nets_info_bad COMMAND ${MT} nets info --model ${PROJECT_SOURCE_DIR}/data/cases/case000.txt)
 set_tests_properties(cli.nets_info_bad PROPERTIES PASS_REGULAR_EXPRESSION "case000.txt: not a readable checkpoint")
 add_test(NAME cli.collect_grasps COMMAND ${MT} collect grasps --scenes 2 --pushes 1 --out ${RUNS}/collect_grasps)

@@ -84,6 +84,34 @@ TEST(TorchEvaluator, PushValuesAreClippedAndIndependentOfTheBatch) {
   }
 }
 
+// A 64 x 64 target block (id 1, 45 mm tall) with another object under one finger (closing along
+// the columns: orientation 4), `h` tall.
+std::shared_ptr<const sim::Observation> fingerScene(float h) {
+  auto o = std::make_shared<sim::Observation>();
+  o->size = 64;
+  o->color.assign(3 * 64 * 64, 128);
+  o->height.assign(64 * 64, 0.0f);
+  o->mask.assign(64 * 64, 0);
+  for (int r = 28; r <= 36; ++r)
+    for (int c = 28; c <= 36; ++c) o->mask[r * 64 + c] = 1, o->height[r * 64 + c] = 0.045f;
+  for (int r = 30; r <= 34; ++r)
+    for (int c = 54; c <= 58; ++c) o->mask[r * 64 + c] = 2, o->height[r * 64 + c] = h;
+  return o;
+}
+
+TEST(TorchEvaluator, TheHeightmapFingerCheckIgnoresWhatLiesBelowTheFingertips) {
+  TorchEvalConfig published, heightmap;
+  published.pad = heightmap.pad = 16;
+  heightmap.finger_check = "heightmap";  // fingertips at 45 - 40 = 5 mm
+  TorchEvaluator p = tiny(published), hm = tiny(heightmap);
+  const size_t at = 4 * 64 * 64 + 32 * 64 + 32;  // orientation 4, the target's centre
+  const auto low = fingerScene(0.003f), tall = fingerScene(0.030f);
+  EXPECT_EQ(p.evaluateGrasps({{low, true}})[0].map[at], 0.0f);   // any pixel under a finger
+  EXPECT_GT(hm.evaluateGrasps({{low, true}})[0].map[at], 0.0f);  // below the fingertips
+  EXPECT_EQ(hm.evaluateGrasps({{tall, true}})[0].map[at], 0.0f);
+  EXPECT_GT(p.evaluateGrasps({{fingerScene(0.003f), true}})[0].map[8 * 64 * 64 + 32 * 64 + 32], 0.0f);  // other axis
+}
+
 TEST(TorchEvaluator, BucketedPassesGiveTheSameResults) {
   EXPECT_EQ(bucketSize(1, 512), 1);
   EXPECT_EQ(bucketSize(5, 512), 6);
