@@ -12,6 +12,7 @@ add_executable(moretree_tests
   experiments/config_test.cpp
   experiments/png_io_test.cpp
   nets/batching_server_test.cpp
+  robot/robotiq_protocol_test.cpp
   robot/rtde_protocol_test.cpp
   nets/cross_version_test.cpp
   nets/grasp_oracle_test.cpp
