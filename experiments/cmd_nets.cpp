@@ -100,8 +100,7 @@ int netsPredict(int argc, char** argv) {
   const Config cfg = resolveConfig(args);
   const std::string out = args["out"].as<std::string>();
   makeOutputDir(out);
-  nets::TorchEvalConfig tc = cfg.nets;
-  tc.grasp_depth = cfg.sim.grasp_depth;
+  nets::TorchEvalConfig tc = torchEvalConfig(cfg);
   tc.device = args["device"].as<std::string>();
   tc.precision = args["precision"].as<std::string>();
   if (args.count("gating")) tc.gating = args["gating"].as<bool>();

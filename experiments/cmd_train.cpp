@@ -101,8 +101,7 @@ int evalGpn(int argc, char** argv) {
   if (!parseOrHelp(opts, argc, argv, args)) return 0;
   if (!args.count("model")) throw std::invalid_argument("--model is required");
   const Config cfg = resolveConfig(args);
-  nets::TorchEvalConfig tc = cfg.nets;
-  tc.grasp_depth = cfg.sim.grasp_depth;
+  nets::TorchEvalConfig tc = torchEvalConfig(cfg);
   tc.device = args["device"].as<std::string>();
   if (args.count("gating")) tc.gating = args["gating"].as<bool>();
   nets::TorchEvaluator ev(std::make_shared<nets::Network>(nets::Network::load(args["model"].as<std::string>())), nullptr, tc);

@@ -279,6 +279,12 @@ std::string configToJson(const Config& cfg) {
   return doc.dump(2) + "\n";
 }
 
+nets::TorchEvalConfig torchEvalConfig(const Config& cfg) {
+  nets::TorchEvalConfig t = cfg.nets;
+  t.grasp_depth = cfg.sim.grasp_depth;
+  return t;
+}
+
 nets::OracleConfig oracleConfig(const Config& cfg) {
   nets::OracleConfig o = cfg.oracle;
   o.resolution = cfg.sim.workspace.resolution;

@@ -32,6 +32,9 @@ struct Config {
 /// The oracle's configuration with its gripper geometry taken from the simulator's.
 nets::OracleConfig oracleConfig(const Config& cfg);
 
+/// The networks' evaluation settings (nets.*) with the fingertip depth taken from the simulator.
+nets::TorchEvalConfig torchEvalConfig(const Config& cfg);
+
 /// A bad configuration: the message names the file and the key.
 class ConfigError : public std::runtime_error {
  public:

@@ -14,8 +14,7 @@ EvalStack::EvalStack(const Config& cfg, const EvalOptions& o) {
   nets::Evaluator* grasps = oracle_.get();
   nets::Evaluator* pushes = oracle_.get();
   if (net_g || net_p) {
-    nets::TorchEvalConfig tc = cfg.nets;
-    tc.grasp_depth = cfg.sim.grasp_depth;
+    nets::TorchEvalConfig tc = torchEvalConfig(cfg);
     tc.device = o.device;
     tc.precision = o.precision;
     tc.eta = cfg.search.eta;

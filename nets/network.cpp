@@ -1,5 +1,7 @@
 #include "nets/network.h"
 
+#include "nets/binary_io.h"
+
 #include <torch/serialize.h>
 
 #include <filesystem>
@@ -106,14 +108,7 @@ void Network::save(const std::string& path) const {
   doc.insert("meta", meta.dump());
   doc.insert("tensors", tensors);
   const std::vector<char> bytes = torch::pickle_save(doc);
-  const std::string tmp = path + ".tmp";
-  {
-    std::ofstream out(tmp, std::ios::binary);
-    if (!out) throw std::runtime_error(tmp + ": cannot write");
-    out.write(bytes.data(), static_cast<std::streamsize>(bytes.size()));
-    if (!out) throw std::runtime_error(tmp + ": write failed");
-  }
-  std::filesystem::rename(tmp, path);
+  detail::writeFileAtomically(path, std::string(bytes.begin(), bytes.end()));
 }
 
 Network Network::load(const std::string& path) {

@@ -42,6 +42,13 @@ struct Reader {
   }
 };
 
+// Six big-endian integers of a VECTOR6INT32 / VECTOR6UINT32 value (else `bad()` is thrown).
+template <typename T, typename Bad>
+void putVector6(std::string& out, const Value& v, const Bad& bad) {
+  if (!std::holds_alternative<std::vector<T>>(v) || std::get<std::vector<T>>(v).size() != 6) throw bad();
+  for (T x : std::get<std::vector<T>>(v)) putBig(out, x);
+}
+
 std::string joinNames(const std::vector<std::string>& names) {
   if (names.empty()) throw std::invalid_argument("RTDE setup: no variable names");
   std::string s;
@@ -192,11 +199,9 @@ std::string dataPackage(uint8_t recipe, const std::vector<std::string>& types, c
       if (!std::holds_alternative<std::vector<double>>(v) || std::get<std::vector<double>>(v).size() != n) throw bad();
       for (double x : std::get<std::vector<double>>(v)) putBig(p, x);
     } else if (t == "VECTOR6INT32") {
-      if (!std::holds_alternative<std::vector<int32_t>>(v) || std::get<std::vector<int32_t>>(v).size() != 6) throw bad();
-      for (int32_t x : std::get<std::vector<int32_t>>(v)) putBig(p, x);
+      putVector6<int32_t>(p, v, bad);
     } else if (t == "VECTOR6UINT32") {
-      if (!std::holds_alternative<std::vector<uint32_t>>(v) || std::get<std::vector<uint32_t>>(v).size() != 6) throw bad();
-      for (uint32_t x : std::get<std::vector<uint32_t>>(v)) putBig(p, x);
+      putVector6<uint32_t>(p, v, bad);
     } else {
       typeSize(t);  // throws for an unknown type
       throw bad();
