@@ -93,12 +93,20 @@ int benchSearch(int argc, char** argv) {
             evals_n += ep.grasp_evals + ep.push_evals;
             actions += ep.actions;
             successes += ep.success;
+            spdlog::debug("{} {} x{}: {} trial {}: {} actions, {}, {:.3f} s planning", method, budget, t,
+                          scene->name, trial, ep.actions, ep.success ? "retrieved" : "not retrieved",
+                          ep.planning_seconds);
             json c = episodeSummaryJson(ep);
             c["case"] = scene->name;
             c["trial"] = trial;
             per_case.push_back(c);
           }
         const double batch = evals.server() ? evals.server()->stats().meanBatch() : 1.0;
+        if (evals.server()) {
+          const nets::ServerStats ss = evals.server()->stats();
+          spdlog::debug("server: {} batches, mean {:.2f}, largest {}, forward {:.2f} s, queue wait {:.2f} s",
+                        ss.batches, ss.meanBatch(), ss.max_batch_seen, ss.forward_s, ss.queue_wait_s);
+        }
         // The published evaluation's metrics: actions of all trials per successful retrieval;
         // completion = trials that retrieved the target.
         const double apc = successes ? static_cast<double>(actions) / successes : 0.0;
@@ -121,6 +129,12 @@ int benchSearch(int argc, char** argv) {
                     {"actions_per_case", apc},
                     {"completion", successes / episodes},
                     {"per_case", per_case}};
+        if (evals.server()) {
+          const nets::ServerStats ss = evals.server()->stats();
+          row["server"] = {{"batches", ss.batches}, {"mean_batch", ss.meanBatch()},
+                           {"largest_batch", ss.max_batch_seen}, {"forward_s", ss.forward_s},
+                           {"mean_wait_ms", ss.meanWaitMs()}};
+        }
         rows.push_back(row);
         std::printf("%-5s %6d %7d %5zu %9lld %10.3f %10.3f %11.1f %11.1f %10.1f %8.2f %8.2f %7.1f%%\n",
                     method.c_str(), budget, t, scenes.size(), decisions, plan_s / episodes,

@@ -1,6 +1,9 @@
 #include "experiments/eval_setup.h"
 
+#include <chrono>
 #include <stdexcept>
+
+#include <spdlog/spdlog.h>
 
 namespace experiments {
 
@@ -22,6 +25,14 @@ EvalStack::EvalStack(const Config& cfg, const EvalOptions& o) {
     if (net_g) g = std::make_shared<nets::Network>(nets::Network::load(o.gpn));
     if (net_p) p = std::make_shared<nets::Network>(nets::Network::load(o.ppn));
     torch_ = std::make_unique<nets::TorchEvaluator>(g, p, tc);
+    if (o.device != "cpu") {
+      // cudnn's benchmark mode tunes each new pass shape once; do it before anything is timed.
+      const auto t0 = std::chrono::steady_clock::now();
+      const bool serve = o.server == "on" || o.server == "auto";
+      torch_->warmup(serve ? cfg.server.max_batch : 1);
+      spdlog::info("{}: passes tuned in {:.1f} s", torch_->name(),
+                   std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
+    }
     if (net_g) grasps = torch_.get();
     if (net_p) pushes = torch_.get();
   } else if (o.device != "cpu") {

@@ -2,6 +2,8 @@
 
 #include <ATen/Context.h>
 
+#include <algorithm>
+#include <array>
 #include <chrono>
 #include <cmath>
 #include <stdexcept>
@@ -35,9 +37,10 @@ struct TorchEvaluator::Impl {
   torch::Device device{torch::kCPU};
   torch::Dtype dtype = torch::kFloat32;
 
-  // Made once on the device: each network's normalisation, and the gating kernels (a 13 x 40
-  // window; 11 x 63 pads with the middle 40 columns free).
-  torch::Tensor gpn_mean, gpn_stdev, ppn_mean, ppn_stdev, window, pads;
+  // Made once on the device: each network's normalisation.
+  torch::Tensor gpn_mean, gpn_stdev, ppn_mean, ppn_stdev;
+  torch::Tensor grid_fwd, grid_back;  // the 16 grasp rotations' grids, made on first use
+  const torch::Tensor& angleGrids(int64_t big, bool back);
 
   void prepare(Network& n, torch::Tensor& mean, torch::Tensor& stdev) {
     n.impl().net->to(device, dtype);
@@ -90,18 +93,12 @@ TorchEvaluator::TorchEvaluator(std::shared_ptr<Network> gpn, std::shared_ptr<Net
   if (impl_->device.is_cuda()) at::globalContext().setBenchmarkCuDNN(true);
   if (impl_->gpn) impl_->prepare(*impl_->gpn, impl_->gpn_mean, impl_->gpn_stdev);
   if (impl_->ppn) impl_->prepare(*impl_->ppn, impl_->ppn_mean, impl_->ppn_stdev);
-  const torch::TensorOptions fo = torch::TensorOptions().device(impl_->device).dtype(torch::kFloat32);
-  impl_->window = torch::ones({1, 1, 13, 40}, fo);
   if (cfg.finger_check != "published" && cfg.finger_check != "heightmap")
     throw std::invalid_argument("finger_check: expected published or heightmap, got '" + cfg.finger_check + "'");
   if (cfg.finger_rows < 1 || cfg.finger_rows > 41 || cfg.finger_rows % 2 == 0)
     throw std::invalid_argument("finger_rows: expected an odd number in 1..41");
-  impl_->pads = torch::ones({1, 1, cfg.finger_rows, 63}, fo);
   if (cfg.finger_free_px < 0 || cfg.finger_free_px > 61)
     throw std::invalid_argument("finger_free_px: expected 0..61");
-  const int64_t free0 = (63 - cfg.finger_free_px + 1) / 2;
-  impl_->pads.index_put_({torch::indexing::Slice(), torch::indexing::Slice(), torch::indexing::Slice(),
-                          torch::indexing::Slice(free0, free0 + cfg.finger_free_px)}, 0.0);
 }
 
 TorchEvaluator::~TorchEvaluator() = default;
@@ -139,6 +136,41 @@ double TorchEvaluator::timeForward(const std::string& kind, int images, int iter
          std::max(1, iterations);
 }
 
+namespace {
+
+// Sums of `x` ([N, 1, H, W], 0/1 values) over the h x w box whose top-left corner lies `top`
+// rows above and `left` columns left of each pixel (zeros outside), from one integral image:
+// exact for integer counts (float32 holds every integer below 2^24; 320 x 320 is 102,400), so
+// the thresholds decide as a convolution by a box of ones would, without its h x w work per
+// pixel.
+torch::Tensor boxSums(const torch::Tensor& integral, int64_t h, int64_t w, int64_t top, int64_t left,
+                      int64_t pad_top, int64_t pad_left, int64_t height, int64_t width) {
+  // integral: [N, 1, P + 1, Q + 1] of the input padded by (pad_top, pad_left) above/left.
+  const int64_t r0 = pad_top - top, c0 = pad_left - left;
+  auto at = [&](int64_t r, int64_t c) { return integral.narrow(2, r, height).narrow(3, c, width); };
+  return at(r0 + h, c0 + w) - at(r0, c0 + w) - at(r0 + h, c0) + at(r0, c0);
+}
+
+torch::Tensor integralImage(const torch::Tensor& x, int64_t pad) {
+  const torch::Tensor p = F::pad(x, F::PadFuncOptions({pad + 1, pad, pad + 1, pad}));
+  return p.cumsum(2).cumsum(3);
+}
+
+}  // namespace
+
+// The 16 rotations' sampling grids of a big x big image, into (forward) and out of (back)
+// the rotated frames: the same for every state, made once per device.
+const torch::Tensor& TorchEvaluator::Impl::angleGrids(int64_t big, bool back) {
+  torch::Tensor& g = back ? grid_back : grid_fwd;
+  if (!g.defined() || g.size(1) != big) {
+    std::vector<double> phi_v;
+    for (int64_t a = 0; a < kGraspAngles; ++a) phi_v.push_back((back ? -1.0 : 1.0) * rotationToColumns(2 * kPi * a / kGraspAngles));
+    const torch::TensorOptions fo = torch::TensorOptions().device(device).dtype(torch::kFloat32);
+    g = rotationGrid(torch::tensor(phi_v, torch::kFloat64), big, fo);
+  }
+  return g;
+}
+
 std::vector<GraspResult> TorchEvaluator::evaluateGrasps(const std::vector<GraspQuery>& batch) {
   if (!impl_->gpn) throw std::runtime_error("no grasp network loaded");
   if (batch.empty()) return {};
@@ -146,27 +178,34 @@ std::vector<GraspResult> TorchEvaluator::evaluateGrasps(const std::vector<GraspQ
   Impl& m = *impl_;
   const int64_t n = batch.front().obs->size, pad = m.cfg.pad, big = n + 2 * pad;
   const int64_t b = static_cast<int64_t>(batch.size()), k = kGraspAngles;
-  // [B, 4, n, n] colour (0..1) and height (m); [B, 1, n, n] masks.
+  // [B, 4, n, n] colour (0..1) and height (m); [B, 1, n, n] masks. The target's bounding box
+  // of each state: the map is truncated to the target, so only that region is rotated back.
   std::vector<torch::Tensor> imgs, masks;
+  std::vector<std::array<int64_t, 4>> boxes;  // row0, col0, row1, col1 (inclusive); empty: row0 > row1
+  bool any_map = false;
   for (const GraspQuery& q : batch) {
     if (!q.obs || q.obs->size != n) throw std::invalid_argument("grasp batch: observations must share one size");
+    any_map = any_map || q.want_map;
     const torch::Tensor rgb = torch::from_blob(const_cast<uint8_t*>(q.obs->color.data()), {n, n, 3}, torch::kUInt8)
                                   .permute({2, 0, 1}).to(torch::kFloat32) / 255.0;
     const torch::Tensor h = torch::from_blob(const_cast<float*>(q.obs->height.data()), {1, n, n}, torch::kFloat32);
     imgs.push_back(torch::cat({rgb, h}, 0));
     masks.push_back(torch::from_blob(const_cast<uint8_t*>(q.obs->mask.data()), {1, n, n}, torch::kUInt8).to(torch::kFloat32));
+    std::array<int64_t, 4> box{n, n, -1, -1};
+    for (int64_t r = 0; r < n; ++r)
+      for (int64_t c = 0; c < n; ++c)
+        if (q.obs->mask[r * n + c] == 1) {
+          box[0] = std::min(box[0], r), box[1] = std::min(box[1], c);
+          box[2] = std::max(box[2], r), box[3] = std::max(box[3], c);
+        }
+    boxes.push_back(box);
   }
   torch::Tensor x = (torch::stack(imgs).to(m.device) - m.gpn_mean) / m.gpn_stdev;
   torch::Tensor ids = torch::stack(masks).to(m.device);
   x = F::pad(x, F::PadFuncOptions({pad, pad, pad, pad}));
   const torch::Tensor ids_p = F::pad(ids, F::PadFuncOptions({pad, pad, pad, pad}));
   // Rotation a turns the closing axis (cos theta, sin theta) of (row, col) onto +column.
-  std::vector<double> phi_v;
-  for (int64_t i = 0; i < b; ++i)
-    for (int64_t a = 0; a < k; ++a) phi_v.push_back(rotationToColumns(2 * kPi * a / k));
-  const torch::Tensor phis = torch::tensor(phi_v, torch::kFloat64);
-  const torch::TensorOptions fo = torch::TensorOptions().device(m.device).dtype(torch::kFloat32);
-  const torch::Tensor grid = rotationGrid(phis, big, fo);
+  const torch::Tensor grid = m.angleGrids(big, false).repeat({b, 1, 1, 1});
   const torch::Tensor xr = rotate(x.repeat_interleave(k, 0), grid, false);
   torch::Tensor out = torch::sigmoid(m.forward(*m.gpn, xr));  // [B*16, 1, big, big]
   if (m.cfg.gating) {
@@ -189,40 +228,100 @@ std::vector<GraspResult> TorchEvaluator::evaluateGrasps(const std::vector<GraspQ
     } else {
       any = (idr > 0.5).to(torch::kFloat32);
     }
-    const torch::Tensor cnt = F::conv2d(F::pad(other, F::PadFuncOptions({20, 19, 6, 6})), m.window);
-    const int64_t half = m.cfg.finger_rows / 2;
-    const torch::Tensor hit = F::conv2d(F::pad(any, F::PadFuncOptions({31, 31, half, half})), m.pads);
+    const int64_t half = m.cfg.finger_rows / 2, free = m.cfg.finger_free_px;
+    const int64_t free0 = (63 - free + 1) / 2;
+    const torch::Tensor io = integralImage(other, 31), ia = integralImage(any, 31);
+    // The window: rows -6..6, columns -20..19; the pads: rows -half..half, columns -31..31
+    // less the free columns -31 + free0 .. -32 + free0 + free.
+    const torch::Tensor cnt = boxSums(io, 13, 40, 6, 20, 31, 31, big, big);
+    const torch::Tensor hit = boxSums(ia, 2 * half + 1, 63, half, 31, 31, 31, big, big) -
+                              boxSums(ia, 2 * half + 1, free, half, 31 - free0, 31, 31, big, big);
     const double area = 13.0 * 40.0;
     torch::Tensor gate = torch::where(cnt > area / 10, torch::zeros_like(cnt),
                                       torch::where(cnt > area / 20, 0.5 * torch::ones_like(cnt), torch::ones_like(cnt)));
     gate = gate * (hit < 0.5).to(torch::kFloat32);
     out = out * gate;
   }
-  // Back to the observation's frame, cropped, truncated to the target.
-  const torch::Tensor back = rotationGrid(-phis, big, fo);
-  out = rotate(out, back, false).view({b, k, big, big});
-  out = out.slice(2, pad, pad + n).slice(3, pad, pad + n);
-  out = out * (ids == 1.0).to(torch::kFloat32);  // [B, 16, n, n] * [B, 1, n, n]
-  out = out.clamp(0.0, 1.0);
-  const torch::Tensor flat = out.reshape({b, -1});
-  const auto best = flat.max(1);
-  const torch::Tensor vals = std::get<0>(best).to(torch::kCPU), idx = std::get<1>(best).to(torch::kCPU);
-  torch::Tensor cpu_maps;
   std::vector<GraspResult> res(b);
+  if (any_map) {
+    // Back to the observation's frame, cropped, truncated to the target: the whole map.
+    out = rotate(out, m.angleGrids(big, true).repeat({b, 1, 1, 1}), false).view({b, k, big, big});
+    out = out.slice(2, pad, pad + n).slice(3, pad, pad + n);
+    out = out * (ids == 1.0).to(torch::kFloat32);  // [B, 16, n, n] * [B, 1, n, n]
+    out = out.clamp(0.0, 1.0);
+    const torch::Tensor flat = out.reshape({b, -1});
+    const auto best = flat.max(1);
+    const torch::Tensor vals = std::get<0>(best).to(torch::kCPU), idx = std::get<1>(best).to(torch::kCPU);
+    for (int64_t i = 0; i < b; ++i) {
+      GraspResult& r = res[i];
+      r.value = vals[i].item<float>();
+      const int64_t j = idx[i].item<int64_t>();
+      r.angle = static_cast<int>(j / (n * n));
+      r.row = static_cast<int>((j / n) % n);
+      r.col = static_cast<int>(j % n);
+      if (r.value <= 0) r.angle = r.row = r.col = -1, r.value = 0;
+      if (batch[i].want_map) {
+        const torch::Tensor mp = out[i].contiguous().to(torch::kCPU);
+        r.map.assign(mp.data_ptr<float>(), mp.data_ptr<float>() + mp.numel());
+      }
+    }
+    return res;
+  }
+  // Only the target's region: one s x s window per state (s the largest box side of the
+  // batch), sampled through the same grid points as the whole map, so the values are the
+  // same ones.
+  int64_t s = 1;
+  for (const auto& bx : boxes)
+    if (bx[0] <= bx[2]) s = std::max({s, bx[2] - bx[0] + 1, bx[3] - bx[1] + 1});
+  const torch::Tensor& back = m.angleGrids(big, true);
+  std::vector<torch::Tensor> crops, crop_masks;
+  std::vector<std::array<int64_t, 2>> origin;
+  for (int64_t i = 0; i < b; ++i) {
+    const auto& bx = boxes[i];
+    const int64_t r0 = bx[0] <= bx[2] ? std::clamp<int64_t>((bx[0] + bx[2] + 1 - s) / 2, 0, n - s) : 0;
+    const int64_t c0 = bx[0] <= bx[2] ? std::clamp<int64_t>((bx[1] + bx[3] + 1 - s) / 2, 0, n - s) : 0;
+    origin.push_back({r0, c0});
+    crops.push_back(back.narrow(1, pad + r0, s).narrow(2, pad + c0, s));
+    crop_masks.push_back(ids[i].narrow(1, r0, s).narrow(2, c0, s));
+  }
+  out = rotate(out, torch::cat(crops, 0), false).view({b, k, s, s});
+  out = out * (torch::stack(crop_masks) == 1.0).to(torch::kFloat32);
+  out = out.clamp(0.0, 1.0);
+  const auto best = out.reshape({b, -1}).max(1);
+  const torch::Tensor vals = std::get<0>(best).to(torch::kCPU), idx = std::get<1>(best).to(torch::kCPU);
+  const auto va = vals.accessor<float, 1>();
+  const auto ia = idx.accessor<int64_t, 1>();
   for (int64_t i = 0; i < b; ++i) {
     GraspResult& r = res[i];
-    r.value = vals[i].item<float>();
-    const int64_t j = idx[i].item<int64_t>();
-    r.angle = static_cast<int>(j / (n * n));
-    r.row = static_cast<int>((j / n) % n);
-    r.col = static_cast<int>(j % n);
+    r.value = va[i];
+    const int64_t j = ia[i];
+    r.angle = static_cast<int>(j / (s * s));
+    r.row = static_cast<int>(origin[i][0] + (j / s) % s);
+    r.col = static_cast<int>(origin[i][1] + j % s);
     if (r.value <= 0) r.angle = r.row = r.col = -1, r.value = 0;
-    if (batch[i].want_map) {
-      const torch::Tensor mp = out[i].contiguous().to(torch::kCPU);
-      r.map.assign(mp.data_ptr<float>(), mp.data_ptr<float>() + mp.numel());
-    }
   }
   return res;
+}
+
+void TorchEvaluator::warmup(int max_states) {
+  if (!impl_->device.is_cuda()) return;
+  torch::InferenceMode guard;
+  Impl& m = *impl_;
+  const int64_t big = 224 + 2 * m.cfg.pad;
+  const torch::TensorOptions o = torch::TensorOptions().device(m.device).dtype(torch::kFloat32);
+  auto run = [&](Network* net, int64_t step, int64_t most) {
+    if (!net) return;
+    std::vector<int64_t> done;
+    for (int64_t images = step; images <= std::max(step, most); images += step) {
+      const int64_t size = bucketSize(std::min<int64_t>(images, m.cfg.max_images), m.cfg.max_images);
+      if (std::find(done.begin(), done.end(), size) != done.end()) continue;
+      done.push_back(size);
+      m.forward(*net, torch::zeros({size, net->spec().channels, big, big}, o));
+    }
+  };
+  run(m.gpn.get(), kGraspAngles, static_cast<int64_t>(max_states) * kGraspAngles);
+  run(m.ppn.get(), 1, m.cfg.max_images);
+  torch::cuda::synchronize();
 }
 
 // The PPN's output for every push of the batch, in each push's rotated frame (the push along
@@ -262,10 +361,10 @@ std::vector<std::vector<float>> TorchEvaluator::evaluatePushes(const std::vector
   int64_t n = 0;
   const torch::Tensor t = impl_->pushOutputs(batch, phi_v, n);
   if (!t.defined()) return res;
-  const torch::Tensor out = t.to(torch::kCPU).contiguous();
-  const auto acc = out.accessor<float, 3>();
   const int64_t pad = impl_->cfg.pad, big = n + 2 * pad;
-  // Where each start pixel lands in its rotated frame: p = R(-phi) q (normalised coordinates).
+  // Where each start pixel lands in its rotated frame: p = R(-phi) q (normalised
+  // coordinates); only those values leave the device.
+  std::vector<int64_t> flat;
   int64_t j = 0;
   for (size_t i = 0; i < batch.size(); ++i)
     for (size_t u = 0; u < batch[i].pushes.size(); ++u, ++j) {
@@ -274,8 +373,14 @@ std::vector<std::vector<float>> TorchEvaluator::evaluatePushes(const std::vector
       rotatedPixel(p.row + pad, p.col + pad, static_cast<int>(big), phi_v[j], pr, pc);
       const int64_t row = std::clamp<int64_t>(std::llround(pr), 0, big - 1);
       const int64_t col = std::clamp<int64_t>(std::llround(pc), 0, big - 1);
-      res[i][u] = acc[j][row][col];
+      flat.push_back((j * big + row) * big + col);
     }
+  const torch::Tensor where = torch::tensor(flat, torch::kInt64).to(t.device());
+  const torch::Tensor vals = t.reshape({-1}).index_select(0, where).to(torch::kCPU).contiguous();
+  const float* v = vals.data_ptr<float>();
+  j = 0;
+  for (size_t i = 0; i < batch.size(); ++i)
+    for (size_t u = 0; u < batch[i].pushes.size(); ++u, ++j) res[i][u] = v[j];
   return res;
 }
 

@@ -52,6 +52,11 @@ class TorchEvaluator : public Evaluator {
   /// network alone, for comparison with other implementations.
   double timeForward(const std::string& kind, int images, int iterations, int warmup = 3);
 
+  /// On CUDA, one forward pass of every pass size that batches of up to `max_states` grasp
+  /// states (and any push batch) can take, so that cudnn's benchmark mode has tuned them all
+  /// before anything is timed. Does nothing on the CPU.
+  void warmup(int max_states);
+
   struct Impl;
 
  private:

@@ -22,13 +22,13 @@ std::shared_ptr<const sim::Observation> clutter() {
 }
 
 // The centre 64 x 64 of an observation (small inputs keep the CPU tests quick).
-std::shared_ptr<const sim::Observation> crop(const sim::Observation& o, int n = 64) {
+std::shared_ptr<const sim::Observation> crop(const sim::Observation& o, int n = 64, int dr = 0, int dc = 0) {
   auto c = std::make_shared<sim::Observation>();
   c->size = n;
   const int off = (o.size - n) / 2;
   for (int r = 0; r < n; ++r)
     for (int k = 0; k < n; ++k) {
-      const int i = (r + off) * o.size + k + off;
+      const int i = (r + off + dr) * o.size + k + off + dc;
       c->height.push_back(o.height[i]);
       c->mask.push_back(o.mask[i]);
       for (int ch = 0; ch < 3; ++ch) c->color.push_back(o.color[3 * i + ch]);
@@ -134,6 +134,90 @@ TEST(TorchEvaluator, BucketedPassesGiveTheSameResults) {
   const PushQuery q{obs, {{30, 40, 0.0}, {20, 20, 1.0}, {50, 30, -2.0}, {10, 40, 2.5}, {33, 33, 0.2}}};
   const auto pa = a.evaluatePushes({q}), pb = b.evaluatePushes({q});  // 5 pushes -> a pass of 6
   for (size_t i = 0; i < 5; ++i) EXPECT_NEAR(pa[0][i], pb[0][i], 1e-5);
+}
+
+// Without a map request only the target's region is rotated back; the best grasp must be the
+// one the whole map gives, for targets anywhere in the image, with both finger checks.
+TEST(TorchEvaluator, TheTargetRegionGivesTheBestGraspOfTheWholeMap) {
+  for (const char* check : {"published", "heightmap"}) {
+    TorchEvalConfig cfg;
+    cfg.pad = 16;
+    cfg.finger_check = check;
+    TorchEvaluator ev = tiny(cfg);
+    const auto full = clutter();
+    std::vector<GraspQuery> region, whole;
+    for (auto [dr, dc] : std::vector<std::pair<int, int>>{{0, 0}, {-30, 20}, {25, -35}, {40, 40}}) {
+      const auto obs = crop(*full, 64, dr, dc);
+      region.push_back({obs, false});
+      whole.push_back({obs, true});
+    }
+    const auto a = ev.evaluateGrasps(region), b = ev.evaluateGrasps(whole);
+    int found = 0;
+    for (size_t i = 0; i < a.size(); ++i) {
+      EXPECT_TRUE(a[i].map.empty());
+      EXPECT_EQ(a[i].value, b[i].value) << check << " " << i;
+      EXPECT_EQ(a[i].angle, b[i].angle) << check << " " << i;
+      EXPECT_EQ(a[i].row, b[i].row) << check << " " << i;
+      EXPECT_EQ(a[i].col, b[i].col) << check << " " << i;
+      found += b[i].value > 0;
+    }
+    EXPECT_GE(found, 2) << check;  // the comparison is not only of empty maps
+  }
+}
+
+// The finger-window gating against a direct count, pixel by pixel: the gated map over the
+// ungated one is the gate (the network's sigmoid output is never 0).
+TEST(TorchEvaluator, GatingMatchesADirectCountOfTheWindows) {
+  TorchEvalConfig on, off;
+  on.pad = off.pad = 16;
+  off.gating = false;
+  TorchEvaluator gated = tiny(on), plain = tiny(off);
+  const int n = 64;
+  auto o = std::make_shared<sim::Observation>();
+  o->size = n;
+  o->color.assign(3 * n * n, 100);
+  o->height.assign(n * n, 0.0f);
+  o->mask.assign(n * n, 0);
+  for (int r = 20; r < 44; ++r)
+    for (int c = 20; c < 44; ++c) o->mask[r * n + c] = 1, o->height[r * n + c] = 0.04f;
+  // Obstacles: a column left, a block right, some scattered pixels.
+  for (int r = 10; r < 54; ++r) o->mask[r * n + 6] = 2;
+  for (int r = 26; r < 34; ++r)
+    for (int c = 49; c < 55; ++c) o->mask[r * n + c] = 3;
+  for (int k = 0; k < 30; ++k) o->mask[((k * 37) % n) * n + (k * 53) % n] = 4;
+  const auto r = gated.evaluateGrasps({{o, true}})[0], u = plain.evaluateGrasps({{o, true}})[0];
+  // Orientation 4 closes along the columns in the image's own frame (no interpolation); the
+  // window spans columns -20..19 and the pads -31..31 less -19..20.
+  const int a = 4;
+  int checked = 0, halves = 0, zeros = 0;
+  for (int row = 20; row < 44; ++row)
+    for (int col = 20; col < 44; ++col) {
+      if (o->mask[row * n + col] != 1) continue;  // a scattered obstacle pixel
+      int other = 0, hit = 0;
+      for (int dr = -6; dr <= 6; ++dr)
+        for (int dc = -20; dc <= 19; ++dc) {
+          const int rr = row + dr, cc = col + dc;
+          if (rr >= 0 && rr < n && cc >= 0 && cc < n && o->mask[rr * n + cc] > 1) ++other;
+        }
+      for (int dr = -5; dr <= 5; ++dr)
+        for (int dc = -31; dc <= 31; ++dc) {
+          if (dc >= -19 && dc <= 20) continue;  // the free middle 40 (columns 12..51 of 63)
+          const int rr = row + dr, cc = col + dc;
+          if (rr >= 0 && rr < n && cc >= 0 && cc < n && o->mask[rr * n + cc] > 0) ++hit;
+        }
+      const float want = hit > 0 || other > 52 ? 0.0f : other > 26 ? 0.5f : 1.0f;
+      const size_t at = (a * n + row) * n + col;
+      ASSERT_GT(u.map[at], 0.0f);
+      const float got = r.map[at] / u.map[at];
+      ASSERT_NEAR(got, want, 1e-4) << row << "," << col << " other " << other << " hit " << hit;
+      ++checked;
+      halves += want == 0.5f;
+      zeros += want == 0.0f;
+    }
+  EXPECT_GT(checked, 24 * 24 - 30);
+  EXPECT_GT(zeros, 0);
+  EXPECT_GT(halves, 0);
+  EXPECT_LT(zeros, checked);
 }
 
 TEST(TorchEvaluator, EightCallersThroughTheServerGetTheirUnbatchedResults) {
