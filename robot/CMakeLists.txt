@@ -1,5 +1,7 @@
-# The Executor interface, its simulated backend and the RTDE wire format now; the UR5e +
-# Robotiq + RGB-D backends, perception, calibration and the emulator next (issue 7).
-add_library(more_robot STATIC sim_executor.cpp rtde_protocol.cpp robotiq_protocol.cpp)
+# The Executor interface and its simulated backend; the UR wire formats (RTDE, URScript,
+# Robotiq), TCP, UR5e kinematics and the controller emulator. The UR5e + Robotiq + RGB-D
+# executor, perception and calibration are next (issue 7).
+add_library(more_robot STATIC sim_executor.cpp rtde_protocol.cpp robotiq_protocol.cpp tcp.cpp urscript.cpp
+            ur_kinematics.cpp emulator.cpp ur_clients.cpp)
 target_include_directories(more_robot PUBLIC ${PROJECT_SOURCE_DIR})
-target_link_libraries(more_robot PUBLIC more_sim)
+target_link_libraries(more_robot PUBLIC more_sim PRIVATE Eigen3::Eigen Threads::Threads)

@@ -158,6 +158,68 @@ Text parseText(const Frame& f) {
   return t;
 }
 
+namespace {
+std::vector<std::string> splitNames(const std::string& list, const char* what) {
+  std::vector<std::string> names;
+  size_t start = 0;
+  for (;;) {
+    const size_t comma = list.find(',', start);
+    const std::string n = list.substr(start, comma == std::string::npos ? std::string::npos : comma - start);
+    if (n.empty()) throw ProtocolError(std::string("RTDE ") + what + ": an empty variable name in '" + list + "'");
+    names.push_back(n);
+    if (comma == std::string::npos) return names;
+    start = comma + 1;
+  }
+}
+}  // namespace
+
+uint16_t parseProtocolRequest(const Frame& f) {
+  expectType(f, Type::RequestProtocolVersion, "protocol request");
+  Reader r{f.payload, 0, "protocol request"};
+  const uint16_t v = r.get<uint16_t>();
+  if (r.pos != f.payload.size()) throw ProtocolError("RTDE protocol request: trailing bytes");
+  return v;
+}
+
+OutputsRequest parseSetupOutputsRequest(const Frame& f) {
+  expectType(f, Type::SetupOutputs, "outputs setup");
+  Reader r{f.payload, 0, "outputs setup"};
+  OutputsRequest o;
+  o.frequency = r.get<double>();
+  o.names = splitNames(r.rest(), "outputs setup");
+  return o;
+}
+
+std::vector<std::string> parseSetupInputsRequest(const Frame& f) {
+  expectType(f, Type::SetupInputs, "inputs setup");
+  return splitNames(f.payload, "inputs setup");
+}
+
+std::string acceptedAnswer(Type type, bool accepted) { return encode(type, std::string(1, accepted ? 1 : 0)); }
+
+std::string urcontrolVersionAnswer(const ControllerVersion& v) {
+  std::string p;
+  for (uint32_t x : {v.major, v.minor, v.bugfix, v.build}) putBig<uint32_t>(p, x);
+  return encode(Type::GetUrcontrolVersion, p);
+}
+
+std::string setupAnswer(Type type, const Recipe& r) {
+  std::string p(1, static_cast<char>(r.id));
+  for (size_t i = 0; i < r.types.size(); ++i) p += (i ? "," : "") + r.types[i];
+  return encode(type, p);
+}
+
+std::string textMessage(const Text& t) {
+  if (t.message.size() > 255 || t.source.size() > 255) throw std::invalid_argument("RTDE text: longer than 255 bytes");
+  std::string p;
+  p.push_back(static_cast<char>(t.message.size()));
+  p += t.message;
+  p.push_back(static_cast<char>(t.source.size()));
+  p += t.source;
+  p.push_back(static_cast<char>(t.level));
+  return encode(Type::TextMessage, p);
+}
+
 size_t typeSize(const std::string& t) {
   if (t == "BOOL" || t == "UINT8") return 1;
   if (t == "UINT32" || t == "INT32") return 4;

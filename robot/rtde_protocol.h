@@ -85,4 +85,17 @@ size_t typeSize(const std::string& type);
 std::string dataPackage(uint8_t recipe, const std::vector<std::string>& types, const std::vector<Value>& values);
 std::vector<Value> parseDataPackage(const Frame& f, const Recipe& recipe);
 
+// The controller's side (the emulator): requests parsed, answers encoded.
+uint16_t parseProtocolRequest(const Frame& f);
+struct OutputsRequest {
+  double frequency = 0;
+  std::vector<std::string> names;
+};
+OutputsRequest parseSetupOutputsRequest(const Frame& f);
+std::vector<std::string> parseSetupInputsRequest(const Frame& f);
+std::string acceptedAnswer(Type type, bool accepted);
+std::string urcontrolVersionAnswer(const ControllerVersion& v);
+std::string setupAnswer(Type type, const Recipe& r);
+std::string textMessage(const Text& t);
+
 }  // namespace robot::rtde

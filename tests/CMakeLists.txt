@@ -14,6 +14,7 @@ add_executable(moretree_tests
   nets/batching_server_test.cpp
   robot/robotiq_protocol_test.cpp
   robot/rtde_protocol_test.cpp
+  robot/emulator_test.cpp
   nets/cross_version_test.cpp
   nets/grasp_oracle_test.cpp
   nets/network_test.cpp
