@@ -9,6 +9,7 @@
 #include <thread>
 
 #include "robot/tcp.h"
+#include "robot/ur_arm.h"
 #include "robot/ur_clients.h"
 #include "robot/ur_kinematics.h"
 #include "robot/urscript.h"
@@ -303,6 +304,75 @@ TEST(Emulator, FaultSpecsParseAndBadOnesAreNamed) {
   EXPECT_THROW(parseFaults("estop=1"), std::invalid_argument);
   EXPECT_THROW(parseFaults("pstop=-1"), std::invalid_argument);
   EXPECT_THROW(parseFaults("pstop"), std::invalid_argument);
+}
+
+}  // namespace
+}  // namespace robot
+
+namespace robot {
+namespace {
+
+ArmConfig armFor(const ControllerEmulator& e) {
+  ArmConfig c;
+  c.dashboard_port = e.ports().dashboard;
+  c.script_port = e.ports().script;
+  c.rtde_port = e.ports().rtde;
+  c.gripper_port = e.ports().gripper;
+  return c;
+}
+
+TEST(UrArm, PushesThroughTheEmulatorAndRejectsUnsafeMovesBeforeSending) {
+  ControllerEmulator emu(sim::testing::scene({sim::testing::object(sim::ShapeType::Cube, 0.50, 0.0)}), fast());
+  UrArm arm(armFor(emu));
+  arm.connect();
+  const sim::State before = emu.state();
+  const MotionResult r = arm.push({0.43, 0.0, 0.53, 0.0});
+  ASSERT_TRUE(r.ok) << r.error;
+  EXPECT_EQ(emu.log().pushes, 1);
+  EXPECT_GT(emu.state().pose(0).x - before.pose(0).x, 0.02);
+  const size_t sent = emu.log().programs.size();
+  // Outside the box, too long, too deep: refused with the reason, nothing sent.
+  MotionResult bad = arm.push({0.80, 0.0, 0.85, 0.0});
+  EXPECT_FALSE(bad.ok);
+  EXPECT_NE(bad.error.find("x 0.8"), std::string::npos) << bad.error;
+  EXPECT_NE(arm.push({0.40, 0.0, 0.60, 0.0}).error.find("0.10 m"), std::string::npos);
+  EXPECT_NE(arm.grasp({0.5, 0.0, 0.0}, -0.01).error.find("below the limit"), std::string::npos);
+  EXPECT_EQ(emu.log().programs.size(), sent);
+  EXPECT_FALSE(arm.stopped());  // a refusal is not a fault
+}
+
+TEST(UrArm, GraspsTheCubeThroughTheEmulator) {
+  ControllerEmulator emu(sim::testing::scene({sim::testing::object(sim::ShapeType::Cube, 0.50, 0.0)}), fast());
+  UrArm arm(armFor(emu));
+  arm.connect();
+  const MotionResult r = arm.grasp({0.50, 0.0, 0.0}, 0.045 - 0.04);
+  ASSERT_TRUE(r.ok) << r.error;
+  EXPECT_TRUE(r.held);
+  EXPECT_TRUE(emu.log().target_held);
+  EXPECT_EQ(emu.log().grasps, 1);
+}
+
+TEST(UrArm, AfterAProtectiveStopNothingMovesUntilTheOperatorResets) {
+  EmulatorConfig cfg = fast();
+  cfg.faults.protective_stop = 0.5;
+  ControllerEmulator emu(sim::testing::scene({sim::testing::object(sim::ShapeType::Cube, 0.50, 0.0)}), cfg);
+  UrArm arm(armFor(emu));
+  arm.connect();
+  const MotionResult r = arm.push({0.43, 0.0, 0.53, 0.0});
+  EXPECT_FALSE(r.ok);
+  EXPECT_NE(r.error.find("protective stop"), std::string::npos) << r.error;
+  ASSERT_TRUE(arm.stopped());
+  const size_t sent = emu.log().programs.size();
+  EXPECT_FALSE(arm.push({0.43, 0.05, 0.53, 0.05}).ok);
+  EXPECT_FALSE(arm.home().ok);
+  EXPECT_FALSE(arm.grasp({0.5, 0.0, 0.0}, 0.005).ok);
+  EXPECT_EQ(emu.log().programs.size(), sent);  // nothing further was sent
+  for (const std::string& c : emu.log().dashboard) EXPECT_NE(c, "unlock protective stop");
+  EXPECT_THROW(arm.operatorReset(false), std::logic_error);
+  arm.operatorReset(true);
+  EXPECT_FALSE(arm.stopped());
+  const MotionResult again = arm.home();
+  EXPECT_TRUE(again.ok) << again.error;
 }
 
 }  // namespace
