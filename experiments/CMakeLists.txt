@@ -11,6 +11,7 @@ add_library(more_experiments STATIC
   cmd_sim.cpp
   cmd_solve.cpp
   cmd_train.cpp
+  cmd_robot.cpp
   config.cpp
   drawing.cpp
   prediction.cpp

@@ -23,6 +23,7 @@ int runCollect(int argc, char** argv); // cmd_collect.cpp
 int runNets(int argc, char** argv);    // cmd_nets.cpp
 int runTrain(int argc, char** argv);   // cmd_train.cpp
 int runEval(int argc, char** argv);    // cmd_train.cpp
+int runRobot(int argc, char** argv);   // cmd_robot.cpp
 
 /// Every subcommand, in the order `moretree --help` lists them.
 const std::vector<Command>& commands();

@@ -22,6 +22,7 @@ const std::vector<Command>& commands() {
       {"eval", "checks of trained networks: gpn", runEval},
       {"nets", "networks: info | init", runNets},
       {"bench", "benchmarks: search | nets", runBench},
+      {"robot", "the robot: emulate | check", runRobot},
       {"sim", "simulator: render | push | bench", runSim},
       {"cases", "cases: generate | check", runCases},
       {"config", "configuration: show | keys", runConfig},

@@ -90,6 +90,11 @@ add_test(NAME cli.nets_info_bad COMMAND ${MT} nets info --model ${PROJECT_SOURCE
 set_tests_properties(cli.nets_info_bad PROPERTIES PASS_REGULAR_EXPRESSION "case000.txt: not a readable checkpoint")
 add_test(NAME cli.collect_grasps COMMAND ${MT} collect grasps --scenes 2 --pushes 1 --out ${RUNS}/collect_grasps)
 set_tests_properties(cli.collect_grasps PROPERTIES PASS_REGULAR_EXPRESSION "collect grasps: 2 scenes .* new attempts")
+add_test(NAME cli.robot_check COMMAND ${MT} robot check --emulator --time-scale 5
+         --case ${PROJECT_SOURCE_DIR}/data/cases/case001.txt)
+set_tests_properties(cli.robot_check PROPERTIES PASS_REGULAR_EXPRESSION "powered on, brakes released: RUNNING.*moved home.*check passed")
+add_test(NAME cli.robot_bad_faults COMMAND ${MT} robot emulate --faults pstop=1,boom=2)
+set_tests_properties(cli.robot_bad_faults PROPERTIES PASS_REGULAR_EXPRESSION "unknown fault 'boom'")
 
 # `ctest -L integration` selects the runs of the program, `-L unit` the GoogleTest suite.
 get_property(MORE_CLI_TESTS DIRECTORY PROPERTY TESTS)
