@@ -15,6 +15,7 @@ add_executable(moretree_tests
   robot/robotiq_protocol_test.cpp
   robot/rtde_protocol_test.cpp
   robot/emulator_test.cpp
+  robot/perception_test.cpp
   nets/cross_version_test.cpp
   nets/grasp_oracle_test.cpp
   nets/network_test.cpp
