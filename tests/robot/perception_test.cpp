@@ -8,6 +8,7 @@
 #include <cmath>
 
 #include "robot/camera.h"
+#include "robot/scene_estimation.h"
 #include "sim/renderer.h"
 #include "sim/world.h"
 #include "tests/test_paths.h"
@@ -82,6 +83,60 @@ TEST(Perception, BadFramesAreRefused) {
   Intrinsics k;
   k.fx = 0;
   EXPECT_THROW(SimCamera(k, CameraPose{}, [] { return sim::State(); }), std::invalid_argument);
+}
+
+}  // namespace
+}  // namespace robot
+
+namespace robot {
+namespace {
+
+double yawOf(const sim::Pose& p) {
+  return std::atan2(2 * (p.qw * p.qz + p.qx * p.qy), 1 - 2 * (p.qy * p.qy + p.qz * p.qz));
+}
+
+TEST(Perception, PosesOfThePublishedCasesFromSimulatedCameraImages) {
+  const std::string dir = testing_paths::sharedCases("hard");
+  if (dir.empty()) GTEST_SKIP() << "../shared/cases is not beside the checkout";
+  const sim::Workspace ws;
+  const CameraPose pose = CameraPose::lookAt({0.45, 0.05, 0.75}, {0.5, 0.0, 0.0});
+  std::vector<double> pos_err, yaw_err;
+  int targets = 0, cases = 0, shapes_right = 0, objects = 0;
+  for (const std::string& f : sim::listCaseFiles(dir)) {
+    auto scene = std::make_shared<const sim::Scene>(sim::loadScene(f));
+    sim::World w;
+    const sim::State s = w.load(scene);
+    SimCamera cam(Intrinsics{}, pose, [&] { return s; }, 0.0005, 0.001, 11);
+    Heightmap h = heightmapFromRgbd(cam.capture(), pose, ws);
+    fillHoles(h);
+    const sim::Scene est = estimateScene(h, ws);
+    ++cases;
+    for (int i = 0; i < s.numObjects(); ++i) {
+      const sim::Pose p = s.pose(i);
+      size_t best = 0;
+      double bd = 1e9;
+      for (size_t k = 0; k < est.objects.size(); ++k) {
+        const double d = std::hypot(est.objects[k].position[0] - p.x, est.objects[k].position[1] - p.y);
+        if (d < bd) bd = d, best = k;
+      }
+      ++objects;
+      pos_err.push_back(bd);
+      yaw_err.push_back(yawError(scene->objects[i].shape, yawOf(p), est.objects[best].rpy[2]) * 180 / M_PI);
+      shapes_right += est.objects[best].shape == scene->objects[i].shape;
+      if (i == 0) targets += best == 0;
+    }
+  }
+  ASSERT_EQ(cases, 22);
+  auto median = [](std::vector<double> v) {
+    std::nth_element(v.begin(), v.begin() + v.size() / 2, v.end());
+    return v[v.size() / 2];
+  };
+  const double mp = median(pos_err), my = median(yaw_err);
+  std::printf("pose estimation on 22 cases, %d objects: median position error %.2f mm, yaw %.2f deg; "
+              "%d shapes right; target found in %d\n", objects, 1e3 * mp, my, shapes_right, targets);
+  EXPECT_LE(mp, 0.003);
+  EXPECT_LE(my, 3.0);
+  EXPECT_GE(targets, 21);
 }
 
 }  // namespace
