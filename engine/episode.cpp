@@ -30,7 +30,7 @@ EpisodeResult runEpisode(Planner& planner, robot::Executor& executor, int action
     const bool grasp = rec.plan.action.kind == robot::Action::Kind::Grasp;
     grasp ? ++ep.grasps : ++ep.pushes;
     bool over = false;
-    if (!rec.outcome.executed && !rec.outcome.error.empty() && grasp) {
+    if (rec.outcome.fault || (!rec.outcome.executed && !rec.outcome.error.empty() && grasp)) {
       ep.end = "fault", over = true;
     } else if (grasp) {
       ep.success = rec.outcome.target_held;

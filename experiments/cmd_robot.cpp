@@ -2,7 +2,10 @@
 // interfaces (the real one, or the emulator started in-process).
 #include <spdlog/spdlog.h>
 
+#include <algorithm>
 #include <atomic>
+#include <fstream>
+#include <sstream>
 #include <chrono>
 #include <csignal>
 #include <cstdio>
@@ -11,8 +14,10 @@
 #include "experiments/cli.h"
 #include "experiments/commands.h"
 #include "experiments/solver.h"
+#include "experiments/png_io.h"
 #include "robot/emulator.h"
 #include "robot/ur_arm.h"
+#include "robot/ur_executor.h"
 
 namespace experiments {
 namespace {
@@ -127,12 +132,163 @@ int robotCheck(int argc, char** argv) {
   return 0;
 }
 
+// robot.json: where the controller is and where the camera looks from. Every field optional;
+// a wrong type names the field.
+struct RobotFile {
+  robot::ArmConfig arm;
+  robot::Intrinsics intrinsics;
+  robot::CameraPose camera = robot::CameraPose::lookAt({0.45, 0.05, 0.75}, {0.5, 0.0, 0.0});
+  double depth_noise = 0.0005;
+};
+
+nlohmann::json readJsonFile(const std::string& path) {
+  std::ifstream in(path);
+  if (!in) throw std::invalid_argument(path + ": cannot be read");
+  std::stringstream ss;
+  ss << in.rdbuf();
+  try {
+    return nlohmann::json::parse(ss.str());
+  } catch (const nlohmann::json::parse_error& e) {
+    throw std::invalid_argument(path + ": invalid JSON: " + e.what());
+  }
+}
+
+void onlyKeys(const nlohmann::json& o, const std::vector<std::string>& keys, const std::string& path, const std::string& where) {
+  if (!o.is_object()) throw std::invalid_argument(path + ": " + (where.empty() ? "the file" : "field " + where) + ": expected an object");
+  for (auto it = o.begin(); it != o.end(); ++it)
+    if (std::find(keys.begin(), keys.end(), it.key()) == keys.end())
+      throw std::invalid_argument(path + ": unknown field '" + where + (where.empty() ? "" : ".") + it.key() + "'");
+}
+
+RobotFile loadRobotFile(const std::string& path) {
+  RobotFile r;
+  if (path.empty()) return r;
+  const nlohmann::json j = readJsonFile(path);
+  onlyKeys(j, {"host", "dashboard_port", "script_port", "rtde_port", "gripper_port", "table_z", "limits", "camera"}, path, "");
+  if (j.contains("limits")) onlyKeys(j["limits"], {"x_min", "x_max", "y_min", "y_max", "z_min", "z_max", "v_max", "a_max"}, path, "limits");
+  if (j.contains("camera"))
+    onlyKeys(j["camera"], {"width", "height", "fx", "fy", "cx", "cy", "depth_scale", "depth_noise", "eye", "at"}, path, "camera");
+  auto num = [&](const nlohmann::json& o, const char* key, double& v, const std::string& where) {
+    if (!o.contains(key)) return;
+    if (!o[key].is_number()) throw std::invalid_argument(path + ": field " + where + key + ": expected a number");
+    v = o[key].get<double>();
+  };
+  auto integer = [&](const nlohmann::json& o, const char* key, int& v, const std::string& where) {
+    if (!o.contains(key)) return;
+    if (!o[key].is_number_integer()) throw std::invalid_argument(path + ": field " + where + key + ": expected an integer");
+    v = o[key].get<int>();
+  };
+  auto vec3 = [&](const nlohmann::json& o, const char* key, const std::string& where) {
+    if (!o[key].is_array() || o[key].size() != 3 || !o[key][0].is_number() || !o[key][1].is_number() || !o[key][2].is_number())
+      throw std::invalid_argument(path + ": field " + where + key + ": expected [x, y, z]");
+    return std::array<double, 3>{o[key][0].get<double>(), o[key][1].get<double>(), o[key][2].get<double>()};
+  };
+  if (j.contains("host")) {
+    if (!j["host"].is_string()) throw std::invalid_argument(path + ": field host: expected a string");
+    r.arm.host = j["host"].get<std::string>();
+  }
+  integer(j, "dashboard_port", r.arm.dashboard_port, "");
+  integer(j, "script_port", r.arm.script_port, "");
+  integer(j, "rtde_port", r.arm.rtde_port, "");
+  integer(j, "gripper_port", r.arm.gripper_port, "");
+  num(j, "table_z", r.arm.table_z, "");
+  if (j.contains("limits")) {
+    const auto& l = j["limits"];
+    robot::SafetyLimits& s = r.arm.limits;
+    num(l, "x_min", s.x_min, "limits."), num(l, "x_max", s.x_max, "limits."), num(l, "y_min", s.y_min, "limits.");
+    num(l, "y_max", s.y_max, "limits."), num(l, "z_min", s.z_min, "limits."), num(l, "z_max", s.z_max, "limits.");
+    num(l, "v_max", s.v_max, "limits."), num(l, "a_max", s.a_max, "limits.");
+  }
+  if (j.contains("camera")) {
+    const auto& c = j["camera"];
+    robot::Intrinsics& k = r.intrinsics;
+    integer(c, "width", k.width, "camera."), integer(c, "height", k.height, "camera.");
+    num(c, "fx", k.fx, "camera."), num(c, "fy", k.fy, "camera."), num(c, "cx", k.cx, "camera."), num(c, "cy", k.cy, "camera.");
+    num(c, "depth_scale", k.depth_scale, "camera."), num(c, "depth_noise", r.depth_noise, "camera.");
+    if (c.contains("eye") || c.contains("at")) r.camera = robot::CameraPose::lookAt(vec3(c, "eye", "camera."), vec3(c, "at", "camera."));
+  }
+  return r;
+}
+
+int robotRun(int argc, char** argv) {
+  cxxopts::Options opts("moretree robot run",
+                        "Capture, perceive, plan (MORE by default), execute, repeat: one retrieval on the robot, "
+                        "or with --emulator on the emulated controller and a simulated D455");
+  opts.add_options()("robot", "robot.json: controller address, ports, table, limits, camera",
+                     cxxopts::value<std::string>()->default_value(""))
+      ("emulator", "run against the emulator, started in this process on free ports")
+      ("method", "mcts | more | ppn (default: more)", cxxopts::value<std::string>()->default_value("more"))
+      ("budget", "rollouts per decision (default: search.budget)", cxxopts::value<int>())
+      ("threads", "tree threads (default: search.threads)", cxxopts::value<int>())
+      ("out", "run folder", cxxopts::value<std::string>()->default_value("runs/robot"));
+  addEmulatorOptions(opts);
+  addEvalOptions(opts);
+  addCommonOptions(opts);
+  cxxopts::ParseResult args;
+  if (!parseOrHelp(opts, argc, argv, args)) return 0;
+  Config cfg = resolveConfig(args);
+  applySearchFlags(args, cfg);
+  const EvalOptions eo = evalOptions(args);
+  const std::string out = args["out"].as<std::string>();
+  makeOutputDir(out);
+  RobotFile rf = loadRobotFile(args["robot"].as<std::string>());
+  if (!args.count("emulator"))
+    throw std::invalid_argument("no camera: this build has no librealsense2 (not in Debian 12); run with --emulator");
+  robot::EmulatorConfig ec = emulatorConfig(args, cfg);
+  if (ec.port_base < 0) ec.port_base = 0;
+  ec.ready = true;
+  auto scene = caseOrGenerated(args["case"].as<std::string>(), cfg);
+  robot::ControllerEmulator emu(scene, ec);
+  printPorts(emu.ports());
+  rf.arm.host = "127.0.0.1";
+  rf.arm.dashboard_port = emu.ports().dashboard, rf.arm.script_port = emu.ports().script;
+  rf.arm.rtde_port = emu.ports().rtde, rf.arm.gripper_port = emu.ports().gripper;
+  rf.arm.table_z = ec.table_z;
+  rf.arm.push_height = cfg.sim.tip_height;
+  robot::UrArm arm(rf.arm);
+  arm.connect();
+  robot::SimCamera camera(rf.intrinsics, rf.camera, [&emu] { return emu.state(); }, rf.depth_noise, 0.0, cfg.seed);
+  robot::UrExecutorConfig xc;
+  xc.camera_pose = rf.camera;
+  xc.table_z = rf.arm.table_z;
+  xc.sim = cfg.sim;
+  robot::UrExecutor executor(arm, camera, xc);
+  size_t sent = 0;
+  auto extra = [&](const engine::StepRecord& r, nlohmann::json& j) {
+    const std::string stem = out + "/step" + std::to_string(r.step);
+    const robot::RgbdFrame& f = executor.lastFrame();
+    writePng8(stem + "_camera.png", f.intrinsics.width, f.intrinsics.height, 3, f.color.data());
+    writePng16(stem + "_depth.png", f.intrinsics.width, f.intrinsics.height, f.depth.data());
+    sim::saveScene(executor.lastScene(), stem + "_scene.txt");
+    nlohmann::json cmds = nlohmann::json::array();
+    for (; sent < arm.sent().size(); ++sent) cmds.push_back(arm.sent()[sent]);
+    j["commands"] = cmds;
+    j["fault"] = r.outcome.fault;
+    try {
+      const robot::RobotState s = arm.state();
+      j["robot_state"] = {{"timestamp", s.timestamp}, {"tcp_pose", s.tcp_pose}, {"q", s.q},
+                          {"robot_mode", s.robot_mode}, {"safety_mode", s.safety_mode},
+                          {"runtime_state", s.runtime_state}, {"safety_status_bits", s.safety_status_bits}};
+    } catch (const std::exception& e) {
+      j["robot_state_error"] = e.what();
+    }
+  };
+  const engine::EpisodeResult ep = solveIntoFolder(cfg, scene, eo, out, "robot run", &executor, extra);
+  const robot::EmulatorLog log = emu.log();
+  std::printf("emulator: %zu program(s) received, %d run; %d push(es) and %d grasp(s) acted out%s%s\n",
+              log.programs.size(), log.programs_run, log.pushes, log.grasps,
+              log.target_held ? "; the target is held" : "", log.protective_stop ? "; protective stop" : "");
+  if (arm.stopped()) std::printf("the arm is stopped: %s (an operator must reset it)\n", arm.stopReason().c_str());
+  return ep.success ? 0 : 3;
+}
+
 }  // namespace
 
 int runRobot(int argc, char** argv) {
   return dispatchVerbs("robot",
                        {{"emulate", "the controller emulator on loopback", robotEmulate},
-                        {"check", "handshake with a controller's four interfaces and move home", robotCheck}},
+                        {"check", "handshake with a controller's four interfaces and move home", robotCheck},
+                        {"run", "one retrieval: capture, perceive, plan, execute (--emulator: a dry run)", robotRun}},
                        argc, argv);
 }
 

@@ -35,7 +35,8 @@ void applySearchFlags(const cxxopts::ParseResult& args, Config& cfg) {
 
 engine::EpisodeResult solveIntoFolder(const Config& cfg, std::shared_ptr<const sim::Scene> scene,
                                       const EvalOptions& eo, const std::string& out,
-                                      const char* label) {
+                                      const char* label, robot::Executor* executor,
+                                      const std::function<void(const engine::StepRecord&, nlohmann::json&)>& extra) {
   const sim::Workspace& ws = cfg.sim.workspace;
   sim::saveScene(*scene, out + "/case.txt");
   EvalStack evals(cfg, eo);
@@ -60,6 +61,7 @@ engine::EpisodeResult solveIntoFolder(const Config& cfg, std::shared_ptr<const s
       writeText(stem + "_tree.dot", t->toDot(planner.rules()->qM()));
     nlohmann::json j = stepJson(r, ws);
     j["state"] = stateJson(before.state, ws, &before.image);
+    if (extra) extra(r, j);
     steps.push_back(j);
     const char* what = r.plan.stuck ? "no action"
                        : r.plan.action.kind == robot::Action::Kind::Push ? "push" : "grasp";
@@ -68,7 +70,8 @@ engine::EpisodeResult solveIntoFolder(const Config& cfg, std::shared_ptr<const s
                 r.plan.stats.search.iterations, r.plan.stats.search.simulated,
                 r.outcome.target_held ? "; target held" : "");
   };
-  const engine::EpisodeResult ep = solver.solve(scene, cfg.seed, on_step);
+  const engine::EpisodeResult ep =
+      executor ? solver.solveOn(*executor, cfg.seed, on_step) : solver.solve(scene, cfg.seed, on_step);
   nlohmann::json doc = episodeSummaryJson(ep);
   doc["case"] = scene->name;
   doc["method"] = cfg.search.method;

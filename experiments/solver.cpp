@@ -11,6 +11,11 @@ Solver::Solver(const Config& cfg, EvalStack& evals)
 engine::EpisodeResult Solver::solve(std::shared_ptr<const sim::Scene> scene, uint64_t seed,
                                     const engine::StepCallback& on_step) {
   robot::SimExecutor executor(scene, cfg_.sim);
+  return solveOn(executor, seed, on_step);
+}
+
+engine::EpisodeResult Solver::solveOn(robot::Executor& executor, uint64_t seed,
+                                      const engine::StepCallback& on_step) {
   engine::TransitionCache transitions;
   engine::GraspCache grasps;
   engine::SearchContext ctx;

@@ -24,6 +24,7 @@ const char* actionKindName(Action::Kind k);
 struct Outcome {
   bool executed = false;      ///< false: refused or faulted before or while moving (see error)
   std::string error;          ///< why, when not executed or faulted
+  bool fault = false;         ///< the executor stopped (protective stop, e-stop, lost link): the episode ends
   bool target_held = false;   ///< a grasp lifted the target alone
   bool target_lost = false;   ///< the target left the workspace
   sim::PushReport push;       ///< for pushes

@@ -94,6 +94,14 @@ set_tests_properties(cli.collect_grasps PROPERTIES PASS_REGULAR_EXPRESSION "coll
 add_test(NAME cli.robot_check COMMAND ${MT} robot check --emulator --time-scale 5
          --case ${PROJECT_SOURCE_DIR}/data/cases/case001.txt)
 set_tests_properties(cli.robot_check PROPERTIES PASS_REGULAR_EXPRESSION "powered on, brakes released: RUNNING.*moved home.*check passed")
+# A full dry run of a generated case: emulated controller, simulated D455, perception, MORE.
+add_test(NAME cli.robot_run COMMAND ${MT} robot run --emulator --time-scale 10 --budget 20 --threads 2 --out ${RUNS}/robot_run)
+set_tests_properties(cli.robot_run PROPERTIES PASS_REGULAR_EXPRESSION "robot run generated-seed1: more-20.*retrieved after.*the target is held")
+# A protective stop during the first push: the episode ends, nothing more is sent.
+add_test(NAME cli.robot_run_fault COMMAND ${MT} robot run --emulator --time-scale 10 --budget 20 --threads 2 --faults pstop=1 --out ${RUNS}/robot_fault)
+set_tests_properties(cli.robot_run_fault PROPERTIES PASS_REGULAR_EXPRESSION "fault after 1 action.*1 program\\(s\\) received, 1 run.*the arm is stopped: protective stop")
+add_test(NAME cli.robot_run_bad_file COMMAND ${MT} robot run --emulator --robot ${PROJECT_SOURCE_DIR}/tests/robot/data/bad_robot.json --out ${RUNS}/robot_bad)
+set_tests_properties(cli.robot_run_bad_file PROPERTIES PASS_REGULAR_EXPRESSION "bad_robot.json: field camera.fx: expected a number")
 add_test(NAME cli.robot_bad_faults COMMAND ${MT} robot emulate --faults pstop=1,boom=2)
 set_tests_properties(cli.robot_bad_faults PROPERTIES PASS_REGULAR_EXPRESSION "unknown fault 'boom'")
 
