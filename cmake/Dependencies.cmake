@@ -18,14 +18,18 @@ target_include_directories(more_bullet SYSTEM INTERFACE ${MORE_BULLET_INCLUDE})
 target_link_libraries(more_bullet INTERFACE ${MORE_BULLET_DYNAMICS} ${MORE_BULLET_COLLISION}
                       ${MORE_BULLET_LINEARMATH})
 
-# OpenCV: core and imgproc only (Debian's imgcodecs drags in GDAL; PNG files go through
-# libpng). Debian's OpenCVConfig.cmake wants every module installed, so find the two directly.
+# OpenCV: core, imgproc and calib3d only (Debian's imgcodecs drags in GDAL; PNG files go
+# through libpng). Debian's OpenCVConfig.cmake wants every module installed, so find them
+# directly. calib3d (checkerboard corners) is linked by the robot's calibration alone.
 find_path(MORE_OPENCV_INCLUDE opencv2/core.hpp PATH_SUFFIXES opencv4 REQUIRED)
 find_library(MORE_OPENCV_CORE opencv_core REQUIRED)
 find_library(MORE_OPENCV_IMGPROC opencv_imgproc REQUIRED)
 add_library(more_opencv INTERFACE)
 target_include_directories(more_opencv SYSTEM INTERFACE ${MORE_OPENCV_INCLUDE})
 target_link_libraries(more_opencv INTERFACE ${MORE_OPENCV_IMGPROC} ${MORE_OPENCV_CORE})
+find_library(MORE_OPENCV_CALIB3D opencv_calib3d REQUIRED)
+add_library(more_opencv_calib3d INTERFACE)
+target_link_libraries(more_opencv_calib3d INTERFACE ${MORE_OPENCV_CALIB3D} more_opencv)
 
 find_package(PNG REQUIRED)
 

@@ -7,6 +7,7 @@
 #include <fstream>
 #include <sstream>
 #include <chrono>
+#include <cmath>
 #include <csignal>
 #include <cstdio>
 #include <thread>
@@ -15,6 +16,7 @@
 #include "experiments/commands.h"
 #include "experiments/solver.h"
 #include "experiments/png_io.h"
+#include "robot/calibration.h"
 #include "robot/emulator.h"
 #include "robot/ur_arm.h"
 #include "robot/ur_executor.h"
@@ -217,6 +219,8 @@ int robotRun(int argc, char** argv) {
   opts.add_options()("robot", "robot.json: controller address, ports, table, limits, camera",
                      cxxopts::value<std::string>()->default_value(""))
       ("emulator", "run against the emulator, started in this process on free ports")
+      ("calibration", "camera pose from `robot calibrate` (default: robot.json's camera)",
+       cxxopts::value<std::string>()->default_value(""))
       ("method", "mcts | more | ppn (default: more)", cxxopts::value<std::string>()->default_value("more"))
       ("budget", "rollouts per decision (default: search.budget)", cxxopts::value<int>())
       ("threads", "tree threads (default: search.threads)", cxxopts::value<int>())
@@ -250,6 +254,15 @@ int robotRun(int argc, char** argv) {
   robot::SimCamera camera(rf.intrinsics, rf.camera, [&emu] { return emu.state(); }, rf.depth_noise, 0.0, cfg.seed);
   robot::UrExecutorConfig xc;
   xc.camera_pose = rf.camera;
+  if (const std::string cf = args["calibration"].as<std::string>(); !cf.empty()) {
+    std::ifstream in(cf);
+    if (!in) throw std::invalid_argument(cf + ": cannot be read");
+    std::stringstream ss;
+    ss << in.rdbuf();
+    const robot::CalibrationResult c = robot::calibrationFromJson(ss.str(), cf);
+    xc.camera_pose = c.pose;
+    xc.depth_scale = c.depth_scale;
+  }
   xc.table_z = rf.arm.table_z;
   xc.sim = cfg.sim;
   robot::UrExecutor executor(arm, camera, xc);
@@ -282,12 +295,63 @@ int robotRun(int argc, char** argv) {
   return ep.success ? 0 : 3;
 }
 
+int robotCalibrate(int argc, char** argv) {
+  cxxopts::Options opts("moretree robot calibrate",
+                        "The camera-to-robot transform: a checkerboard on the tool visits a grid of poses; corners "
+                        "by OpenCV, deprojected with depth, fitted by SVD with a depth-scale correction");
+  opts.add_options()("robot", "robot.json (controller, camera intrinsics)", cxxopts::value<std::string>()->default_value(""))
+      ("emulator", "against the emulator, with the simulated D455 at robot.json's camera pose (the truth)")
+      ("depth-gain", "emulator: the simulated camera's depth error factor", cxxopts::value<double>()->default_value("1.01"))
+      ("heights", "board heights above the table, m", cxxopts::value<std::string>()->default_value("0.12,0.25"))
+      ("out", "calibration JSON", cxxopts::value<std::string>()->default_value("runs/calibration.json"));
+  addEmulatorOptions(opts);
+  addCommonOptions(opts);
+  cxxopts::ParseResult args;
+  if (!parseOrHelp(opts, argc, argv, args)) return 0;
+  const Config cfg = resolveConfig(args);
+  RobotFile rf = loadRobotFile(args["robot"].as<std::string>());
+  if (!args.count("emulator"))
+    throw std::invalid_argument("no camera: this build has no librealsense2 (not in Debian 12); run with --emulator");
+  robot::EmulatorConfig ec = emulatorConfig(args, cfg);
+  if (ec.port_base < 0) ec.port_base = 0;
+  ec.ready = true;
+  robot::ControllerEmulator emu(caseOrGenerated(args["case"].as<std::string>(), cfg), ec);
+  rf.arm.host = "127.0.0.1";
+  rf.arm.dashboard_port = emu.ports().dashboard, rf.arm.script_port = emu.ports().script;
+  rf.arm.rtde_port = emu.ports().rtde, rf.arm.gripper_port = emu.ports().gripper;
+  robot::UrArm arm(rf.arm);
+  arm.connect();
+  robot::SimCamera cam(rf.intrinsics, rf.camera, [&emu] { return emu.state(); }, rf.depth_noise, 0.0, cfg.seed);
+  cam.setDepthGain(args["depth-gain"].as<double>());
+  const robot::Checkerboard board;
+  cam.attachCheckerboard(board, [&emu] { return emu.toolPose(); });
+  std::vector<robot::CalibrationSample> samples;
+  for (double h : parseDoubleList(args["heights"].as<std::string>(), "--heights"))
+    for (double x : {0.40, 0.50, 0.60})
+      for (double y : {-0.10, 0.0, 0.10}) {
+        const robot::MotionResult r = arm.moveTo(robot::urscript::toolDown(x, y, rf.arm.table_z + h, 2.0 * (x - 0.5)));
+        if (!r.ok) throw std::runtime_error("calibration move: " + r.error);
+        samples.push_back({cam.capture(), arm.state().tcp_pose});
+      }
+  const robot::CalibrationResult c = robot::calibrate(samples, board);
+  writeText(args["out"].as<std::string>(), robot::calibrationToJson(c));
+  double dt = 0, tr = 0;
+  for (int i = 0; i < 3; ++i) dt += std::pow(c.pose.t[i] - rf.camera.t[i], 2);
+  for (int i = 0; i < 9; ++i) tr += c.pose.R[i] * rf.camera.R[i];
+  std::printf("calibration: board in %d of %zu images, %d corners, rms %.2f mm, depth scale %.4f -> %s\n", c.samples,
+              samples.size(), c.corners, 1e3 * c.rms, c.depth_scale, args["out"].as<std::string>().c_str());
+  std::printf("against the emulated camera: position error %.2f mm, rotation error %.3f deg\n", 1e3 * std::sqrt(dt),
+              std::acos(std::clamp((tr - 1) / 2, -1.0, 1.0)) * 180 / M_PI);
+  return 0;
+}
+
 }  // namespace
 
 int runRobot(int argc, char** argv) {
   return dispatchVerbs("robot",
                        {{"emulate", "the controller emulator on loopback", robotEmulate},
                         {"check", "handshake with a controller's four interfaces and move home", robotCheck},
+                        {"calibrate", "the camera-to-robot transform from checkerboard views", robotCalibrate},
                         {"run", "one retrieval: capture, perceive, plan, execute (--emulator: a dry run)", robotRun}},
                        argc, argv);
 }

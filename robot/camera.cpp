@@ -114,17 +114,55 @@ RgbdFrame SimCamera::capture() {
         }
     }
   }
+  if (board_on_) {
+    // The board: each pixel's ray meets its plane; squares by the board coordinates.
+    const std::array<double, 6> tp = tool_();
+    const Eigen::Vector3d rv(tp[3], tp[4], tp[5]);
+    const Eigen::Matrix3d Rb = rv.norm() < 1e-12 ? Eigen::Matrix3d::Identity()
+                                                 : Eigen::AngleAxisd(rv.norm(), rv.normalized()).toRotationMatrix();
+    const Eigen::Vector3d o = Rb * Eigen::Vector3d(0, 0, board_.offset_z) + Eigen::Vector3d(tp[0], tp[1], tp[2]);
+    const Eigen::Vector3d nrm = Rb.col(2);
+    const double hx = (board_.cols + 1) * board_.square / 2, hy = (board_.rows + 1) * board_.square / 2;
+    for (int v = 0; v < h; ++v)
+      for (int u = 0; u < w; ++u) {
+        const Eigen::Vector3d dc((u + 0.5 - k_.cx) / k_.fx, (v + 0.5 - k_.cy) / k_.fy, 1.0);
+        const Eigen::Vector3d d = R * dc;
+        const double den = d.dot(nrm);
+        if (std::abs(den) < 1e-9) continue;
+        const double lam = (o - t).dot(nrm) / den;  // the optical-axis depth (dc.z = 1)
+        if (lam <= 0.05) continue;
+        const size_t i = static_cast<size_t>(v) * w + u;
+        if (lam >= zbuf[i]) continue;
+        const Eigen::Vector3d q = Rb.transpose() * (t + lam * d - o);
+        if (std::abs(q.x()) > hx + board_.margin || std::abs(q.y()) > hy + board_.margin) continue;
+        bool white = true;
+        if (std::abs(q.x()) < hx && std::abs(q.y()) < hy) {
+          const int a = static_cast<int>(std::floor((q.x() + hx) / board_.square));
+          const int b = static_cast<int>(std::floor((q.y() + hy) / board_.square));
+          white = (a + b) % 2 == 1;
+        }
+        zbuf[i] = static_cast<float>(lam);
+        for (int ch = 0; ch < 3; ++ch) f.color[3 * i + ch] = white ? 235 : 20;
+      }
+  }
   std::mt19937_64 rng(seed_ * 0x9E3779B97F4A7C15ull + frames_++);
   std::normal_distribution<double> gauss(0.0, 1.0);
   f.depth.assign(zbuf.size(), 0);
   for (size_t i = 0; i < zbuf.size(); ++i) {
     if (!std::isfinite(zbuf[i])) continue;
-    double z = zbuf[i];
+    double z = zbuf[i] * gain_;
     if (noise_a_ > 0 || noise_b_ > 0) z += (noise_a_ + noise_b_ * z * z) * gauss(rng);
     const long d = std::lround(z / k_.depth_scale);
     f.depth[i] = static_cast<uint16_t>(std::clamp(d, 0L, 65535L));
   }
   return f;
+}
+
+void SimCamera::attachCheckerboard(const Checkerboard& b, std::function<std::array<double, 6>()> tool) {
+  if (b.cols < 3 || b.rows < 3 || !(b.square > 0)) throw std::invalid_argument("checkerboard: needs at least 3 x 3 inner corners and a positive square");
+  board_ = b;
+  tool_ = std::move(tool);
+  board_on_ = true;
 }
 
 }  // namespace robot

@@ -27,6 +27,19 @@ struct CameraPose {
   static CameraPose lookAt(const std::array<double, 3>& eye, const std::array<double, 3>& at);
 };
 
+/// A checkerboard carried by the tool for calibration, in the tool's x-y plane, its printed
+/// side facing away from the tool's z (up, when the tool points down).
+struct Checkerboard {
+  int cols = 8, rows = 6;   ///< inner corners
+  double square = 0.02;     ///< m
+  double margin = 0.02;     ///< white border around the squares, m
+  double offset_z = 0.0;    ///< the board's plane along the tool's z from the tool centre point, m
+  /// Inner corner (i, j), i < cols, j < rows, in the tool frame.
+  std::array<double, 3> corner(int i, int j) const {
+    return {(i - (cols - 1) / 2.0) * square, (j - (rows - 1) / 2.0) * square, offset_z};
+  }
+};
+
 struct RgbdFrame {
   Intrinsics intrinsics;
   std::vector<uint8_t> color;   ///< RGB8, width * height * 3
@@ -49,6 +62,10 @@ class SimCamera : public RgbdCamera {
   RgbdFrame capture() override;
   std::string name() const override { return "simulated D455"; }
   const CameraPose& pose() const { return pose_; }
+  /// Renders a checkerboard on the tool, at the pose `tool` returns (x, y, z, rotation vector).
+  void attachCheckerboard(const Checkerboard& b, std::function<std::array<double, 6>()> tool);
+  /// The measured depth is the true one times this (a miscalibrated depth scale).
+  void setDepthGain(double g) { gain_ = g; }
 
  private:
   Intrinsics k_;
@@ -56,6 +73,10 @@ class SimCamera : public RgbdCamera {
   std::function<sim::State()> source_;
   double noise_a_, noise_b_, table_z_;
   uint64_t seed_, frames_ = 0;
+  double gain_ = 1.0;
+  bool board_on_ = false;
+  Checkerboard board_;
+  std::function<std::array<double, 6>()> tool_;
 };
 
 }  // namespace robot

@@ -181,6 +181,14 @@ MotionResult UrArm::home() {
   return run("more_home", {move(cfg_.home_x, cfg_.home_y, cfg_.home_height, 0.0, cfg_.travel_v, cfg_.travel_a)});
 }
 
+MotionResult UrArm::moveTo(const urscript::Pose& pose) {
+  urscript::Move m;
+  m.target = pose;
+  m.v = cfg_.travel_v;
+  m.a = cfg_.travel_a;
+  return run("more_move", {m});
+}
+
 void UrArm::operatorReset(bool confirmed) {
   if (!confirmed) throw std::logic_error("operator reset: needs an explicit operator confirmation");
   if (dash_.safetyStatus() == "PROTECTIVE_STOP") dash_.unlockProtectiveStop(true);

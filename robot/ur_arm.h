@@ -58,6 +58,8 @@ class UrArm {
   /// Fingers closing along (cos theta, sin theta); `depth_z`: fingertip height above the table.
   MotionResult grasp(const sim::Grasp& g, double depth_z);
   MotionResult home();
+  /// A free move of the tool to `pose` (checked against the limits like every motion).
+  MotionResult moveTo(const urscript::Pose& pose);
   bool stopped() const { return !stop_reason_.empty(); }
   const std::string& stopReason() const { return stop_reason_; }
   /// The operator's explicit reset after a stop: unlocks a protective stop through the

@@ -20,6 +20,7 @@ namespace robot {
 
 struct UrExecutorConfig {
   CameraPose camera_pose;        ///< calibrated camera-to-base transform
+  double depth_scale = 1.0;      ///< the calibration's depth correction
   EstimationConfig estimation;
   double table_z = 0.0;          ///< table z in the base frame, m
   sim::SimConfig sim;            ///< the world the perceived scene is loaded into

@@ -11,6 +11,8 @@ PACKAGES=(
   libeigen3-dev nlohmann-json3-dev libcxxopts-dev
   libspdlog-dev libspdlog1.10 libfmt-dev libfmt9
   libopencv-dev libopencv-core-dev libopencv-core406 libopencv-imgproc-dev libopencv-imgproc406
+  libopencv-calib3d-dev libopencv-calib3d406 libopencv-features2d-dev libopencv-features2d406
+  libopencv-flann-dev libopencv-flann406
   libtbb12 libblas3 liblapack3 libgfortran5 libglx0 libglvnd0 libx11-6 libxcb1 libxau6
   libxdmcp6 libbsd0 libmd0
   libpng-dev libpng16-16 zlib1g-dev

@@ -10,6 +10,7 @@ PACKAGES=(
   libbullet-dev            # physics
   libeigen3-dev            # small linear algebra
   libopencv-core-dev libopencv-imgproc-dev   # image processing
+  libopencv-calib3d-dev    # checkerboard corners (camera calibration)
   libpng-dev               # PNG files
   libcxxopts-dev           # command line
   nlohmann-json3-dev       # configuration and result files

@@ -16,6 +16,7 @@ add_executable(moretree_tests
   robot/rtde_protocol_test.cpp
   robot/emulator_test.cpp
   robot/perception_test.cpp
+  robot/calibration_test.cpp
   nets/cross_version_test.cpp
   nets/grasp_oracle_test.cpp
   nets/network_test.cpp
@@ -102,6 +103,11 @@ add_test(NAME cli.robot_run_fault COMMAND ${MT} robot run --emulator --time-scal
 set_tests_properties(cli.robot_run_fault PROPERTIES PASS_REGULAR_EXPRESSION "fault after 1 action.*1 program\\(s\\) received, 1 run.*the arm is stopped: protective stop")
 add_test(NAME cli.robot_run_bad_file COMMAND ${MT} robot run --emulator --robot ${PROJECT_SOURCE_DIR}/tests/robot/data/bad_robot.json --out ${RUNS}/robot_bad)
 set_tests_properties(cli.robot_run_bad_file PROPERTIES PASS_REGULAR_EXPRESSION "bad_robot.json: field camera.fx: expected a number")
+add_test(NAME cli.robot_calibrate COMMAND ${MT} robot calibrate --emulator --time-scale 20 --out ${RUNS}/calibration.json)
+set_tests_properties(cli.robot_calibrate PROPERTIES PASS_REGULAR_EXPRESSION "board in 18 of 18 images.*position error 0\\.[0-9]+ mm, rotation error 0\\.[0-4]")
+add_test(NAME cli.robot_run_calibrated COMMAND ${MT} robot run --emulator --time-scale 10 --budget 20 --threads 2
+         --calibration ${RUNS}/calibration.json --out ${RUNS}/robot_run_calibrated)
+set_tests_properties(cli.robot_run_calibrated PROPERTIES DEPENDS cli.robot_calibrate PASS_REGULAR_EXPRESSION "retrieved after")
 add_test(NAME cli.robot_bad_faults COMMAND ${MT} robot emulate --faults pstop=1,boom=2)
 set_tests_properties(cli.robot_bad_faults PROPERTIES PASS_REGULAR_EXPRESSION "unknown fault 'boom'")
 
