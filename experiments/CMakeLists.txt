@@ -12,6 +12,7 @@ add_library(more_experiments STATIC
   cmd_solve.cpp
   cmd_train.cpp
   cmd_robot.cpp
+  replay_camera.cpp
   config.cpp
   drawing.cpp
   prediction.cpp

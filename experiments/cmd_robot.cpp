@@ -16,6 +16,8 @@
 #include "experiments/commands.h"
 #include "experiments/solver.h"
 #include "experiments/png_io.h"
+#include "experiments/replay_camera.h"
+#include "robot/scene_estimation.h"
 #include "robot/calibration.h"
 #include "robot/emulator.h"
 #include "robot/ur_arm.h"
@@ -266,6 +268,7 @@ int robotRun(int argc, char** argv) {
   xc.table_z = rf.arm.table_z;
   xc.sim = cfg.sim;
   robot::UrExecutor executor(arm, camera, xc);
+  writeText(out + "/intrinsics.json", intrinsicsJson(rf.intrinsics));
   size_t sent = 0;
   auto extra = [&](const engine::StepRecord& r, nlohmann::json& j) {
     const std::string stem = out + "/step" + std::to_string(r.step);
@@ -345,6 +348,51 @@ int robotCalibrate(int argc, char** argv) {
   return 0;
 }
 
+int robotPerceive(int argc, char** argv) {
+  cxxopts::Options opts("moretree robot perceive",
+                        "Replay recorded RGB-D frames through the perception: heightmap and estimated scene per frame");
+  opts.add_options()("replay", "folder with intrinsics.json and NAME_camera.png + NAME_depth.png (a robot run folder)",
+                     cxxopts::value<std::string>())
+      ("robot", "robot.json (the camera pose when there is no calibration)", cxxopts::value<std::string>()->default_value(""))
+      ("calibration", "camera pose from `robot calibrate`", cxxopts::value<std::string>()->default_value(""))
+      ("out", "output folder", cxxopts::value<std::string>()->default_value("runs/perceive"));
+  addCommonOptions(opts);
+  cxxopts::ParseResult args;
+  if (!parseOrHelp(opts, argc, argv, args)) return 0;
+  if (!args.count("replay")) throw std::invalid_argument("--replay is required");
+  const Config cfg = resolveConfig(args);
+  const std::string out = args["out"].as<std::string>();
+  makeOutputDir(out);
+  RobotFile rf = loadRobotFile(args["robot"].as<std::string>());
+  robot::CameraPose pose = rf.camera;
+  double depth_scale = 1.0;
+  if (const std::string cf = args["calibration"].as<std::string>(); !cf.empty()) {
+    std::ifstream in(cf);
+    if (!in) throw std::invalid_argument(cf + ": cannot be read");
+    std::stringstream ss;
+    ss << in.rdbuf();
+    const robot::CalibrationResult c = robot::calibrationFromJson(ss.str(), cf);
+    pose = c.pose, depth_scale = c.depth_scale;
+  }
+  ReplayCamera cam(args["replay"].as<std::string>());
+  const sim::Workspace& ws = cfg.sim.workspace;
+  for (size_t i = 0; i < cam.frames(); ++i) {
+    robot::RgbdFrame f = cam.capture();
+    f.intrinsics.depth_scale *= depth_scale;
+    robot::Heightmap h = robot::heightmapFromRgbd(f, pose, ws, rf.arm.table_z);
+    robot::fillHoles(h);
+    const sim::Scene scene = robot::estimateScene(h, ws);
+    const std::string stem = out + "/" + cam.lastStem();
+    writePng8(stem + "_heightmap.png", h.size, h.size, 3, h.color.data());
+    sim::saveScene(scene, stem + "_scene.txt");
+    std::printf("%s: %zu objects, target at (%.4f, %.4f) m, yaw %.1f deg\n", cam.lastStem().c_str(),
+                scene.objects.size(), scene.objects[0].position[0], scene.objects[0].position[1],
+                scene.objects[0].rpy[2] * 180 / M_PI);
+  }
+  std::printf("perceived %zu frame(s) into %s\n", cam.frames(), out.c_str());
+  return 0;
+}
+
 }  // namespace
 
 int runRobot(int argc, char** argv) {
@@ -352,6 +400,7 @@ int runRobot(int argc, char** argv) {
                        {{"emulate", "the controller emulator on loopback", robotEmulate},
                         {"check", "handshake with a controller's four interfaces and move home", robotCheck},
                         {"calibrate", "the camera-to-robot transform from checkerboard views", robotCalibrate},
+                        {"perceive", "recorded RGB-D frames -> heightmaps and scenes (a replay camera)", robotPerceive},
                         {"run", "one retrieval: capture, perceive, plan, execute (--emulator: a dry run)", robotRun}},
                        argc, argv);
 }

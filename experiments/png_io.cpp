@@ -93,4 +93,34 @@ PngImage readPng(const std::string& path) {
   return img;
 }
 
+std::vector<uint16_t> readPng16(const std::string& path, int& width, int& height) {
+  File file{std::fopen(path.c_str(), "rb")};
+  if (!file.f) throw std::runtime_error(path + ": cannot open image");
+  unsigned char sig[8];
+  if (std::fread(sig, 1, 8, file.f) != 8 || png_sig_cmp(sig, 0, 8))
+    throw std::runtime_error(path + ": not a PNG file");
+  std::string where = path;
+  png_structp png = png_create_read_struct(PNG_LIBPNG_VER_STRING, &where, pngError, pngWarning);
+  png_infop info = png ? png_create_info_struct(png) : nullptr;
+  if (!info) throw std::runtime_error(path + ": libpng initialisation failed");
+  struct Guard {
+    png_structp* p;
+    png_infop* i;
+    ~Guard() { png_destroy_read_struct(p, i, nullptr); }
+  } guard{&png, &info};
+  png_init_io(png, file.f);
+  png_set_sig_bytes(png, 8);
+  png_read_info(png, info);
+  if (png_get_color_type(png, info) != PNG_COLOR_TYPE_GRAY || png_get_bit_depth(png, info) != 16)
+    throw std::runtime_error(path + ": expected a 16-bit grey PNG (a depth image)");
+  png_set_swap(png);  // PNG stores big-endian samples
+  png_read_update_info(png, info);
+  width = static_cast<int>(png_get_image_width(png, info));
+  height = static_cast<int>(png_get_image_height(png, info));
+  std::vector<uint16_t> px(static_cast<size_t>(width) * height);
+  for (int r = 0; r < height; ++r) png_read_row(png, reinterpret_cast<png_bytep>(px.data() + static_cast<size_t>(r) * width), nullptr);
+  png_read_end(png, nullptr);
+  return px;
+}
+
 }  // namespace experiments

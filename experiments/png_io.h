@@ -23,4 +23,7 @@ struct PngImage {
 /// Reads a PNG (grey, grey+alpha, RGB or RGBA; palette expanded); throws naming the path.
 PngImage readPng(const std::string& path);
 
+/// Reads a 16-bit grey PNG (a depth image) exactly; anything else throws naming the path.
+std::vector<uint16_t> readPng16(const std::string& path, int& width, int& height);
+
 }  // namespace experiments

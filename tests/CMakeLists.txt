@@ -108,6 +108,12 @@ set_tests_properties(cli.robot_calibrate PROPERTIES PASS_REGULAR_EXPRESSION "boa
 add_test(NAME cli.robot_run_calibrated COMMAND ${MT} robot run --emulator --time-scale 10 --budget 20 --threads 2
          --calibration ${RUNS}/calibration.json --out ${RUNS}/robot_run_calibrated)
 set_tests_properties(cli.robot_run_calibrated PROPERTIES DEPENDS cli.robot_calibrate PASS_REGULAR_EXPRESSION "retrieved after")
+# The recorded frames of the dry run, replayed through the perception.
+add_test(NAME cli.robot_perceive COMMAND ${MT} robot perceive --replay ${RUNS}/robot_run --out ${RUNS}/perceive)
+set_tests_properties(cli.robot_perceive PROPERTIES DEPENDS cli.robot_run
+                     PASS_REGULAR_EXPRESSION "step1: [0-9]+ objects, target at.*perceived [0-9]+ frame")
+add_test(NAME cli.robot_perceive_missing COMMAND ${MT} robot perceive --replay ${PROJECT_SOURCE_DIR}/data/cases --out ${RUNS}/perceive_bad)
+set_tests_properties(cli.robot_perceive_missing PROPERTIES PASS_REGULAR_EXPRESSION "intrinsics.json: cannot be read")
 add_test(NAME cli.robot_bad_faults COMMAND ${MT} robot emulate --faults pstop=1,boom=2)
 set_tests_properties(cli.robot_bad_faults PROPERTIES PASS_REGULAR_EXPRESSION "unknown fault 'boom'")
 
