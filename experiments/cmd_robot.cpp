@@ -29,6 +29,27 @@ namespace {
 std::atomic<bool> g_interrupted{false};
 void onSignal(int) { g_interrupted = true; }
 
+std::string readTextFile(const std::string& path) {
+  std::ifstream in(path);
+  if (!in) throw std::invalid_argument(path + ": cannot be read");
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
+}
+
+// The camera pose and depth correction of a `robot calibrate` file.
+robot::CalibrationResult loadCalibration(const std::string& path) {
+  return robot::calibrationFromJson(readTextFile(path), path);
+}
+
+// The arm's ports: the emulator's (on loopback).
+void useEmulatorPorts(robot::ArmConfig& a, const robot::ControllerEmulator& emu) {
+  a.host = "127.0.0.1";
+  a.dashboard_port = emu.ports().dashboard, a.script_port = emu.ports().script;
+  a.rtde_port = emu.ports().rtde, a.gripper_port = emu.ports().gripper;
+}
+
+
 robot::EmulatorConfig emulatorConfig(const cxxopts::ParseResult& args, const Config& cfg) {
   robot::EmulatorConfig e;
   e.port_base = args["port-base"].as<int>();
@@ -105,9 +126,7 @@ int robotCheck(int argc, char** argv) {
     if (ec.port_base < 0) ec.port_base = 0;  // free ports unless told
     emu = std::make_unique<robot::ControllerEmulator>(caseOrGenerated(args["case"].as<std::string>(), cfg), ec);
     printPorts(emu->ports());
-    ac.host = "127.0.0.1";
-    ac.dashboard_port = emu->ports().dashboard, ac.script_port = emu->ports().script;
-    ac.rtde_port = emu->ports().rtde, ac.gripper_port = emu->ports().gripper;
+    useEmulatorPorts(ac, *emu);
   } else if (base > 0) {
     ac.dashboard_port = base, ac.script_port = base + 1, ac.rtde_port = base + 2, ac.gripper_port = base + 3;
   }
@@ -146,12 +165,9 @@ struct RobotFile {
 };
 
 nlohmann::json readJsonFile(const std::string& path) {
-  std::ifstream in(path);
-  if (!in) throw std::invalid_argument(path + ": cannot be read");
-  std::stringstream ss;
-  ss << in.rdbuf();
+  const std::string text = readTextFile(path);
   try {
-    return nlohmann::json::parse(ss.str());
+    return nlohmann::json::parse(text);
   } catch (const nlohmann::json::parse_error& e) {
     throw std::invalid_argument(path + ": invalid JSON: " + e.what());
   }
@@ -246,9 +262,7 @@ int robotRun(int argc, char** argv) {
   auto scene = caseOrGenerated(args["case"].as<std::string>(), cfg);
   robot::ControllerEmulator emu(scene, ec);
   printPorts(emu.ports());
-  rf.arm.host = "127.0.0.1";
-  rf.arm.dashboard_port = emu.ports().dashboard, rf.arm.script_port = emu.ports().script;
-  rf.arm.rtde_port = emu.ports().rtde, rf.arm.gripper_port = emu.ports().gripper;
+  useEmulatorPorts(rf.arm, emu);
   rf.arm.table_z = ec.table_z;
   rf.arm.push_height = cfg.sim.tip_height;
   robot::UrArm arm(rf.arm);
@@ -257,11 +271,7 @@ int robotRun(int argc, char** argv) {
   robot::UrExecutorConfig xc;
   xc.camera_pose = rf.camera;
   if (const std::string cf = args["calibration"].as<std::string>(); !cf.empty()) {
-    std::ifstream in(cf);
-    if (!in) throw std::invalid_argument(cf + ": cannot be read");
-    std::stringstream ss;
-    ss << in.rdbuf();
-    const robot::CalibrationResult c = robot::calibrationFromJson(ss.str(), cf);
+    const robot::CalibrationResult c = loadCalibration(cf);
     xc.camera_pose = c.pose;
     xc.depth_scale = c.depth_scale;
   }
@@ -319,9 +329,7 @@ int robotCalibrate(int argc, char** argv) {
   if (ec.port_base < 0) ec.port_base = 0;
   ec.ready = true;
   robot::ControllerEmulator emu(caseOrGenerated(args["case"].as<std::string>(), cfg), ec);
-  rf.arm.host = "127.0.0.1";
-  rf.arm.dashboard_port = emu.ports().dashboard, rf.arm.script_port = emu.ports().script;
-  rf.arm.rtde_port = emu.ports().rtde, rf.arm.gripper_port = emu.ports().gripper;
+  useEmulatorPorts(rf.arm, emu);
   robot::UrArm arm(rf.arm);
   arm.connect();
   robot::SimCamera cam(rf.intrinsics, rf.camera, [&emu] { return emu.state(); }, rf.depth_noise, 0.0, cfg.seed);
@@ -367,11 +375,7 @@ int robotPerceive(int argc, char** argv) {
   robot::CameraPose pose = rf.camera;
   double depth_scale = 1.0;
   if (const std::string cf = args["calibration"].as<std::string>(); !cf.empty()) {
-    std::ifstream in(cf);
-    if (!in) throw std::invalid_argument(cf + ": cannot be read");
-    std::stringstream ss;
-    ss << in.rdbuf();
-    const robot::CalibrationResult c = robot::calibrationFromJson(ss.str(), cf);
+    const robot::CalibrationResult c = loadCalibration(cf);
     pose = c.pose, depth_scale = c.depth_scale;
   }
   ReplayCamera cam(args["replay"].as<std::string>());

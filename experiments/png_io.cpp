@@ -58,24 +58,45 @@ void writePng16(const std::string& path, int width, int height, const uint16_t* 
         reinterpret_cast<const uint8_t*>(pixels), true);
 }
 
+namespace {
+
+// An open PNG for reading, its header read; the destructor frees libpng's state.
+struct PngReader {
+  File file;
+  std::string where;
+  png_structp png = nullptr;
+  png_infop info = nullptr;
+  explicit PngReader(const std::string& path) : file{std::fopen(path.c_str(), "rb")}, where(path) {
+    if (!file.f) throw std::runtime_error(path + ": cannot open image");
+    unsigned char sig[8];
+    if (std::fread(sig, 1, 8, file.f) != 8 || png_sig_cmp(sig, 0, 8))
+      throw std::runtime_error(path + ": not a PNG file");
+    png = png_create_read_struct(PNG_LIBPNG_VER_STRING, &where, pngError, pngWarning);
+    info = png ? png_create_info_struct(png) : nullptr;
+    if (!info) {
+      png_destroy_read_struct(&png, &info, nullptr);
+      throw std::runtime_error(path + ": libpng initialisation failed");
+    }
+    try {  // pngError throws, and a throwing constructor runs no destructor
+      png_init_io(png, file.f);
+      png_set_sig_bytes(png, 8);
+      png_read_info(png, info);
+    } catch (...) {
+      png_destroy_read_struct(&png, &info, nullptr);
+      throw;
+    }
+  }
+  ~PngReader() { png_destroy_read_struct(&png, &info, nullptr); }
+  PngReader(const PngReader&) = delete;
+  PngReader& operator=(const PngReader&) = delete;
+};
+
+}  // namespace
+
 PngImage readPng(const std::string& path) {
-  File file{std::fopen(path.c_str(), "rb")};
-  if (!file.f) throw std::runtime_error(path + ": cannot open image");
-  unsigned char sig[8];
-  if (std::fread(sig, 1, 8, file.f) != 8 || png_sig_cmp(sig, 0, 8))
-    throw std::runtime_error(path + ": not a PNG file");
-  std::string where = path;
-  png_structp png = png_create_read_struct(PNG_LIBPNG_VER_STRING, &where, pngError, pngWarning);
-  png_infop info = png ? png_create_info_struct(png) : nullptr;
-  if (!info) throw std::runtime_error(path + ": libpng initialisation failed");
-  struct Guard {
-    png_structp* p;
-    png_infop* i;
-    ~Guard() { png_destroy_read_struct(p, i, nullptr); }
-  } guard{&png, &info};
-  png_init_io(png, file.f);
-  png_set_sig_bytes(png, 8);
-  png_read_info(png, info);
+  PngReader r(path);
+  png_structp png = r.png;
+  png_infop info = r.info;
   png_set_strip_16(png);
   png_set_packing(png);
   if (png_get_color_type(png, info) == PNG_COLOR_TYPE_PALETTE) png_set_palette_to_rgb(png);
@@ -88,29 +109,15 @@ PngImage readPng(const std::string& path) {
   img.channels = png_get_channels(png, info);
   const size_t row = png_get_rowbytes(png, info);
   img.pixels.resize(row * img.height);
-  for (int r = 0; r < img.height; ++r) png_read_row(png, img.pixels.data() + row * r, nullptr);
+  for (int r2 = 0; r2 < img.height; ++r2) png_read_row(png, img.pixels.data() + row * r2, nullptr);
   png_read_end(png, nullptr);
   return img;
 }
 
 std::vector<uint16_t> readPng16(const std::string& path, int& width, int& height) {
-  File file{std::fopen(path.c_str(), "rb")};
-  if (!file.f) throw std::runtime_error(path + ": cannot open image");
-  unsigned char sig[8];
-  if (std::fread(sig, 1, 8, file.f) != 8 || png_sig_cmp(sig, 0, 8))
-    throw std::runtime_error(path + ": not a PNG file");
-  std::string where = path;
-  png_structp png = png_create_read_struct(PNG_LIBPNG_VER_STRING, &where, pngError, pngWarning);
-  png_infop info = png ? png_create_info_struct(png) : nullptr;
-  if (!info) throw std::runtime_error(path + ": libpng initialisation failed");
-  struct Guard {
-    png_structp* p;
-    png_infop* i;
-    ~Guard() { png_destroy_read_struct(p, i, nullptr); }
-  } guard{&png, &info};
-  png_init_io(png, file.f);
-  png_set_sig_bytes(png, 8);
-  png_read_info(png, info);
+  PngReader r(path);
+  png_structp png = r.png;
+  png_infop info = r.info;
   if (png_get_color_type(png, info) != PNG_COLOR_TYPE_GRAY || png_get_bit_depth(png, info) != 16)
     throw std::runtime_error(path + ": expected a 16-bit grey PNG (a depth image)");
   png_set_swap(png);  // PNG stores big-endian samples
@@ -118,7 +125,8 @@ std::vector<uint16_t> readPng16(const std::string& path, int& width, int& height
   width = static_cast<int>(png_get_image_width(png, info));
   height = static_cast<int>(png_get_image_height(png, info));
   std::vector<uint16_t> px(static_cast<size_t>(width) * height);
-  for (int r = 0; r < height; ++r) png_read_row(png, reinterpret_cast<png_bytep>(px.data() + static_cast<size_t>(r) * width), nullptr);
+  for (int row = 0; row < height; ++row)
+    png_read_row(png, reinterpret_cast<png_bytep>(px.data() + static_cast<size_t>(row) * width), nullptr);
   png_read_end(png, nullptr);
   return px;
 }
