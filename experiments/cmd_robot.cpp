@@ -155,78 +155,21 @@ int robotCheck(int argc, char** argv) {
   return 0;
 }
 
-// robot.json: where the controller is and where the camera looks from. Every field optional;
-// a wrong type names the field.
+// The cell of the configuration (robot.*), with the camera's pose before calibration.
 struct RobotFile {
   robot::ArmConfig arm;
   robot::Intrinsics intrinsics;
-  robot::CameraPose camera = robot::CameraPose::lookAt({0.45, 0.05, 0.75}, {0.5, 0.0, 0.0});
-  double depth_noise = 0.0005;
+  robot::CameraPose camera;
+  double depth_noise = 0;
 };
 
-nlohmann::json readJsonFile(const std::string& path) {
-  const std::string text = readTextFile(path);
-  try {
-    return nlohmann::json::parse(text);
-  } catch (const nlohmann::json::parse_error& e) {
-    throw std::invalid_argument(path + ": invalid JSON: " + e.what());
-  }
-}
-
-void onlyKeys(const nlohmann::json& o, const std::vector<std::string>& keys, const std::string& path, const std::string& where) {
-  if (!o.is_object()) throw std::invalid_argument(path + ": " + (where.empty() ? "the file" : "field " + where) + ": expected an object");
-  for (auto it = o.begin(); it != o.end(); ++it)
-    if (std::find(keys.begin(), keys.end(), it.key()) == keys.end())
-      throw std::invalid_argument(path + ": unknown field '" + where + (where.empty() ? "" : ".") + it.key() + "'");
-}
-
-RobotFile loadRobotFile(const std::string& path) {
+RobotFile robotSetup(const Config& cfg) {
   RobotFile r;
-  if (path.empty()) return r;
-  const nlohmann::json j = readJsonFile(path);
-  onlyKeys(j, {"host", "dashboard_port", "script_port", "rtde_port", "gripper_port", "table_z", "limits", "camera"}, path, "");
-  if (j.contains("limits")) onlyKeys(j["limits"], {"x_min", "x_max", "y_min", "y_max", "z_min", "z_max", "v_max", "a_max"}, path, "limits");
-  if (j.contains("camera"))
-    onlyKeys(j["camera"], {"width", "height", "fx", "fy", "cx", "cy", "depth_scale", "depth_noise", "eye", "at"}, path, "camera");
-  auto num = [&](const nlohmann::json& o, const char* key, double& v, const std::string& where) {
-    if (!o.contains(key)) return;
-    if (!o[key].is_number()) throw std::invalid_argument(path + ": field " + where + key + ": expected a number");
-    v = o[key].get<double>();
-  };
-  auto integer = [&](const nlohmann::json& o, const char* key, int& v, const std::string& where) {
-    if (!o.contains(key)) return;
-    if (!o[key].is_number_integer()) throw std::invalid_argument(path + ": field " + where + key + ": expected an integer");
-    v = o[key].get<int>();
-  };
-  auto vec3 = [&](const nlohmann::json& o, const char* key, const std::string& where) {
-    if (!o[key].is_array() || o[key].size() != 3 || !o[key][0].is_number() || !o[key][1].is_number() || !o[key][2].is_number())
-      throw std::invalid_argument(path + ": field " + where + key + ": expected [x, y, z]");
-    return std::array<double, 3>{o[key][0].get<double>(), o[key][1].get<double>(), o[key][2].get<double>()};
-  };
-  if (j.contains("host")) {
-    if (!j["host"].is_string()) throw std::invalid_argument(path + ": field host: expected a string");
-    r.arm.host = j["host"].get<std::string>();
-  }
-  integer(j, "dashboard_port", r.arm.dashboard_port, "");
-  integer(j, "script_port", r.arm.script_port, "");
-  integer(j, "rtde_port", r.arm.rtde_port, "");
-  integer(j, "gripper_port", r.arm.gripper_port, "");
-  num(j, "table_z", r.arm.table_z, "");
-  if (j.contains("limits")) {
-    const auto& l = j["limits"];
-    robot::SafetyLimits& s = r.arm.limits;
-    num(l, "x_min", s.x_min, "limits."), num(l, "x_max", s.x_max, "limits."), num(l, "y_min", s.y_min, "limits.");
-    num(l, "y_max", s.y_max, "limits."), num(l, "z_min", s.z_min, "limits."), num(l, "z_max", s.z_max, "limits.");
-    num(l, "v_max", s.v_max, "limits."), num(l, "a_max", s.a_max, "limits.");
-  }
-  if (j.contains("camera")) {
-    const auto& c = j["camera"];
-    robot::Intrinsics& k = r.intrinsics;
-    integer(c, "width", k.width, "camera."), integer(c, "height", k.height, "camera.");
-    num(c, "fx", k.fx, "camera."), num(c, "fy", k.fy, "camera."), num(c, "cx", k.cx, "camera."), num(c, "cy", k.cy, "camera.");
-    num(c, "depth_scale", k.depth_scale, "camera."), num(c, "depth_noise", r.depth_noise, "camera.");
-    if (c.contains("eye") || c.contains("at")) r.camera = robot::CameraPose::lookAt(vec3(c, "eye", "camera."), vec3(c, "at", "camera."));
-  }
+  r.arm = cfg.robot.arm;
+  r.arm.push_height = cfg.sim.tip_height;
+  r.intrinsics = cfg.robot.intrinsics;
+  r.camera = cfg.robot.cameraPose();
+  r.depth_noise = cfg.robot.depth_noise;
   return r;
 }
 
@@ -234,9 +177,7 @@ int robotRun(int argc, char** argv) {
   cxxopts::Options opts("moretree robot run",
                         "Capture, perceive, plan (MORE by default), execute, repeat: one retrieval on the robot, "
                         "or with --emulator on the emulated controller and a simulated D455");
-  opts.add_options()("robot", "robot.json: controller address, ports, table, limits, camera",
-                     cxxopts::value<std::string>()->default_value(""))
-      ("emulator", "run against the emulator, started in this process on free ports")
+  opts.add_options()("emulator", "run against the emulator, started in this process on free ports")
       ("calibration", "camera pose from `robot calibrate` (default: robot.json's camera)",
        cxxopts::value<std::string>()->default_value(""))
       ("method", "mcts | more | ppn (default: more)", cxxopts::value<std::string>()->default_value("more"))
@@ -253,7 +194,7 @@ int robotRun(int argc, char** argv) {
   const EvalOptions eo = evalOptions(args);
   const std::string out = args["out"].as<std::string>();
   makeOutputDir(out);
-  RobotFile rf = loadRobotFile(args["robot"].as<std::string>());
+  RobotFile rf = robotSetup(cfg);
   if (!args.count("emulator"))
     throw std::invalid_argument("no camera: this build has no librealsense2 (not in Debian 12); run with --emulator");
   robot::EmulatorConfig ec = emulatorConfig(args, cfg);
@@ -264,7 +205,6 @@ int robotRun(int argc, char** argv) {
   printPorts(emu.ports());
   useEmulatorPorts(rf.arm, emu);
   rf.arm.table_z = ec.table_z;
-  rf.arm.push_height = cfg.sim.tip_height;
   robot::UrArm arm(rf.arm);
   arm.connect();
   robot::SimCamera camera(rf.intrinsics, rf.camera, [&emu] { return emu.state(); }, rf.depth_noise, 0.0, cfg.seed);
@@ -312,8 +252,7 @@ int robotCalibrate(int argc, char** argv) {
   cxxopts::Options opts("moretree robot calibrate",
                         "The camera-to-robot transform: a checkerboard on the tool visits a grid of poses; corners "
                         "by OpenCV, deprojected with depth, fitted by SVD with a depth-scale correction");
-  opts.add_options()("robot", "robot.json (controller, camera intrinsics)", cxxopts::value<std::string>()->default_value(""))
-      ("emulator", "against the emulator, with the simulated D455 at robot.json's camera pose (the truth)")
+  opts.add_options()("emulator", "against the emulator, with the simulated D455 at the configured camera pose (robot.camera.*, the truth)")
       ("depth-gain", "emulator: the simulated camera's depth error factor", cxxopts::value<double>()->default_value("1.01"))
       ("heights", "board heights above the table, m", cxxopts::value<std::string>()->default_value("0.12,0.25"))
       ("out", "calibration JSON", cxxopts::value<std::string>()->default_value("runs/calibration.json"));
@@ -322,7 +261,7 @@ int robotCalibrate(int argc, char** argv) {
   cxxopts::ParseResult args;
   if (!parseOrHelp(opts, argc, argv, args)) return 0;
   const Config cfg = resolveConfig(args);
-  RobotFile rf = loadRobotFile(args["robot"].as<std::string>());
+  RobotFile rf = robotSetup(cfg);
   if (!args.count("emulator"))
     throw std::invalid_argument("no camera: this build has no librealsense2 (not in Debian 12); run with --emulator");
   robot::EmulatorConfig ec = emulatorConfig(args, cfg);
@@ -361,7 +300,6 @@ int robotPerceive(int argc, char** argv) {
                         "Replay recorded RGB-D frames through the perception: heightmap and estimated scene per frame");
   opts.add_options()("replay", "folder with intrinsics.json and NAME_camera.png + NAME_depth.png (a robot run folder)",
                      cxxopts::value<std::string>())
-      ("robot", "robot.json (the camera pose when there is no calibration)", cxxopts::value<std::string>()->default_value(""))
       ("calibration", "camera pose from `robot calibrate`", cxxopts::value<std::string>()->default_value(""))
       ("out", "output folder", cxxopts::value<std::string>()->default_value("runs/perceive"));
   addCommonOptions(opts);
@@ -371,7 +309,7 @@ int robotPerceive(int argc, char** argv) {
   const Config cfg = resolveConfig(args);
   const std::string out = args["out"].as<std::string>();
   makeOutputDir(out);
-  RobotFile rf = loadRobotFile(args["robot"].as<std::string>());
+  RobotFile rf = robotSetup(cfg);
   robot::CameraPose pose = rf.camera;
   double depth_scale = 1.0;
   if (const std::string cf = args["calibration"].as<std::string>(); !cf.empty()) {

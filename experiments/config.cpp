@@ -130,6 +130,48 @@ std::vector<Field> fields(Config& c) {
                "PPN: a push's value is the max of a 7 x 7 window (else its pixel)"});
   i("nets.max_images", n.max_images, 1, 65536, "images per forward pass");
   i("nets.bucket_shapes", n.bucket_shapes, 0, 2, "pad passes to a few sizes: 0 never, 1 on CUDA, 2 always");
+  robot::ArmConfig& a = c.robot.arm;
+  f.push_back({"robot.host", Field::String, &a.host, 0, 0, false, {}, "the controller's IPv4 address"});
+  i("robot.dashboard_port", a.dashboard_port, 1, 65535, "dashboard server port");
+  i("robot.script_port", a.script_port, 1, 65535, "URScript (secondary interface) port");
+  i("robot.rtde_port", a.rtde_port, 1, 65535, "RTDE port");
+  i("robot.gripper_port", a.gripper_port, 1, 65535, "Robotiq URCap socket port");
+  d("robot.rtde_frequency", a.rtde_frequency, 0, 500, true, "RTDE output rate, Hz");
+  d("robot.table_z", a.table_z, -1, 1, false, "z of the table surface in the base frame, m");
+  d("robot.approach_height", a.approach_height, 0.02, 0.5, false, "above the table between actions, m");
+  d("robot.travel_v", a.travel_v, 0, 1, true, "free moves: speed, m/s");
+  d("robot.travel_a", a.travel_a, 0, 5, true, "free moves: acceleration, m/s^2");
+  d("robot.push_v", a.push_v, 0, 0.05, true, "descents and pushes: speed, m/s (at most 0.05)");
+  d("robot.push_a", a.push_a, 0, 5, true, "descents and pushes: acceleration, m/s^2");
+  d("robot.home_x", a.home_x, -1, 1, false, "home position x, m");
+  d("robot.home_y", a.home_y, -1, 1, false, "home position y, m");
+  d("robot.home_height", a.home_height, 0.02, 1, false, "home height above the table, m");
+  d("robot.tolerance", a.tolerance, 0, 0.05, true, "a move is done this close to its goal, m");
+  d("robot.move_timeout", a.move_timeout, 0, 600, true, "seconds per program before the arm stops");
+  robot::SafetyLimits& l = a.limits;
+  d("robot.limits.x_min", l.x_min, -1.5, 1.5, false, "safety box: x min, m");
+  d("robot.limits.x_max", l.x_max, -1.5, 1.5, false, "safety box: x max, m");
+  d("robot.limits.y_min", l.y_min, -1.5, 1.5, false, "safety box: y min, m");
+  d("robot.limits.y_max", l.y_max, -1.5, 1.5, false, "safety box: y max, m");
+  d("robot.limits.z_min", l.z_min, 0, 1, false, "lowest fingertip height above the table, m");
+  d("robot.limits.z_max", l.z_max, 0, 1.5, true, "highest tool height above the table, m");
+  d("robot.limits.v_max", l.v_max, 0, 1, true, "speed cap, m/s");
+  d("robot.limits.a_max", l.a_max, 0, 5, true, "acceleration cap, m/s^2");
+  robot::Intrinsics& k = c.robot.intrinsics;
+  i("robot.camera.width", k.width, 1, 4096, "colour/depth image width, px");
+  i("robot.camera.height", k.height, 1, 4096, "image height, px");
+  d("robot.camera.fx", k.fx, 0, 10000, true, "focal length x, px");
+  d("robot.camera.fy", k.fy, 0, 10000, true, "focal length y, px");
+  d("robot.camera.cx", k.cx, -10000, 10000, false, "principal point x, px");
+  d("robot.camera.cy", k.cy, -10000, 10000, false, "principal point y, px");
+  d("robot.camera.depth_scale", k.depth_scale, 0, 1, true, "metres per depth unit");
+  d("robot.camera.depth_noise", c.robot.depth_noise, 0, 0.05, false, "simulated camera: depth noise sigma, m");
+  d("robot.camera.eye_x", c.robot.eye[0], -2, 2, false, "camera position x (before calibration), m");
+  d("robot.camera.eye_y", c.robot.eye[1], -2, 2, false, "camera position y, m");
+  d("robot.camera.eye_z", c.robot.eye[2], -2, 2, false, "camera position z, m");
+  d("robot.camera.at_x", c.robot.at[0], -2, 2, false, "the point the camera looks at: x, m");
+  d("robot.camera.at_y", c.robot.at[1], -2, 2, false, "look-at y, m");
+  d("robot.camera.at_z", c.robot.at[2], -2, 2, false, "look-at z, m");
   return f;
 }
 
@@ -148,7 +190,8 @@ void setField(const Field& f, const json& v, const std::string& source) {
       bool ok = false;
       std::string list;
       for (const auto& c : f.choices) ok |= (c == s), list += (list.empty() ? "" : ", ") + c;
-      if (!ok) throw ConfigError(where + ": '" + s + "' is not one of " + list);
+      if (f.choices.empty() && s.empty()) throw ConfigError(where + ": expected a non-empty string");
+      if (!f.choices.empty() && !ok) throw ConfigError(where + ": '" + s + "' is not one of " + list);
       *static_cast<std::string*>(f.ptr) = s;
       return;
     }

@@ -5,6 +5,7 @@
 // a value out of range is an error naming it.
 #pragma once
 
+#include <array>
 #include <cstdint>
 #include <stdexcept>
 #include <string>
@@ -15,9 +16,21 @@
 #include "nets/grasp_oracle.h"
 #include "nets/torch_evaluator.h"
 #include "sim/case_generator.h"
+#include "robot/camera.h"
+#include "robot/ur_arm.h"
 #include "sim/sim_config.h"
 
 namespace experiments {
+
+/// The robot cell (`robot.*`): controller address and ports, motions and safety limits, and
+/// the camera (intrinsics; its pose until calibrated).
+struct RobotSetup {
+  robot::ArmConfig arm;
+  robot::Intrinsics intrinsics;
+  std::array<double, 3> eye{0.45, 0.05, 0.75}, at{0.5, 0.0, 0.0};
+  double depth_noise = 0.0005;
+  robot::CameraPose cameraPose() const { return robot::CameraPose::lookAt(eye, at); }
+};
 
 struct Config {
   uint64_t seed = 1;                ///< master seed; threads and worlds derive theirs from it
@@ -27,6 +40,7 @@ struct Config {
   nets::ServerConfig server;        ///< the batching inference server
   nets::OracleConfig oracle;        ///< the stand-in evaluator (its gripper comes from sim)
   nets::TorchEvalConfig nets;       ///< the networks' evaluation (gating, finger check, passes)
+  RobotSetup robot;                 ///< `moretree robot ...`
 };
 
 /// The oracle's configuration with its gripper geometry taken from the simulator's.
