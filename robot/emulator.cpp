@@ -169,13 +169,15 @@ struct ControllerEmulator::Impl {
 
   template <typename Session>
   void acceptLoop(tcp::Listener& l, Session session) {
+    bool burst = false;  // after a connection, take the others waiting without a pause
     while (running) {
       tcp::Connection c;
       try {
-        c = l.accept(0.05);
+        c = l.accept(burst ? 0.0 : 0.05);
       } catch (const tcp::SocketError&) {
         return;
       }
+      burst = c.open();
       if (!c.open()) continue;
       auto conn = std::make_shared<tcp::Connection>(std::move(c));
       spawn([this, conn, session] {

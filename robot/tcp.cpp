@@ -139,7 +139,7 @@ Listener::Listener(int port) {
   a.sin_port = htons(static_cast<uint16_t>(port));
   a.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
   if (port < 0 || port > 65535) throw SocketError("listen: port " + std::to_string(port) + " is out of 0..65535");
-  if (::bind(fd_, reinterpret_cast<const sockaddr*>(&a), sizeof a) < 0 || ::listen(fd_, 8) < 0) {
+  if (::bind(fd_, reinterpret_cast<const sockaddr*>(&a), sizeof a) < 0 || ::listen(fd_, 64) < 0) {
     const std::string e = errnoText();
     close();
     throw SocketError("listen on 127.0.0.1:" + std::to_string(port) + ": " + e);

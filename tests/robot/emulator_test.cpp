@@ -377,3 +377,66 @@ TEST(UrArm, AfterAProtectiveStopNothingMovesUntilTheOperatorResets) {
 
 }  // namespace
 }  // namespace robot
+
+namespace robot {
+namespace {
+
+// A peer that answers every connection with `bytes` and hangs up.
+template <typename Client>
+void againstGarbage(int rounds, uint32_t seed, Client client) {
+  std::mt19937 rng(seed);
+  tcp::Listener l(0);
+  for (int k = 0; k < rounds; ++k) {
+    std::string junk(1 + rng() % 200, '\0');
+    for (char& c : junk) c = static_cast<char>(rng() % 256);
+    if (k % 4 == 0) junk = "Connected: Universal Robots Dashboard Server\n" + junk;  // past the greeting
+    if (k % 4 == 1) junk = rtde::encode(rtde::Type::RequestProtocolVersion, std::string(1, 1)) + junk;
+    if (k % 4 == 2) junk = std::string("\0\0\0\x09\x14", 5) + junk;  // a short primary frame first
+    std::thread peer([&] {
+      tcp::Connection c = l.accept(2.0);
+      if (!c.open()) return;
+      try {
+        c.send(junk, 1.0);
+        c.poll(0.05);
+      } catch (const tcp::SocketError&) {
+      }
+    });
+    const auto t0 = Clock::now();
+    try {
+      client(l.port());
+    } catch (const std::exception&) {
+      // a clear error is the point; a crash or a hang would fail the test
+    }
+    EXPECT_LT(std::chrono::duration<double>(Clock::now() - t0).count(), 5.0) << "round " << k;
+    peer.join();
+  }
+}
+
+TEST(Clients, GarbageFromThePeerIsAnErrorNeverACrashOrAHang) {
+  againstGarbage(60, 1, [](int port) {
+    DashboardClient d("127.0.0.1", port, 0.3);
+    d.connect();
+    d.robotMode();
+  });
+  againstGarbage(60, 2, [](int port) {
+    ScriptClient s("127.0.0.1", port, 0.3);
+    s.connect();
+    for (int i = 0; i < 3; ++i) s.drain(0.05);
+  });
+  againstGarbage(60, 3, [](int port) {
+    RtdeConfig c;
+    c.port = port;
+    c.timeout_s = 0.3;
+    RtdeClient r(c);
+    r.connect();
+    r.read();
+  });
+  againstGarbage(60, 4, [](int port) {
+    GripperClient g("127.0.0.1", port, 0.3);
+    g.connect();
+    g.get("STA");
+  });
+}
+
+}  // namespace
+}  // namespace robot
