@@ -5,6 +5,7 @@
 #   scripts/sanitize.sh KIND engine   only the GoogleTest suites of the threaded parts (search,
 #                                     batching server, transition cache, pool, recording); CI
 #                                     runs `tsan engine` after the tests
+#   scripts/sanitize.sh KIND robot    the controller emulator and its clients (threads, sockets)
 # A clean build takes about 6 minutes on 2 cores.
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -24,6 +25,9 @@ if [ "$scope" = engine ]; then
   cmake --build "build-$kind" --parallel "$(nproc)" --target moretree_tests
   "build-$kind/tests/moretree_tests" \
     --gtest_filter='Search*:BatchingServer*:TransitionCache*:SimPool*:Recording*:Formulas*:Tree*'
+elif [ "$scope" = robot ]; then
+  cmake --build "build-$kind" --parallel "$(nproc)" --target moretree_tests
+  "build-$kind/tests/moretree_tests" --gtest_filter='Emulator*:UrArm*:Clients*:Calibration*'
 else
   cmake --build "build-$kind" --parallel "$(nproc)"
   ctest --test-dir "build-$kind" --output-on-failure --parallel "$(nproc)"
