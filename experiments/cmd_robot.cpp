@@ -60,6 +60,17 @@ robot::EmulatorConfig emulatorConfig(const cxxopts::ParseResult& args, const Con
   return e;
 }
 
+// The emulator of a dry run (robot run, robot calibrate): free ports unless told, powered on.
+// Without --emulator there is no camera to run with.
+robot::EmulatorConfig readyEmulator(const cxxopts::ParseResult& args, const Config& cfg) {
+  if (!args.count("emulator"))
+    throw std::invalid_argument("no camera: this build has no librealsense2 (not in Debian 12); run with --emulator");
+  robot::EmulatorConfig ec = emulatorConfig(args, cfg);
+  if (ec.port_base < 0) ec.port_base = 0;
+  ec.ready = true;
+  return ec;
+}
+
 void addEmulatorOptions(cxxopts::Options& opts) {
   opts.add_options("emulator")
       ("case", "case file the emulated scene starts from (default: a generated case)",
@@ -195,11 +206,7 @@ int robotRun(int argc, char** argv) {
   const std::string out = args["out"].as<std::string>();
   makeOutputDir(out);
   RobotFile rf = robotSetup(cfg);
-  if (!args.count("emulator"))
-    throw std::invalid_argument("no camera: this build has no librealsense2 (not in Debian 12); run with --emulator");
-  robot::EmulatorConfig ec = emulatorConfig(args, cfg);
-  if (ec.port_base < 0) ec.port_base = 0;
-  ec.ready = true;
+  const robot::EmulatorConfig ec = readyEmulator(args, cfg);
   auto scene = caseOrGenerated(args["case"].as<std::string>(), cfg);
   robot::ControllerEmulator emu(scene, ec);
   printPorts(emu.ports());
@@ -262,12 +269,7 @@ int robotCalibrate(int argc, char** argv) {
   if (!parseOrHelp(opts, argc, argv, args)) return 0;
   const Config cfg = resolveConfig(args);
   RobotFile rf = robotSetup(cfg);
-  if (!args.count("emulator"))
-    throw std::invalid_argument("no camera: this build has no librealsense2 (not in Debian 12); run with --emulator");
-  robot::EmulatorConfig ec = emulatorConfig(args, cfg);
-  if (ec.port_base < 0) ec.port_base = 0;
-  ec.ready = true;
-  robot::ControllerEmulator emu(caseOrGenerated(args["case"].as<std::string>(), cfg), ec);
+  robot::ControllerEmulator emu(caseOrGenerated(args["case"].as<std::string>(), cfg), readyEmulator(args, cfg));
   useEmulatorPorts(rf.arm, emu);
   robot::UrArm arm(rf.arm);
   arm.connect();
@@ -319,9 +321,8 @@ int robotPerceive(int argc, char** argv) {
   ReplayCamera cam(args["replay"].as<std::string>());
   const sim::Workspace& ws = cfg.sim.workspace;
   for (size_t i = 0; i < cam.frames(); ++i) {
-    robot::RgbdFrame f = cam.capture();
-    f.intrinsics.depth_scale *= depth_scale;
-    robot::Heightmap h = robot::heightmapFromRgbd(f, pose, ws, rf.arm.table_z);
+    const robot::RgbdFrame f = cam.capture();
+    robot::Heightmap h = robot::heightmapFromRgbd(f, pose, ws, rf.arm.table_z, depth_scale);
     robot::fillHoles(h);
     const sim::Scene scene = robot::estimateScene(h, ws);
     const std::string stem = out + "/" + cam.lastStem();

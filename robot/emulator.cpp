@@ -31,12 +31,7 @@ const char* kRobotModes[] = {"NO_CONTROLLER", "DISCONNECTED", "CONFIRM_SAFETY", 
 const char* kSafetyModes[] = {"", "NORMAL", "REDUCED", "PROTECTIVE_STOP", "RECOVERY", "SAFEGUARD_STOP",
                               "SYSTEM_EMERGENCY_STOP", "ROBOT_EMERGENCY_STOP", "VIOLATION", "FAULT"};
 
-template <typename T>
-void putBig(std::string& out, T v) {
-  uint8_t b[sizeof(T)];
-  std::memcpy(b, &v, sizeof(T));
-  for (size_t i = 0; i < sizeof(T); ++i) out.push_back(static_cast<char>(b[sizeof(T) - 1 - i]));
-}
+using rtde::putBig;
 
 // A primary/secondary-interface frame: int32 total length, uint8 type, body.
 std::string primaryFrame(uint8_t type, const std::string& body) {

@@ -8,7 +8,8 @@
 
 namespace robot {
 
-Heightmap heightmapFromRgbd(const RgbdFrame& f, const CameraPose& pose, const sim::Workspace& ws, double table_z) {
+Heightmap heightmapFromRgbd(const RgbdFrame& f, const CameraPose& pose, const sim::Workspace& ws, double table_z,
+                            double depth_factor) {
   const Intrinsics& k = f.intrinsics;
   const size_t npx = static_cast<size_t>(k.width) * k.height;
   if (f.depth.size() != npx || f.color.size() != 3 * npx)
@@ -28,7 +29,7 @@ Heightmap heightmapFromRgbd(const RgbdFrame& f, const CameraPose& pose, const si
     for (int u = 0; u < k.width; ++u) {
       const size_t i = static_cast<size_t>(v) * k.width + u;
       if (!f.depth[i]) continue;
-      const double z = f.depth[i] * k.depth_scale;
+      const double z = f.depth[i] * k.depth_scale * depth_factor;
       const Eigen::Vector3d pc((u + 0.5 - k.cx) * z / k.fx, (v + 0.5 - k.cy) * z / k.fy, z);
       const Eigen::Vector3d pb = R * pc + t;
       const sim::Pixel p = sim::worldToPixel(ws, pb.x(), pb.y());

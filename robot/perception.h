@@ -18,9 +18,10 @@ struct Heightmap {
   std::vector<uint8_t> seen;   ///< 1 where at least one point landed
 };
 
-/// The heightmap of a frame. `table_z`: the table's z in the base frame.
+/// The heightmap of a frame. `table_z`: the table's z in the base frame; `depth_factor`: the
+/// calibration's correction of the camera's depth scale.
 Heightmap heightmapFromRgbd(const RgbdFrame& f, const CameraPose& pose, const sim::Workspace& ws,
-                            double table_z = 0.0);
+                            double table_z = 0.0, double depth_factor = 1.0);
 
 /// Cells nobody saw (what the camera cannot see past an object's top edge: mostly the table in
 /// the gaps between blocks, whose tops all face the camera) take the lowest of their seen

@@ -5,13 +5,6 @@
 namespace robot::rtde {
 namespace {
 
-template <typename T>
-void putBig(std::string& out, T v) {
-  uint8_t b[sizeof(T)];
-  std::memcpy(b, &v, sizeof(T));
-  for (size_t i = 0; i < sizeof(T); ++i) out.push_back(static_cast<char>(b[sizeof(T) - 1 - i]));
-}
-
 // Reads big-endian numbers from a payload; running past its end is a ProtocolError.
 struct Reader {
   const std::string& data;
@@ -22,11 +15,8 @@ struct Reader {
     if (pos + sizeof(T) > data.size())
       throw ProtocolError(std::string("RTDE ") + what + ": truncated at byte " + std::to_string(pos) +
                           " (" + std::to_string(data.size()) + " in the payload)");
-    uint8_t b[sizeof(T)];
-    for (size_t i = 0; i < sizeof(T); ++i) b[sizeof(T) - 1 - i] = static_cast<uint8_t>(data[pos + i]);
+    const T v = getBig<T>(data, pos);
     pos += sizeof(T);
-    T v;
-    std::memcpy(&v, b, sizeof(T));
     return v;
   }
   std::string rest() {

@@ -4,12 +4,30 @@
 #pragma once
 
 #include <cstdint>
+#include <cstring>
 #include <stdexcept>
 #include <string>
 #include <variant>
 #include <vector>
 
 namespace robot::rtde {
+
+/// Big-endian numbers, as every UR port writes them (also the primary/secondary frames).
+template <typename T>
+void putBig(std::string& out, T v) {
+  uint8_t b[sizeof(T)];
+  std::memcpy(b, &v, sizeof(T));
+  for (size_t i = 0; i < sizeof(T); ++i) out.push_back(static_cast<char>(b[sizeof(T) - 1 - i]));
+}
+/// The number at `pos` (the caller checks that sizeof(T) bytes are there).
+template <typename T>
+T getBig(const std::string& s, size_t pos) {
+  uint8_t b[sizeof(T)];
+  for (size_t i = 0; i < sizeof(T); ++i) b[sizeof(T) - 1 - i] = static_cast<uint8_t>(s[pos + i]);
+  T v;
+  std::memcpy(&v, b, sizeof(T));
+  return v;
+}
 
 enum class Type : uint8_t {
   RequestProtocolVersion = 86,  // 'V'

@@ -67,6 +67,14 @@ MotionResult UrArm::fail(const std::string& why) {
   return r;
 }
 
+std::string UrArm::refusal(const std::string& name, const std::vector<urscript::Move>& moves) const {
+  for (size_t i = 0; i < moves.size(); ++i) {
+    const std::string why = cfg_.limits.check(moves[i], cfg_.table_z);
+    if (!why.empty()) return "refused before sending: move " + std::to_string(i + 1) + " of " + name + ": " + why;
+  }
+  return {};
+}
+
 MotionResult UrArm::run(const std::string& name, const std::vector<urscript::Move>& moves) {
   MotionResult r;
   if (stopped()) {
@@ -74,13 +82,8 @@ MotionResult UrArm::run(const std::string& name, const std::vector<urscript::Mov
     return r;
   }
   // Every move is checked before anything is sent.
-  for (size_t i = 0; i < moves.size(); ++i) {
-    const std::string why = cfg_.limits.check(moves[i], cfg_.table_z);
-    if (!why.empty()) {
-      r.error = "refused before sending: move " + std::to_string(i + 1) + " of " + name + ": " + why;
-      return r;
-    }
-  }
+  r.error = refusal(name, moves);
+  if (!r.error.empty()) return r;
   urscript::Program p;
   p.name = name;
   for (const urscript::Move& m : moves) {
@@ -148,11 +151,8 @@ MotionResult UrArm::grasp(const sim::Grasp& g, double depth_z) {
                                             move(g.x, g.y, depth_z, g.theta, cfg_.push_v, cfg_.push_a)};
   const std::vector<urscript::Move> lift = {move(g.x, g.y, up, g.theta, cfg_.push_v, cfg_.push_a),
                                             move(cfg_.home_x, cfg_.home_y, cfg_.home_height, 0.0, cfg_.travel_v, cfg_.travel_a)};
-  for (const auto* part : {&down, &lift})
-    for (const urscript::Move& m : *part) {
-      const std::string why = cfg_.limits.check(m, cfg_.table_z);
-      if (!why.empty()) return {false, "refused before sending: grasp: " + why};
-    }
+  for (const std::string& why : {refusal("more_grasp_descend", down), refusal("more_grasp_lift", lift)})
+    if (!why.empty()) return {false, why};
   try {
     if (gripper_.move(0, 255, 150) == robotiq::ObjectStatus::Moving) return fail("the gripper did not open");
   } catch (const std::exception& e) {

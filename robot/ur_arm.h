@@ -71,6 +71,8 @@ class UrArm {
 
  private:
   urscript::Move move(double x, double y, double h, double theta, double v, double a) const;
+  /// Empty when every move is within the limits, else the refusal naming the first that is not.
+  std::string refusal(const std::string& name, const std::vector<urscript::Move>& moves) const;
   MotionResult run(const std::string& name, const std::vector<urscript::Move>& moves);
   MotionResult fail(const std::string& why);
   ArmConfig cfg_;

@@ -15,14 +15,7 @@ double left(TimePoint deadline) {
   return std::max(0.0, std::chrono::duration<double>(deadline - Clock::now()).count());
 }
 
-template <typename T>
-T getBig(const std::string& s, size_t pos) {
-  uint8_t b[sizeof(T)];
-  for (size_t i = 0; i < sizeof(T); ++i) b[sizeof(T) - 1 - i] = static_cast<uint8_t>(s[pos + i]);
-  T v;
-  std::memcpy(&v, b, sizeof(T));
-  return v;
-}
+using rtde::getBig;
 
 }  // namespace
 

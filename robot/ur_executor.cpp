@@ -10,9 +10,7 @@ UrExecutor::UrExecutor(UrArm& arm, RgbdCamera& camera, UrExecutorConfig cfg)
 
 Observed UrExecutor::observe() {
   frame_ = camera_.capture();
-  RgbdFrame corrected = frame_;
-  corrected.intrinsics.depth_scale *= cfg_.depth_scale;
-  heightmap_ = heightmapFromRgbd(corrected, cfg_.camera_pose, cfg_.sim.workspace, cfg_.table_z);
+  heightmap_ = heightmapFromRgbd(frame_, cfg_.camera_pose, cfg_.sim.workspace, cfg_.table_z, cfg_.depth_scale);
   fillHoles(heightmap_);
   scene_ = std::make_shared<sim::Scene>(estimateScene(heightmap_, cfg_.sim.workspace, cfg_.estimation));
   const sim::State s = world_.load(scene_);
