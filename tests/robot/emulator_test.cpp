@@ -283,14 +283,18 @@ TEST(Emulator, GarbageOnEveryPortNeitherCrashesNorHangsIt) {
     }
   }
   EXPECT_LT(std::chrono::duration<double>(Clock::now() - t0).count(), 30.0);
-  // Still answering properly.
-  RtdeClient r = rtdeOf(emu);
+  // Still answering properly. The garbage sessions may still be winding down (slowly under a
+  // sanitizer), so the clients allow 5 s per answer rather than 1.
+  RtdeConfig rc;
+  rc.port = emu.ports().rtde;
+  rc.timeout_s = 5.0;
+  RtdeClient r(rc);
   r.connect();
   EXPECT_EQ(r.read().robot_mode, 7);
-  GripperClient g("127.0.0.1", emu.ports().gripper);
+  GripperClient g("127.0.0.1", emu.ports().gripper, 5.0);
   g.connect();
   EXPECT_GE(g.get("STA"), 0);
-  DashboardClient d("127.0.0.1", emu.ports().dashboard);
+  DashboardClient d("127.0.0.1", emu.ports().dashboard, 5.0);
   d.connect();
   EXPECT_EQ(d.robotMode(), "RUNNING");
 }
