@@ -159,6 +159,7 @@ int benchNets(int argc, char** argv) {
       ("precision", "comma-separated: fp32, fp16, bf16", cxxopts::value<std::string>()->default_value("fp32"))
       ("width", "network width (1.0: the paper's)", cxxopts::value<double>()->default_value("1.0"))
       ("iterations", "timed calls per point", cxxopts::value<int>()->default_value("5"))
+      ("profile", "also time each phase of a grasp call (upload, rotate, forward, gating, reduce)")
       ("out", "JSON results", cxxopts::value<std::string>()->default_value("runs/bench_nets.json"));
   addCommonOptions(opts);
   cxxopts::ParseResult args;
@@ -179,10 +180,10 @@ int benchNets(int argc, char** argv) {
   std::printf("%-9s %6s %14s %14s %14s %14s\n", "precision", "batch", "GPN states/s",
               "GPN fwd img/s", "PPN pushes/s", "PPN fwd img/s");
   for (const std::string& prec : precisions) {
-    nets::TorchEvalConfig tc;
+    nets::TorchEvalConfig tc = torchEvalConfig(cfg);
     tc.device = args["device"].as<std::string>();
     tc.precision = prec;
-    tc.max_images = 1 << 20;
+    tc.profile = args.count("profile") > 0;
     nets::TorchEvaluator ev(gpn, ppn, tc);
     for (int b : batches) {
       if (b < 1 || b > 100000) throw std::invalid_argument("--batch: expected 1..100000");
@@ -195,6 +196,19 @@ int benchNets(int argc, char** argv) {
       auto t0 = std::chrono::steady_clock::now();
       for (int i = 0; i < iters; ++i) ev.evaluateGrasps(gq);
       const double g_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count() / iters;
+      json phases = json::object();
+      if (tc.profile) {
+        // A second timed round, each phase synchronised: where a call's time goes.
+        ev.resetProfile();
+        for (int i = 0; i < iters; ++i) ev.evaluateGrasps(gq);
+        std::string line;
+        for (const auto& [name, sec] : ev.graspProfile())
+          if (name != "states") {
+            phases[name + "_ms_per_call"] = 1e3 * sec / iters;
+            line += " " + name + " " + std::to_string(1e3 * sec / iters).substr(0, 6) + " ms";
+          }
+        std::printf("  gpn batch %d per call:%s\n", b, line.c_str());
+      }
       t0 = std::chrono::steady_clock::now();
       for (int i = 0; i < iters; ++i) ev.evaluatePushes(pq);
       const double p_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count() / iters;
@@ -202,7 +216,9 @@ int benchNets(int argc, char** argv) {
       const double p_fwd = ev.timeForward("ppn", b, iters);
       json row = {{"precision", prec}, {"batch", b}, {"device", tc.device}, {"width", width},
                   {"gpn_states_per_s", b / g_s}, {"gpn_forward_images_per_s", 16 * b / g_fwd},
-                  {"ppn_pushes_per_s", b / p_s}, {"ppn_forward_images_per_s", b / p_fwd}};
+                  {"ppn_pushes_per_s", b / p_s}, {"ppn_forward_images_per_s", b / p_fwd},
+                  {"max_images", tc.max_images}, {"channels_last", tc.channels_last}};
+      if (tc.profile) row["gpn_phases"] = phases;
       rows.push_back(row);
       std::printf("%-9s %6d %14.1f %14.1f %14.1f %14.1f\n", prec.c_str(), b, b / g_s,
                   16 * b / g_fwd, b / p_s, b / p_fwd);

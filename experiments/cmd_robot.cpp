@@ -61,14 +61,40 @@ robot::EmulatorConfig emulatorConfig(const cxxopts::ParseResult& args, const Con
 }
 
 // The emulator of a dry run (robot run, robot calibrate): free ports unless told, powered on.
-// Without --emulator there is no camera to run with.
 robot::EmulatorConfig readyEmulator(const cxxopts::ParseResult& args, const Config& cfg) {
-  if (!args.count("emulator"))
-    throw std::invalid_argument("no camera: this build has no librealsense2 (not in Debian 12); run with --emulator");
   robot::EmulatorConfig ec = emulatorConfig(args, cfg);
   if (ec.port_base < 0) ec.port_base = 0;
   ec.ready = true;
   return ec;
+}
+
+void printPorts(const robot::EmulatorPorts& p);
+
+// The cell a command runs on: with --emulator the emulated controller (started here) and the
+// simulated D455 rendering its scene; without, the controller at robot.host and the RealSense.
+struct Cell {
+  std::unique_ptr<robot::ControllerEmulator> emu;
+  std::unique_ptr<robot::SimCamera> sim_camera;  // the emulator's camera
+  std::unique_ptr<robot::RgbdCamera> real_camera;
+  robot::RgbdCamera& camera() { return sim_camera ? *sim_camera : *real_camera; }
+};
+
+Cell openCell(const cxxopts::ParseResult& args, const Config& cfg, std::shared_ptr<const sim::Scene> scene,
+              robot::ArmConfig& arm, const robot::Intrinsics& k, const robot::CameraPose& pose, double noise) {
+  Cell c;
+  if (args.count("emulator")) {
+    const robot::EmulatorConfig ec = readyEmulator(args, cfg);
+    c.emu = std::make_unique<robot::ControllerEmulator>(std::move(scene), ec);
+    printPorts(c.emu->ports());
+    useEmulatorPorts(arm, *c.emu);
+    arm.table_z = ec.table_z;
+    robot::ControllerEmulator* e = c.emu.get();
+    c.sim_camera = std::make_unique<robot::SimCamera>(k, pose, [e] { return e->state(); }, noise, 0.0, cfg.seed);
+  } else {
+    c.real_camera = robot::openRealSense(cfg.robot.realsense);
+    std::printf("camera: %s; controller at %s\n", c.real_camera->name().c_str(), arm.host.c_str());
+  }
+  return c;
 }
 
 void addEmulatorOptions(cxxopts::Options& opts) {
@@ -188,7 +214,8 @@ int robotRun(int argc, char** argv) {
   cxxopts::Options opts("moretree robot run",
                         "Capture, perceive, plan (MORE by default), execute, repeat: one retrieval on the robot, "
                         "or with --emulator on the emulated controller and a simulated D455");
-  opts.add_options()("emulator", "run against the emulator, started in this process on free ports")
+  opts.add_options()("emulator", "run against the emulator, started in this process on free ports (without: the "
+                                 "controller at robot.host and the RealSense camera)")
       ("calibration", "camera pose from `robot calibrate` (default: robot.json's camera)",
        cxxopts::value<std::string>()->default_value(""))
       ("method", "mcts | more | ppn (default: more)", cxxopts::value<std::string>()->default_value("more"))
@@ -206,25 +233,32 @@ int robotRun(int argc, char** argv) {
   const std::string out = args["out"].as<std::string>();
   makeOutputDir(out);
   RobotFile rf = robotSetup(cfg);
-  const robot::EmulatorConfig ec = readyEmulator(args, cfg);
-  auto scene = caseOrGenerated(args["case"].as<std::string>(), cfg);
-  robot::ControllerEmulator emu(scene, ec);
-  printPorts(emu.ports());
-  useEmulatorPorts(rf.arm, emu);
-  rf.arm.table_z = ec.table_z;
-  robot::UrArm arm(rf.arm);
-  arm.connect();
-  robot::SimCamera camera(rf.intrinsics, rf.camera, [&emu] { return emu.state(); }, rf.depth_noise, 0.0, cfg.seed);
+  const std::string calib = args["calibration"].as<std::string>();
+  if (!args.count("emulator") && calib.empty())
+    throw std::invalid_argument("robot run on the real cell needs --calibration FILE (from `robot calibrate`)");
   robot::UrExecutorConfig xc;
   xc.camera_pose = rf.camera;
-  if (const std::string cf = args["calibration"].as<std::string>(); !cf.empty()) {
-    const robot::CalibrationResult c = loadCalibration(cf);
+  if (!calib.empty()) {  // read before anything is opened: a bad file stops here
+    const robot::CalibrationResult c = loadCalibration(calib);
     xc.camera_pose = c.pose;
     xc.depth_scale = c.depth_scale;
   }
+  std::shared_ptr<const sim::Scene> scene;
+  if (args.count("emulator")) scene = caseOrGenerated(args["case"].as<std::string>(), cfg);
+  Cell cell = openCell(args, cfg, scene, rf.arm, rf.intrinsics, rf.camera, rf.depth_noise);
+  robot::UrArm arm(rf.arm);
+  arm.connect();
   xc.table_z = rf.arm.table_z;
   xc.sim = cfg.sim;
-  robot::UrExecutor executor(arm, camera, xc);
+  robot::UrExecutor executor(arm, cell.camera(), xc);
+  if (!scene) {
+    // The real cell: the scene of the log is the first perception.
+    executor.observe();
+    auto first = std::make_shared<sim::Scene>(executor.lastScene());
+    first->name = "robot";
+    scene = first;
+    rf.intrinsics = executor.lastFrame().intrinsics;
+  }
   writeText(out + "/intrinsics.json", intrinsicsJson(rf.intrinsics));
   size_t sent = 0;
   auto extra = [&](const engine::StepRecord& r, nlohmann::json& j) {
@@ -247,10 +281,12 @@ int robotRun(int argc, char** argv) {
     }
   };
   const engine::EpisodeResult ep = solveIntoFolder(cfg, scene, eo, out, "robot run", &executor, extra);
-  const robot::EmulatorLog log = emu.log();
-  std::printf("emulator: %zu program(s) received, %d run; %d push(es) and %d grasp(s) acted out%s%s\n",
-              log.programs.size(), log.programs_run, log.pushes, log.grasps,
-              log.target_held ? "; the target is held" : "", log.protective_stop ? "; protective stop" : "");
+  if (cell.emu) {
+    const robot::EmulatorLog log = cell.emu->log();
+    std::printf("emulator: %zu program(s) received, %d run; %d push(es) and %d grasp(s) acted out%s%s\n",
+                log.programs.size(), log.programs_run, log.pushes, log.grasps,
+                log.target_held ? "; the target is held" : "", log.protective_stop ? "; protective stop" : "");
+  }
   if (arm.stopped()) std::printf("the arm is stopped: %s (an operator must reset it)\n", arm.stopReason().c_str());
   return ep.success ? 0 : 3;
 }
@@ -259,7 +295,8 @@ int robotCalibrate(int argc, char** argv) {
   cxxopts::Options opts("moretree robot calibrate",
                         "The camera-to-robot transform: a checkerboard on the tool visits a grid of poses; corners "
                         "by OpenCV, deprojected with depth, fitted by SVD with a depth-scale correction");
-  opts.add_options()("emulator", "against the emulator, with the simulated D455 at the configured camera pose (robot.camera.*, the truth)")
+  opts.add_options()("emulator", "against the emulator, with the simulated D455 at the configured camera pose (robot.camera.*, the truth); "
+                                 "without: the controller at robot.host and the RealSense, the board on the tool")
       ("depth-gain", "emulator: the simulated camera's depth error factor", cxxopts::value<double>()->default_value("1.01"))
       ("heights", "board heights above the table, m", cxxopts::value<std::string>()->default_value("0.12,0.25"))
       ("out", "calibration JSON", cxxopts::value<std::string>()->default_value("runs/calibration.json"));
@@ -269,14 +306,18 @@ int robotCalibrate(int argc, char** argv) {
   if (!parseOrHelp(opts, argc, argv, args)) return 0;
   const Config cfg = resolveConfig(args);
   RobotFile rf = robotSetup(cfg);
-  robot::ControllerEmulator emu(caseOrGenerated(args["case"].as<std::string>(), cfg), readyEmulator(args, cfg));
-  useEmulatorPorts(rf.arm, emu);
+  const bool emulated = args.count("emulator") > 0;
+  Cell cell = openCell(args, cfg, emulated ? caseOrGenerated(args["case"].as<std::string>(), cfg) : nullptr, rf.arm,
+                       rf.intrinsics, rf.camera, rf.depth_noise);
   robot::UrArm arm(rf.arm);
   arm.connect();
-  robot::SimCamera cam(rf.intrinsics, rf.camera, [&emu] { return emu.state(); }, rf.depth_noise, 0.0, cfg.seed);
-  cam.setDepthGain(args["depth-gain"].as<double>());
   const robot::Checkerboard board;
-  cam.attachCheckerboard(board, [&emu] { return emu.toolPose(); });
+  if (emulated) {
+    cell.sim_camera->setDepthGain(args["depth-gain"].as<double>());
+    robot::ControllerEmulator* e = cell.emu.get();
+    cell.sim_camera->attachCheckerboard(board, [e] { return e->toolPose(); });
+  }
+  robot::RgbdCamera& cam = cell.camera();
   std::vector<robot::CalibrationSample> samples;
   for (double h : parseDoubleList(args["heights"].as<std::string>(), "--heights"))
     for (double x : {0.40, 0.50, 0.60})
@@ -292,6 +333,7 @@ int robotCalibrate(int argc, char** argv) {
   for (int i = 0; i < 9; ++i) tr += c.pose.R[i] * rf.camera.R[i];
   std::printf("calibration: board in %d of %zu images, %d corners, rms %.2f mm, depth scale %.4f -> %s\n", c.samples,
               samples.size(), c.corners, 1e3 * c.rms, c.depth_scale, args["out"].as<std::string>().c_str());
+  if (!emulated) return 0;
   std::printf("against the emulated camera: position error %.2f mm, rotation error %.3f deg\n", 1e3 * std::sqrt(dt),
               std::acos(std::clamp((tr - 1) / 2, -1.0, 1.0)) * 180 / M_PI);
   return 0;

@@ -19,7 +19,7 @@ struct Field {
   enum Kind { Double, Int, UInt64, String, Bool } kind;
   void* ptr;
   double lo, hi;
-  bool lo_open;                      // lo itself excluded
+  bool lo_open;                      // lo itself excluded; strings without choices: empty allowed
   std::vector<std::string> choices;  // for strings
   std::string doc;
 };
@@ -130,6 +130,7 @@ std::vector<Field> fields(Config& c) {
                "PPN: a push's value is the max of a 7 x 7 window (else its pixel)"});
   i("nets.max_images", n.max_images, 1, 65536, "images per forward pass");
   i("nets.bucket_shapes", n.bucket_shapes, 0, 2, "pad passes to a few sizes: 0 never, 1 on CUDA, 2 always");
+  i("nets.channels_last", n.channels_last, 0, 2, "NHWC weights and inputs: 0 never, 1 on CUDA, 2 always");
   robot::ArmConfig& a = c.robot.arm;
   f.push_back({"robot.host", Field::String, &a.host, 0, 0, false, {}, "the controller's IPv4 address"});
   i("robot.dashboard_port", a.dashboard_port, 1, 65535, "dashboard server port");
@@ -165,6 +166,15 @@ std::vector<Field> fields(Config& c) {
   d("robot.camera.cx", k.cx, -10000, 10000, false, "principal point x, px");
   d("robot.camera.cy", k.cy, -10000, 10000, false, "principal point y, px");
   d("robot.camera.depth_scale", k.depth_scale, 0, 1, true, "metres per depth unit");
+  robot::RealSenseConfig& rs = c.robot.realsense;
+  f.push_back({"robot.camera.serial", Field::String, &rs.serial, 0, 0, true, {},
+               "RealSense serial number (empty: the first camera found)"});
+  i("robot.camera.fps", rs.fps, 1, 90, "RealSense frame rate");
+  i("robot.camera.warmup_frames", rs.warmup_frames, 0, 300, "RealSense: frames dropped after start (auto-exposure)");
+  i("robot.camera.average_frames", rs.average_frames, 1, 30, "RealSense: per-pixel depth median over this many frames");
+  i("robot.camera.timeout_ms", rs.timeout_ms, 10, 60000, "RealSense: wait per frame, ms");
+  f.push_back({"robot.camera.high_accuracy", Field::Bool, &rs.high_accuracy, 0, 1, false, {},
+               "RealSense: the D400 High Accuracy depth preset"});
   d("robot.camera.depth_noise", c.robot.depth_noise, 0, 0.05, false, "simulated camera: depth noise sigma, m");
   d("robot.camera.eye_x", c.robot.eye[0], -2, 2, false, "camera position x (before calibration), m");
   d("robot.camera.eye_y", c.robot.eye[1], -2, 2, false, "camera position y, m");
@@ -190,7 +200,7 @@ void setField(const Field& f, const json& v, const std::string& source) {
       bool ok = false;
       std::string list;
       for (const auto& c : f.choices) ok |= (c == s), list += (list.empty() ? "" : ", ") + c;
-      if (f.choices.empty() && s.empty()) throw ConfigError(where + ": expected a non-empty string");
+      if (f.choices.empty() && s.empty() && !f.lo_open) throw ConfigError(where + ": expected a non-empty string");
       if (!f.choices.empty() && !ok) throw ConfigError(where + ": '" + s + "' is not one of " + list);
       *static_cast<std::string*>(f.ptr) = s;
       return;

@@ -17,6 +17,7 @@
 #include "nets/torch_evaluator.h"
 #include "sim/case_generator.h"
 #include "robot/camera.h"
+#include "robot/realsense_camera.h"
 #include "robot/ur_arm.h"
 #include "sim/sim_config.h"
 
@@ -29,6 +30,7 @@ struct RobotSetup {
   robot::Intrinsics intrinsics;
   std::array<double, 3> eye{0.45, 0.05, 0.75}, at{0.5, 0.0, 0.0};
   double depth_noise = 0.0005;
+  robot::RealSenseConfig realsense;  ///< the real camera (its intrinsics come from the device)
   robot::CameraPose cameraPose() const { return robot::CameraPose::lookAt(eye, at); }
 };
 

@@ -45,10 +45,17 @@ struct TorchEvaluator::Impl {
   void prepare(Network& n, torch::Tensor& mean, torch::Tensor& stdev) {
     n.impl().net->to(device, dtype);
     n.impl().net->eval();
+    if (channels_last)
+      for (torch::Tensor& p : n.impl().net->parameters())
+        if (p.dim() == 4) p.set_data(p.contiguous(at::MemoryFormat::ChannelsLast));
     mean = torch::tensor(n.normalisation().mean).view({1, -1, 1, 1}).to(device);
     stdev = torch::tensor(n.normalisation().stdev).view({1, -1, 1, 1}).to(device);
   }
   torch::Tensor pushOutputs(const std::vector<PushQuery>& batch, std::vector<double>& phis, int64_t& n);
+  std::vector<GraspResult> graspChunk(const std::vector<GraspQuery>& batch);
+  std::array<double, 5> phase_s{};  // profile: seconds per grasp phase
+  int64_t profiled_states = 0;
+  bool channels_last = false;
   // In passes of at most max_images; with bucketing each pass is padded (zero images, results
   // dropped) to the next of a few sizes, so that cudnn's benchmark mode tunes its kernels for
   // about 2 log2(max_images) shapes instead of every batch size the server happens to gather.
@@ -63,7 +70,9 @@ struct TorchEvaluator::Impl {
         shape[0] = size - real;
         part = torch::cat({part, torch::zeros(shape, part.options())}, 0);
       }
-      outs.push_back(n.impl().net->forward(part.to(dtype)).slice(0, 0, real).to(torch::kFloat32));
+      part = part.to(dtype);
+      if (channels_last) part = part.contiguous(at::MemoryFormat::ChannelsLast);
+      outs.push_back(n.impl().net->forward(part).slice(0, 0, real).to(torch::kFloat32).contiguous());
     }
     return torch::cat(outs, 0);
   }
@@ -91,6 +100,7 @@ TorchEvaluator::TorchEvaluator(std::shared_ptr<Network> gpn, std::shared_ptr<Net
   if (impl_->ppn && (impl_->ppn->spec().kind != "ppn" || impl_->ppn->spec().channels != 2))
     throw std::invalid_argument("the push network must be a 2-channel PPN");
   if (impl_->device.is_cuda()) at::globalContext().setBenchmarkCuDNN(true);
+  impl_->channels_last = cfg.channels_last == 2 || (cfg.channels_last == 1 && impl_->device.is_cuda());
   if (impl_->gpn) impl_->prepare(*impl_->gpn, impl_->gpn_mean, impl_->gpn_stdev);
   if (impl_->ppn) impl_->prepare(*impl_->ppn, impl_->ppn_mean, impl_->ppn_stdev);
   if (cfg.finger_check != "published" && cfg.finger_check != "heightmap")
@@ -118,8 +128,9 @@ double TorchEvaluator::timeForward(const std::string& kind, int images, int iter
   const int64_t big = 224 + 2 * impl_->cfg.pad;
   // In passes of at most max_images, as the evaluator runs them.
   const int64_t chunk = std::min<int64_t>(images, impl_->cfg.max_images);
-  const torch::Tensor x = torch::rand({chunk, net->spec().channels, big, big},
-                                      torch::TensorOptions().device(impl_->device).dtype(impl_->dtype));
+  torch::Tensor x = torch::rand({chunk, net->spec().channels, big, big},
+                                torch::TensorOptions().device(impl_->device).dtype(impl_->dtype));
+  if (impl_->channels_last) x = x.contiguous(at::MemoryFormat::ChannelsLast);
   auto sync = [&] {
     if (impl_->device.is_cuda()) torch::cuda::synchronize();
   };
@@ -173,9 +184,31 @@ const torch::Tensor& TorchEvaluator::Impl::angleGrids(int64_t big, bool back) {
 
 std::vector<GraspResult> TorchEvaluator::evaluateGrasps(const std::vector<GraspQuery>& batch) {
   if (!impl_->gpn) throw std::runtime_error("no grasp network loaded");
-  if (batch.empty()) return {};
   torch::InferenceMode guard;
-  Impl& m = *impl_;
+  // In chunks of at most max_images / 16 states: each state is 16 images in every step.
+  const size_t chunk = std::max<size_t>(1, impl_->cfg.max_images / kGraspAngles);
+  if (batch.size() <= chunk) return impl_->graspChunk(batch);
+  std::vector<GraspResult> res;
+  for (size_t i = 0; i < batch.size(); i += chunk) {
+    const std::vector<GraspQuery> part(batch.begin() + i, batch.begin() + std::min(batch.size(), i + chunk));
+    for (GraspResult& r : impl_->graspChunk(part)) res.push_back(std::move(r));
+  }
+  return res;
+}
+
+std::vector<GraspResult> TorchEvaluator::Impl::graspChunk(const std::vector<GraspQuery>& batch) {
+  if (batch.empty()) return {};
+  Impl& m = *this;
+  const auto t_start = std::chrono::steady_clock::now();
+  auto t_last = t_start;
+  // With profiling on, each phase is synchronised and timed.
+  auto mark = [&](int phase) {
+    if (!m.cfg.profile) return;
+    if (m.device.is_cuda()) torch::cuda::synchronize();
+    const auto now = std::chrono::steady_clock::now();
+    m.phase_s[phase] += std::chrono::duration<double>(now - t_last).count();
+    t_last = now;
+  };
   const int64_t n = batch.front().obs->size, pad = m.cfg.pad, big = n + 2 * pad;
   const int64_t b = static_cast<int64_t>(batch.size()), k = kGraspAngles;
   // [B, 4, n, n] colour (0..1) and height (m); [B, 1, n, n] masks. The target's bounding box
@@ -204,10 +237,13 @@ std::vector<GraspResult> TorchEvaluator::evaluateGrasps(const std::vector<GraspQ
   torch::Tensor ids = torch::stack(masks).to(m.device);
   x = F::pad(x, F::PadFuncOptions({pad, pad, pad, pad}));
   const torch::Tensor ids_p = F::pad(ids, F::PadFuncOptions({pad, pad, pad, pad}));
+  mark(0);
   // Rotation a turns the closing axis (cos theta, sin theta) of (row, col) onto +column.
   const torch::Tensor grid = m.angleGrids(big, false).repeat({b, 1, 1, 1});
   const torch::Tensor xr = rotate(x.repeat_interleave(k, 0), grid, false);
+  mark(1);
   torch::Tensor out = torch::sigmoid(m.forward(*m.gpn, xr));  // [B*16, 1, big, big]
+  mark(2);
   if (m.cfg.gating) {
     // In the rotated frame the fingers close along the columns: a 13 x 40 window across them
     // counts other objects' pixels (halve above 1/20, zero above 1/10), and 11 x 63 pads with
@@ -242,6 +278,7 @@ std::vector<GraspResult> TorchEvaluator::evaluateGrasps(const std::vector<GraspQ
     gate = gate * (hit < 0.5).to(torch::kFloat32);
     out = out * gate;
   }
+  mark(3);
   std::vector<GraspResult> res(b);
   if (any_map) {
     // Back to the observation's frame, cropped, truncated to the target: the whole map.
@@ -265,6 +302,8 @@ std::vector<GraspResult> TorchEvaluator::evaluateGrasps(const std::vector<GraspQ
         r.map.assign(mp.data_ptr<float>(), mp.data_ptr<float>() + mp.numel());
       }
     }
+    mark(4);
+    m.profiled_states += b;
     return res;
   }
   // Only the target's region: one s x s window per state (s the largest box side of the
@@ -300,7 +339,22 @@ std::vector<GraspResult> TorchEvaluator::evaluateGrasps(const std::vector<GraspQ
     r.col = static_cast<int>(origin[i][1] + j % s);
     if (r.value <= 0) r.angle = r.row = r.col = -1, r.value = 0;
   }
+  mark(4);
+  m.profiled_states += b;
   return res;
+}
+
+std::vector<std::pair<std::string, double>> TorchEvaluator::graspProfile() const {
+  static const char* names[] = {"upload", "rotate", "forward", "gating", "reduce"};
+  std::vector<std::pair<std::string, double>> out;
+  for (int i = 0; i < 5; ++i) out.emplace_back(names[i], impl_->phase_s[i]);
+  out.emplace_back("states", static_cast<double>(impl_->profiled_states));
+  return out;
+}
+
+void TorchEvaluator::resetProfile() {
+  impl_->phase_s = {};
+  impl_->profiled_states = 0;
 }
 
 void TorchEvaluator::warmup(int max_states) {

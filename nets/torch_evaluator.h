@@ -5,6 +5,8 @@
 
 #include <memory>
 #include <string>
+#include <utility>
+#include <vector>
 
 #include "nets/evaluator.h"
 #include "nets/network.h"
@@ -27,6 +29,8 @@ struct TorchEvalConfig {
   bool clip_pushes = true;         ///< false: raw push values (inspection and tests only)
   int max_images = 512;            ///< images per forward pass (larger batches are split)
   int bucket_shapes = 1;           ///< pad passes to a few sizes: 0 never, 1 on CUDA, 2 always
+  int channels_last = 0;           ///< NHWC weights and inputs: 0 never, 1 on CUDA, 2 always
+  bool profile = false;            ///< time each phase of grasp evaluation (synchronising)
 };
 
 /// The pass size a batch of n images is padded to: the next of 1, 2, 3, 4, 6, 8, 12, ...,
@@ -56,6 +60,11 @@ class TorchEvaluator : public Evaluator {
   /// states (and any push batch) can take, so that cudnn's benchmark mode has tuned them all
   /// before anything is timed. Does nothing on the CPU.
   void warmup(int max_states);
+
+  /// With cfg.profile: seconds spent per phase of grasp evaluation (upload, rotate, forward,
+  /// gating, reduce) since the last reset, and the states evaluated ("states").
+  std::vector<std::pair<std::string, double>> graspProfile() const;
+  void resetProfile();
 
   struct Impl;
 

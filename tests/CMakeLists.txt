@@ -17,6 +17,7 @@ add_executable(moretree_tests
   robot/emulator_test.cpp
   robot/perception_test.cpp
   robot/calibration_test.cpp
+  robot/realsense_test.cpp
   nets/cross_version_test.cpp
   nets/grasp_oracle_test.cpp
   nets/network_test.cpp

@@ -136,6 +136,37 @@ TEST(TorchEvaluator, BucketedPassesGiveTheSameResults) {
   for (size_t i = 0; i < 5; ++i) EXPECT_NEAR(pa[0][i], pb[0][i], 1e-5);
 }
 
+TEST(TorchEvaluator, ChunkedBatchesAndChannelsLastGiveTheSameResults) {
+  TorchEvalConfig plain, other;
+  plain.pad = other.pad = 16;
+  other.max_images = 32;    // 5 states in chunks of 2, 2 and 1
+  other.channels_last = 2;  // NHWC also on the CPU
+  other.profile = true;
+  TorchEvaluator a = tiny(plain), b = tiny(other);
+  const auto o = clutter();
+  std::vector<GraspQuery> qs;
+  for (int i = 0; i < 5; ++i) qs.push_back({crop(*o, 64, 4 * i - 8, 6 - 3 * i), i == 3});
+  const auto ga = a.evaluateGrasps(qs), gb = b.evaluateGrasps(qs);
+  ASSERT_EQ(gb.size(), 5u);
+  for (int k = 0; k < 5; ++k) {
+    EXPECT_NEAR(ga[k].value, gb[k].value, 1e-5) << k;
+    if (ga[k].value > 1e-3) {
+      EXPECT_EQ(ga[k].row, gb[k].row) << k;
+      EXPECT_EQ(ga[k].col, gb[k].col) << k;
+      EXPECT_EQ(ga[k].angle, gb[k].angle) << k;
+    }
+  }
+  ASSERT_EQ(ga[3].map.size(), gb[3].map.size());
+  for (size_t i = 0; i < ga[3].map.size(); ++i) ASSERT_NEAR(ga[3].map[i], gb[3].map[i], 1e-5) << i;
+  // The profile counted every state and some time in each phase.
+  const auto prof = b.graspProfile();
+  ASSERT_EQ(prof.size(), 6u);
+  EXPECT_EQ(prof.back().second, 5.0);
+  EXPECT_GT(prof[2].second, 0.0);  // forward
+  b.resetProfile();
+  EXPECT_EQ(b.graspProfile().back().second, 0.0);
+}
+
 // Without a map request only the target's region is rotated back; the best grasp must be the
 // one the whole map gives, for targets anywhere in the image, with both finger checks.
 TEST(TorchEvaluator, TheTargetRegionGivesTheBestGraspOfTheWholeMap) {
