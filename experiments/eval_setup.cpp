@@ -1,5 +1,6 @@
 #include "experiments/eval_setup.h"
 
+#include <algorithm>
 #include <chrono>
 #include <stdexcept>
 
@@ -14,41 +15,50 @@ EvalStack::EvalStack(const Config& cfg, const EvalOptions& o) {
     throw std::invalid_argument("--server-threads: expected 1..256");
   const bool net_g = o.gpn != "oracle", net_p = o.ppn != "constant";
   oracle_ = std::make_unique<nets::OracleEvaluator>(oracleConfig(cfg));
-  nets::Evaluator* grasps = oracle_.get();
-  nets::Evaluator* pushes = oracle_.get();
+  const bool serve = o.server == "on" || (o.server == "auto" && (net_g || net_p));
+  // With networks every server thread drives its own replica (a TorchEvaluator is not shared
+  // between threads); without a server there is one. The stateless oracle is shared.
+  const int replicas = (net_g || net_p) ? (serve ? o.server_threads : 1) : 0;
+  std::shared_ptr<nets::Network> g, p;
+  nets::TorchEvalConfig tc = torchEvalConfig(cfg);
   if (net_g || net_p) {
-    nets::TorchEvalConfig tc = torchEvalConfig(cfg);
     tc.device = o.device;
     tc.precision = o.precision;
     tc.eta = cfg.search.eta;
-    std::shared_ptr<nets::Network> g, p;
     if (net_g) g = std::make_shared<nets::Network>(nets::Network::load(o.gpn));
     if (net_p) p = std::make_shared<nets::Network>(nets::Network::load(o.ppn));
-    torch_ = std::make_unique<nets::TorchEvaluator>(g, p, tc);
-    if (o.device != "cpu") {
-      // cudnn's benchmark mode tunes each new pass shape once; do it before anything is timed.
-      const auto t0 = std::chrono::steady_clock::now();
-      const bool serve = o.server == "on" || o.server == "auto";
-      torch_->warmup(serve ? cfg.server.max_batch : 1);
-      spdlog::info("{}: passes tuned in {:.1f} s", torch_->name(),
-                   std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
-    }
-    if (net_g) grasps = torch_.get();
-    if (net_p) pushes = torch_.get();
   } else if (o.device != "cpu") {
     throw std::invalid_argument("--device " + o.device +
                                 ": the stand-in evaluators run on the CPU (give --gpn/--ppn checkpoints)");
   }
-  split_ = std::make_unique<nets::SplitEvaluator>(*grasps, *pushes);
-  const bool serve = o.server == "on" || (o.server == "auto" && (net_g || net_p));
+  for (int r = 0; r < std::max(1, replicas); ++r) {
+    nets::Evaluator* grasps = oracle_.get();
+    nets::Evaluator* pushes = oracle_.get();
+    if (replicas > 0) {
+      // Each replica holds its own copy of the weights on the device (loaded again).
+      auto gr = g && r > 0 ? std::make_shared<nets::Network>(nets::Network::load(o.gpn)) : g;
+      auto pr = p && r > 0 ? std::make_shared<nets::Network>(nets::Network::load(o.ppn)) : p;
+      torch_.push_back(std::make_unique<nets::TorchEvaluator>(gr, pr, tc));
+      nets::TorchEvaluator& t = *torch_.back();
+      if (o.device != "cpu") {
+        // cudnn's benchmark mode tunes each new pass shape once; do it before anything is timed.
+        const auto t0 = std::chrono::steady_clock::now();
+        t.warmup(serve ? cfg.server.max_batch : 1);
+        spdlog::info("{}: passes tuned in {:.1f} s", t.name(),
+                     std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
+      }
+      if (net_g) grasps = &t;
+      if (net_p) pushes = &t;
+    }
+    split_.push_back(std::make_unique<nets::SplitEvaluator>(*grasps, *pushes));
+  }
   if (serve) {
-    // A network is driven by one thread per device; the stateless oracle may have several.
-    const int n = (net_g || net_p) ? 1 : o.server_threads;
-    std::vector<nets::Evaluator*> backends(n, split_.get());
+    std::vector<nets::Evaluator*> backends;
+    for (int i = 0; i < o.server_threads; ++i) backends.push_back(split_[std::min<size_t>(i, split_.size() - 1)].get());
     server_ = std::make_unique<nets::BatchingServer>(backends, cfg.server);
     async_ = server_.get();
   } else {
-    direct_ = std::make_unique<nets::DirectEvaluator>(*split_);
+    direct_ = std::make_unique<nets::DirectEvaluator>(*split_.front());
     async_ = direct_.get();
   }
 }
@@ -66,7 +76,7 @@ void addEvalOptions(cxxopts::Options& opts) {
        cxxopts::value<std::string>()->default_value("fp32"))
       ("server", "batching server: on | off | auto (on with a network)",
        cxxopts::value<std::string>()->default_value("auto"))
-      ("server-threads", "server threads for the stand-ins (networks: one per device)",
+      ("server-threads", "server threads (with networks each drives its own replica on the device)",
        cxxopts::value<int>()->default_value("1"));
 }
 

@@ -22,7 +22,7 @@ struct EvalOptions {
   std::string device = "cpu";    ///< cpu | cuda | cuda:N
   std::string precision = "fp32";  ///< fp32 | fp16 | bf16
   std::string server = "auto";   ///< on | off | auto (on with a network, off for the stand-ins)
-  int server_threads = 1;        ///< server threads (one per device for networks)
+  int server_threads = 1;        ///< server threads; with networks each has its own replica on the device
 };
 
 class EvalStack {
@@ -36,8 +36,8 @@ class EvalStack {
 
  private:
   std::unique_ptr<nets::OracleEvaluator> oracle_;
-  std::unique_ptr<nets::TorchEvaluator> torch_;
-  std::unique_ptr<nets::SplitEvaluator> split_;
+  std::vector<std::unique_ptr<nets::TorchEvaluator>> torch_;  // one replica per server thread
+  std::vector<std::unique_ptr<nets::SplitEvaluator>> split_;
   std::unique_ptr<nets::BatchingServer> server_;
   std::unique_ptr<nets::DirectEvaluator> direct_;
   nets::AsyncEvaluator* async_ = nullptr;
