@@ -104,6 +104,11 @@ add_test(NAME cli.robot_run_fault COMMAND ${MT} robot run --emulator --time-scal
 set_tests_properties(cli.robot_run_fault PROPERTIES PASS_REGULAR_EXPRESSION "fault after 1 action.*1 program\\(s\\) received, 1 run.*the arm is stopped: protective stop")
 add_test(NAME cli.robot_run_bad_file COMMAND ${MT} robot run --emulator --config ${PROJECT_SOURCE_DIR}/tests/robot/data/bad_robot.json --out ${RUNS}/robot_bad)
 set_tests_properties(cli.robot_run_bad_file PROPERTIES PASS_REGULAR_EXPRESSION "bad_robot.json: robot.camera.fx: expected a number")
+# The real cell: a run needs a calibration, and a build without librealsense2 says so.
+add_test(NAME cli.robot_run_real_needs_calibration COMMAND ${MT} robot run --out ${RUNS}/robot_real)
+set_tests_properties(cli.robot_run_real_needs_calibration PROPERTIES PASS_REGULAR_EXPRESSION "needs --calibration FILE")
+add_test(NAME cli.robot_run_real_camera COMMAND ${MT} robot run --calibration ${RUNS}/calibration.json --out ${RUNS}/robot_real)
+set_tests_properties(cli.robot_run_real_camera PROPERTIES DEPENDS cli.robot_calibrate PASS_REGULAR_EXPRESSION "RealSense: ")
 add_test(NAME cli.robot_calibrate COMMAND ${MT} robot calibrate --emulator --time-scale 20 --out ${RUNS}/calibration.json)
 set_tests_properties(cli.robot_calibrate PROPERTIES PASS_REGULAR_EXPRESSION "board in 18 of 18 images.*position error 0\\.[0-9]+ mm, rotation error 0\\.[0-4]")
 add_test(NAME cli.robot_run_calibrated COMMAND ${MT} robot run --emulator --time-scale 10 --budget 20 --threads 2
