@@ -19,9 +19,10 @@ struct Field {
   enum Kind { Double, Int, UInt64, String, Bool } kind;
   void* ptr;
   double lo, hi;
-  bool lo_open;                      // lo itself excluded; strings without choices: empty allowed
+  bool lo_open;                      // lo itself excluded
   std::vector<std::string> choices;  // for strings
   std::string doc;
+  bool allow_empty = false;          // strings without choices: "" is a valid value
 };
 
 std::vector<Field> fields(Config& c) {
@@ -167,8 +168,8 @@ std::vector<Field> fields(Config& c) {
   d("robot.camera.cy", k.cy, -10000, 10000, false, "principal point y, px");
   d("robot.camera.depth_scale", k.depth_scale, 0, 1, true, "metres per depth unit");
   robot::RealSenseConfig& rs = c.robot.realsense;
-  f.push_back({"robot.camera.serial", Field::String, &rs.serial, 0, 0, true, {},
-               "RealSense serial number (empty: the first camera found)"});
+  f.push_back({"robot.camera.serial", Field::String, &rs.serial, 0, 0, false, {},
+               "RealSense serial number (empty: the first camera found)", true});
   i("robot.camera.fps", rs.fps, 1, 90, "RealSense frame rate");
   i("robot.camera.warmup_frames", rs.warmup_frames, 0, 300, "RealSense: frames dropped after start (auto-exposure)");
   i("robot.camera.average_frames", rs.average_frames, 1, 30, "RealSense: per-pixel depth median over this many frames");
@@ -200,7 +201,7 @@ void setField(const Field& f, const json& v, const std::string& source) {
       bool ok = false;
       std::string list;
       for (const auto& c : f.choices) ok |= (c == s), list += (list.empty() ? "" : ", ") + c;
-      if (f.choices.empty() && s.empty() && !f.lo_open) throw ConfigError(where + ": expected a non-empty string");
+      if (f.choices.empty() && s.empty() && !f.allow_empty) throw ConfigError(where + ": expected a non-empty string");
       if (!f.choices.empty() && !ok) throw ConfigError(where + ": '" + s + "' is not one of " + list);
       *static_cast<std::string*>(f.ptr) = s;
       return;

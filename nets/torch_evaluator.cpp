@@ -7,6 +7,7 @@
 #include <chrono>
 #include <cmath>
 #include <stdexcept>
+#include <tuple>
 
 #include "nets/network_impl.h"
 #include "nets/rotation.h"
@@ -53,8 +54,8 @@ struct TorchEvaluator::Impl {
   }
   torch::Tensor pushOutputs(const std::vector<PushQuery>& batch, std::vector<double>& phis, int64_t& n);
   std::vector<GraspResult> graspChunk(const std::vector<GraspQuery>& batch);
-  std::array<double, 5> phase_s{};  // profile: seconds per grasp phase
-  int64_t profiled_states = 0;
+  std::array<double, 5> phase_s{};  // profile: seconds per grasp phase (graspProfile's names)
+  int64_t profiled_states = 0;      // grasp states since the last resetProfile
   bool channels_last = false;
   // In passes of at most max_images; with bucketing each pass is padded (zero images, results
   // dropped) to the next of a few sizes, so that cudnn's benchmark mode tunes its kernels for
@@ -72,7 +73,7 @@ struct TorchEvaluator::Impl {
       }
       part = part.to(dtype);
       if (channels_last) part = part.contiguous(at::MemoryFormat::ChannelsLast);
-      outs.push_back(n.impl().net->forward(part).slice(0, 0, real).to(torch::kFloat32).contiguous());
+      outs.push_back(n.impl().net->forward(part).slice(0, 0, real).to(torch::kFloat32));
     }
     return torch::cat(outs, 0);
   }
@@ -187,6 +188,7 @@ std::vector<GraspResult> TorchEvaluator::evaluateGrasps(const std::vector<GraspQ
   torch::InferenceMode guard;
   // In chunks of at most max_images / 16 states: each state is 16 images in every step.
   const size_t chunk = std::max<size_t>(1, impl_->cfg.max_images / kGraspAngles);
+  impl_->profiled_states += static_cast<int64_t>(batch.size());
   if (batch.size() <= chunk) return impl_->graspChunk(batch);
   std::vector<GraspResult> res;
   for (size_t i = 0; i < batch.size(); i += chunk) {
@@ -199,8 +201,7 @@ std::vector<GraspResult> TorchEvaluator::evaluateGrasps(const std::vector<GraspQ
 std::vector<GraspResult> TorchEvaluator::Impl::graspChunk(const std::vector<GraspQuery>& batch) {
   if (batch.empty()) return {};
   Impl& m = *this;
-  const auto t_start = std::chrono::steady_clock::now();
-  auto t_last = t_start;
+  auto t_last = std::chrono::steady_clock::now();
   // With profiling on, each phase is synchronised and timed.
   auto mark = [&](int phase) {
     if (!m.cfg.profile) return;
@@ -303,7 +304,6 @@ std::vector<GraspResult> TorchEvaluator::Impl::graspChunk(const std::vector<Gras
       }
     }
     mark(4);
-    m.profiled_states += b;
     return res;
   }
   // Only the target's region: one s x s window per state (s the largest box side of the
@@ -340,14 +340,14 @@ std::vector<GraspResult> TorchEvaluator::Impl::graspChunk(const std::vector<Gras
     if (r.value <= 0) r.angle = r.row = r.col = -1, r.value = 0;
   }
   mark(4);
-  m.profiled_states += b;
   return res;
 }
 
 std::vector<std::pair<std::string, double>> TorchEvaluator::graspProfile() const {
   static const char* names[] = {"upload", "rotate", "forward", "gating", "reduce"};
+  static_assert(sizeof(names) / sizeof(names[0]) == std::tuple_size<decltype(Impl::phase_s)>::value);
   std::vector<std::pair<std::string, double>> out;
-  for (int i = 0; i < 5; ++i) out.emplace_back(names[i], impl_->phase_s[i]);
+  for (size_t i = 0; i < impl_->phase_s.size(); ++i) out.emplace_back(names[i], impl_->phase_s[i]);
   out.emplace_back("states", static_cast<double>(impl_->profiled_states));
   return out;
 }
