@@ -327,9 +327,30 @@ void TreeSearch::worker(int thread, uint64_t seed) {
     it.grasp.future = ctx_.gpn->submitGrasp({it.obs, false});
     ++st.grasp_evals;
   };
+  using Clock = std::chrono::steady_clock;
+  auto since = [](Clock::time_point t0) { return std::chrono::duration<double>(Clock::now() - t0).count(); };
+  auto transition = [&](const sim::State& from, const sim::Push& push) {
+    const Clock::time_point t0 = Clock::now();
+    auto t = ctx_.transitions->get(from, push, world);
+    st.sim_s += since(t0);
+    return t;
+  };
+  auto renderOf = [&](const sim::State& s) {
+    const Clock::time_point t0 = Clock::now();
+    auto o = std::make_shared<const sim::Observation>(ctx_.renderer->render(s));
+    st.render_s += since(t0);
+    return o;
+  };
+  auto awaitPriors = [&](Iteration& it) {
+    const Clock::time_point t0 = Clock::now();
+    it.values = it.priors.get();
+    st.wait_s += since(t0);
+  };
   auto awaitGrasp = [&](Iteration& it) -> const nets::GraspResult& {
     if (!it.grasp.ready) {
+      const Clock::time_point t0 = Clock::now();
       it.grasp.result = it.grasp.future.get();
+      st.wait_s += since(t0);
       it.grasp.ready = true;
       ctx_.grasps->insert(it.grasp.key, it.grasp.result);
     }
@@ -377,7 +398,7 @@ void TreeSearch::worker(int thread, uint64_t seed) {
     // Expansion: simulate each new leaf's push, render, ask for its grasp value.
     for (Iteration& it : wave) {
       if (!it.fresh) continue;
-      auto t = ctx_.transitions->get(it.from, it.push, world);
+      auto t = transition(it.from, it.push);
       if (rejected(*t)) {
         it.rejected = true;
         it.reason = t->report.moved.empty() && !t->report.start_blocked ? Node::Reject::NoMotion
@@ -385,7 +406,7 @@ void TreeSearch::worker(int thread, uint64_t seed) {
         continue;
       }
       it.state = t->next;
-      it.obs = std::make_shared<const sim::Observation>(ctx_.renderer->render(it.state));
+      it.obs = renderOf(it.state);
       submitGrasp(it);
       ++st.expansions;
     }
@@ -406,7 +427,7 @@ void TreeSearch::worker(int thread, uint64_t seed) {
     }
     for (Iteration& it : wave) {
       if (!it.fresh || it.rejected) continue;
-      if (!it.terminal && rules_->usesPriors() && !it.cands.empty()) it.values = it.priors.get();
+      if (!it.terminal && rules_->usesPriors() && !it.cands.empty()) awaitPriors(it);
       const std::vector<float>& priors = it.values;
       std::lock_guard<std::mutex> lock(mutex_);
       Node& n = tree_.node(it.leaf);
@@ -443,7 +464,7 @@ void TreeSearch::worker(int thread, uint64_t seed) {
         std::vector<int> order(it.cands.size());
         std::iota(order.begin(), order.end(), 0);
         if (rules_->greedyRollout() && !it.cands.empty()) {
-          if (it.values.size() != it.cands.size()) it.values = it.priors.get();
+          if (it.values.size() != it.cands.size()) awaitPriors(it);
           const std::vector<float>& v = it.values;
           std::stable_sort(order.begin(), order.end(), [&](int a, int b) { return v[a] > v[b]; });
         } else {
@@ -451,7 +472,7 @@ void TreeSearch::worker(int thread, uint64_t seed) {
         }
         std::shared_ptr<const Transition> next;
         for (int k = 0; k < std::min<int>(cfg_.rollout_tries, order.size()); ++k) {
-          auto t = ctx_.transitions->get(it.state, it.cands[order[k]].push, world);
+          auto t = transition(it.state, it.cands[order[k]].push);
           if (!rejected(*t)) {
             next = t;
             break;
@@ -469,7 +490,7 @@ void TreeSearch::worker(int thread, uint64_t seed) {
         ++st.rollout_steps;
         it.state = next->next;
         it.depth++;
-        it.obs = std::make_shared<const sim::Observation>(ctx_.renderer->render(it.state));
+        it.obs = renderOf(it.state);
         submitGrasp(it);
         any = true;
       }
@@ -497,6 +518,9 @@ void TreeSearch::worker(int thread, uint64_t seed) {
   totals_.push_evals += st.push_evals;
   totals_.pushes_valued += st.pushes_valued;
   totals_.stalls += st.stalls;
+  totals_.sim_s += st.sim_s;
+  totals_.render_s += st.render_s;
+  totals_.wait_s += st.wait_s;
 }
 
 SearchResult TreeSearch::run(const sim::State& root, std::shared_ptr<const sim::Observation> obs,

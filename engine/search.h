@@ -80,6 +80,9 @@ struct SearchStats {
   int max_depth = 0;
   bool early_stop = false;
   double seconds = 0;
+  // Tree threads' seconds, summed over threads: physics (transition cache misses and hits),
+  // rendering leaves, and waiting on the evaluators' futures.
+  double sim_s = 0, render_s = 0, wait_s = 0;
 };
 
 struct SearchResult {

@@ -82,6 +82,7 @@ int benchSearch(int argc, char** argv) {
         double plan_s = 0;
         long long decisions = 0, iterations = 0, simulated = 0, evals_n = 0;
         int actions = 0, successes = 0;
+        double search_s = 0, sim_s = 0, render_s = 0, wait_s = 0;  // thread-seconds of the searches
         json per_case = json::array();
         for (const auto& scene : scenes)
           for (int trial = 0; trial < trials; ++trial) {
@@ -93,6 +94,10 @@ int benchSearch(int argc, char** argv) {
             evals_n += ep.grasp_evals + ep.push_evals;
             actions += ep.actions;
             successes += ep.success;
+            for (const engine::StepRecord& r : ep.steps) {
+              const engine::SearchStats& ss = r.plan.stats.search;
+              search_s += ss.seconds * t, sim_s += ss.sim_s, render_s += ss.render_s, wait_s += ss.wait_s;
+            }
             spdlog::debug("{} {} x{}: {} trial {}: {} actions, {}, {:.3f} s planning", method, budget, t,
                           scene->name, trial, ep.actions, ep.success ? "retrieved" : "not retrieved",
                           ep.planning_seconds);
@@ -102,6 +107,23 @@ int benchSearch(int argc, char** argv) {
             per_case.push_back(c);
           }
         const double batch = evals.server() ? evals.server()->stats().meanBatch() : 1.0;
+        // Where the tree threads' time went (the rest: selection, sampling, backups, locks).
+        const json split = {{"thread_seconds", search_s}, {"sim_s", sim_s}, {"render_s", render_s},
+                            {"wait_s", wait_s}};
+        if (search_s > 0)
+          spdlog::info("{} {} x{}: tree threads {:.1f} s: physics {:.0f}%, render {:.0f}%, waiting on evaluations {:.0f}%",
+                       method, budget, t, search_s, 100 * sim_s / search_s, 100 * render_s / search_s,
+                       100 * wait_s / search_s);
+        json phases = json::object();
+        for (nets::TorchEvaluator* te : evals.replicas())
+          for (const auto& [name, sec] : te->graspProfile())
+            phases[name] = phases.value(name, 0.0) + sec;
+        if (!phases.empty() && phases.value("states", 0.0) > 0) {
+          std::string line;
+          for (const auto& [name, sec] : phases.items())
+            if (name != "states") line += " " + name + " " + std::to_string(1e3 * sec.get<double>() / phases["states"].get<double>()).substr(0, 6);
+          spdlog::info("{} {} x{}: grasp call ms per state:{}", method, budget, t, line);
+        }
         if (evals.server()) {
           const nets::ServerStats ss = evals.server()->stats();
           spdlog::debug("server: {} batches, mean {:.2f}, largest {}, forward {:.2f} s, queue wait {:.2f} s",
@@ -128,7 +150,9 @@ int benchSearch(int argc, char** argv) {
                     {"mean_batch", batch},
                     {"actions_per_case", apc},
                     {"completion", successes / episodes},
+                    {"thread_time", split},
                     {"per_case", per_case}};
+        if (cfg.nets.profile) row["gpn_phases_s"] = phases;
         if (evals.server()) {
           const nets::ServerStats ss = evals.server()->stats();
           row["server"] = {{"batches", ss.batches}, {"mean_batch", ss.meanBatch()},

@@ -132,6 +132,8 @@ std::vector<Field> fields(Config& c) {
   i("nets.max_images", n.max_images, 1, 65536, "images per forward pass");
   i("nets.bucket_shapes", n.bucket_shapes, 0, 2, "pad passes to a few sizes: 0 never, 1 on CUDA, 2 always");
   i("nets.channels_last", n.channels_last, 0, 2, "NHWC weights and inputs: 0 never, 1 on CUDA, 2 always");
+  f.push_back({"nets.profile", Field::Bool, &n.profile, 0, 1, false, {},
+               "time each phase of a grasp call (synchronising; bench search prints them)"});
   robot::ArmConfig& a = c.robot.arm;
   f.push_back({"robot.host", Field::String, &a.host, 0, 0, false, {}, "the controller's IPv4 address"});
   i("robot.dashboard_port", a.dashboard_port, 1, 65535, "dashboard server port");

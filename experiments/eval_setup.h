@@ -32,6 +32,12 @@ class EvalStack {
   nets::AsyncEvaluator& ppn() { return *async_; }
   /// The server, when one is used (for its statistics), else nullptr.
   nets::BatchingServer* server() { return server_.get(); }
+  /// The network replicas (none with the stand-ins), e.g. for their profiles.
+  std::vector<nets::TorchEvaluator*> replicas() const {
+    std::vector<nets::TorchEvaluator*> out;
+    for (const auto& t : torch_) out.push_back(t.get());
+    return out;
+  }
   std::string describe() const;
 
  private:

@@ -214,28 +214,41 @@ std::vector<GraspResult> TorchEvaluator::Impl::graspChunk(const std::vector<Gras
   const int64_t b = static_cast<int64_t>(batch.size()), k = kGraspAngles;
   // [B, 4, n, n] colour (0..1) and height (m); [B, 1, n, n] masks. The target's bounding box
   // of each state: the map is truncated to the target, so only that region is rotated back.
-  std::vector<torch::Tensor> imgs, masks;
+  // One host buffer [B, 5, n, n] (colour, height, mask as floats), filled in one pass without
+  // torch's CPU ops (whose thread pool would compete with the tree threads for the cores), in
+  // pinned memory on CUDA, and uploaded in one copy.
   std::vector<std::array<int64_t, 4>> boxes;  // row0, col0, row1, col1 (inclusive); empty: row0 > row1
   bool any_map = false;
-  for (const GraspQuery& q : batch) {
+  const int64_t area = n * n;
+  torch::Tensor host = torch::empty({b, 5, n, n}, torch::TensorOptions().dtype(torch::kFloat32)
+                                                      .pinned_memory(m.device.is_cuda()));
+  float* hp = host.data_ptr<float>();
+  for (int64_t i = 0; i < b; ++i) {
+    const GraspQuery& q = batch[i];
     if (!q.obs || q.obs->size != n) throw std::invalid_argument("grasp batch: observations must share one size");
     any_map = any_map || q.want_map;
-    const torch::Tensor rgb = torch::from_blob(const_cast<uint8_t*>(q.obs->color.data()), {n, n, 3}, torch::kUInt8)
-                                  .permute({2, 0, 1}).to(torch::kFloat32) / 255.0;
-    const torch::Tensor h = torch::from_blob(const_cast<float*>(q.obs->height.data()), {1, n, n}, torch::kFloat32);
-    imgs.push_back(torch::cat({rgb, h}, 0));
-    masks.push_back(torch::from_blob(const_cast<uint8_t*>(q.obs->mask.data()), {1, n, n}, torch::kUInt8).to(torch::kFloat32));
+    const uint8_t* col = q.obs->color.data();
+    const float* hgt = q.obs->height.data();
+    const uint8_t* msk = q.obs->mask.data();
+    float* dst = hp + i * 5 * area;
     std::array<int64_t, 4> box{n, n, -1, -1};
-    for (int64_t r = 0; r < n; ++r)
-      for (int64_t c = 0; c < n; ++c)
-        if (q.obs->mask[r * n + c] == 1) {
-          box[0] = std::min(box[0], r), box[1] = std::min(box[1], c);
-          box[2] = std::max(box[2], r), box[3] = std::max(box[3], c);
-        }
+    for (int64_t j = 0; j < area; ++j) {
+      dst[j] = col[3 * j] / 255.0f;
+      dst[area + j] = col[3 * j + 1] / 255.0f;
+      dst[2 * area + j] = col[3 * j + 2] / 255.0f;
+      dst[3 * area + j] = hgt[j];
+      dst[4 * area + j] = msk[j];
+      if (msk[j] == 1) {
+        const int64_t r = j / n, c = j % n;
+        box[0] = std::min(box[0], r), box[1] = std::min(box[1], c);
+        box[2] = std::max(box[2], r), box[3] = std::max(box[3], c);
+      }
+    }
     boxes.push_back(box);
   }
-  torch::Tensor x = (torch::stack(imgs).to(m.device) - m.gpn_mean) / m.gpn_stdev;
-  torch::Tensor ids = torch::stack(masks).to(m.device);
+  const torch::Tensor dev = host.to(torch::TensorOptions().device(m.device), /*non_blocking=*/true);
+  torch::Tensor x = (dev.narrow(1, 0, 4) - m.gpn_mean) / m.gpn_stdev;
+  const torch::Tensor ids = dev.narrow(1, 4, 1);
   x = F::pad(x, F::PadFuncOptions({pad, pad, pad, pad}));
   const torch::Tensor ids_p = F::pad(ids, F::PadFuncOptions({pad, pad, pad, pad}));
   mark(0);
@@ -382,23 +395,38 @@ void TorchEvaluator::warmup(int max_states) {
 // +columns): [P, big, big], windowed and clipped as configured; `phis` gets each rotation.
 torch::Tensor TorchEvaluator::Impl::pushOutputs(const std::vector<PushQuery>& batch, std::vector<double>& phis,
                                                int64_t& n) {
-  std::vector<torch::Tensor> imgs;
+  // Each state's two channels once, in one host buffer (as for grasps); each push then picks
+  // its state's image on the device.
   n = 0;
   for (const PushQuery& q : batch) {
     if (!q.obs) throw std::invalid_argument("push batch: a query without an observation");
     if (n == 0) n = q.obs->size;
     if (q.obs->size != n) throw std::invalid_argument("push batch: observations must share one size");
-    const torch::Tensor ids = torch::from_blob(const_cast<uint8_t*>(q.obs->mask.data()), {n, n}, torch::kUInt8);
-    const torch::Tensor two = torch::stack({(ids > 0), (ids == 1)}).to(torch::kFloat32);
-    for (const PushPoint& p : q.pushes) {
-      imgs.push_back(two);
+  }
+  std::vector<int64_t> of_push;
+  for (size_t i = 0; i < batch.size(); ++i)
+    for (const PushPoint& p : batch[i].pushes) {
+      of_push.push_back(static_cast<int64_t>(i));
       phis.push_back(rotationToColumns(p.angle));
     }
+  if (of_push.empty()) return {};
+  const int64_t area = n * n, states = static_cast<int64_t>(batch.size());
+  torch::Tensor host = torch::empty({states, 2, n, n}, torch::TensorOptions().dtype(torch::kFloat32)
+                                                           .pinned_memory(device.is_cuda()));
+  float* hp = host.data_ptr<float>();
+  for (int64_t i = 0; i < states; ++i) {
+    const uint8_t* msk = batch[i].obs->mask.data();
+    float* dst = hp + i * 2 * area;
+    for (int64_t j = 0; j < area; ++j) {
+      dst[j] = msk[j] > 0 ? 1.0f : 0.0f;
+      dst[area + j] = msk[j] == 1 ? 1.0f : 0.0f;
+    }
   }
-  if (imgs.empty()) return {};
   const int64_t pad = cfg.pad, big = n + 2 * pad;
   const torch::TensorOptions fo = torch::TensorOptions().device(device).dtype(torch::kFloat32);
-  torch::Tensor x = (torch::stack(imgs).to(device) - ppn_mean) / ppn_stdev;
+  const torch::Tensor dev = host.to(torch::TensorOptions().device(device), /*non_blocking=*/true);
+  const torch::Tensor pick = torch::tensor(of_push, torch::kInt64).to(device);
+  torch::Tensor x = (dev.index_select(0, pick) - ppn_mean) / ppn_stdev;
   x = F::pad(x, F::PadFuncOptions({pad, pad, pad, pad}));
   const torch::Tensor xr = rotate(x, rotationGrid(torch::tensor(phis, torch::kFloat64), big, fo), true);
   torch::Tensor out = forward(*ppn, xr).squeeze(1);  // [P, big, big], rotated frame
