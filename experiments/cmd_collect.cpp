@@ -5,6 +5,8 @@
 // atomically, so an interrupted run resumes where it stopped.
 #include <spdlog/spdlog.h>
 
+#include <algorithm>
+#include <array>
 #include <atomic>
 #include <chrono>
 #include <cstdio>
@@ -190,8 +192,11 @@ int collectGrasps(int argc, char** argv) {
       ("around", "grasp centres per state around the target (x 16 angles)", cxxopts::value<int>()->default_value("2"))
       ("adversarial", "every other scene adversarial (else all loose: gathered, unchecked)",
        cxxopts::value<bool>()->default_value("true"))
+      ("top", "with --gpn CHECKPOINT: also run the network's K best distinct grasps of each state "
+              "(on-policy: where its maximum is wrong)", cxxopts::value<int>()->default_value("0"))
       ("workers", "scenes at once (0: one per core)", cxxopts::value<int>()->default_value("0"))
       ("out", "output folder (resumable)", cxxopts::value<std::string>()->default_value("runs/collect_grasps"));
+  addEvalOptions(opts);
   addCommonOptions(opts);
   cxxopts::ParseResult args;
   if (!parseOrHelp(opts, argc, argv, args)) return 0;
@@ -204,13 +209,19 @@ int collectGrasps(int argc, char** argv) {
   if (stride < 1 || stride > 64) throw std::invalid_argument("--stride: expected 1..64");
   if (physics_per_state < 0 || physics_per_state > 10000) throw std::invalid_argument("--physics: expected 0..10000");
   if (around < 0 || around > 1000) throw std::invalid_argument("--around: expected 0..1000");
+  const int top = args["top"].as<int>();
+  if (top < 0 || top > 1000) throw std::invalid_argument("--top: expected 0..1000");
+  const EvalOptions eo = evalOptions(args);
+  if (top > 0 && eo.gpn == "oracle") throw std::invalid_argument("--top: needs --gpn CHECKPOINT");
+  // One evaluator (behind the batching server) for every worker.
+  std::unique_ptr<EvalStack> evals = top > 0 ? std::make_unique<EvalStack>(cfg, eo) : nullptr;
   int workers = args["workers"].as<int>();
   const std::string out = args["out"].as<std::string>();
   makeOutputDir(out);
   writeResolvedConfig(cfg, out);
   constexpr double kPi = 3.14159265358979323846;
   std::atomic<int> done{0};
-  std::atomic<long long> attempts{0}, successes{0}, physics{0};
+  std::atomic<long long> attempts{0}, successes{0}, physics{0}, top_run{0}, top_held{0};
   const auto t0 = std::chrono::steady_clock::now();
   auto elapsed = [&] { return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count(); };
   const int skipped = forEachMissingShard(scenes, workers, out, "grasps", [&]() -> SceneWork {
@@ -294,6 +305,38 @@ int collectGrasps(int argc, char** argv) {
             std::swap(free[k], free[k + rng() % (free.size() - k)]);
             runPhysics(free[k].first, free[k].second);
           }
+          // The network's own best grasps: the K largest values of its (gated) map, each at
+          // least 4 px or 2 angles away from those picked before.
+          if (evals) {
+            const auto obs = std::make_shared<const sim::Observation>(smp.obs);
+            const nets::GraspResult g = evals->gpn().submitGrasp({obs, true}).get();
+            std::vector<int> order;
+            for (size_t j = 0; j < g.map.size(); ++j)
+              if (g.map[j] > 0) order.push_back(static_cast<int>(j));
+            const size_t keep = std::min<size_t>(order.size(), 4096);
+            std::partial_sort(order.begin(), order.begin() + keep, order.end(),
+                              [&](int a, int b) { return g.map[a] > g.map[b]; });
+            std::vector<std::array<int, 3>> picked;  // angle, row, col
+            for (size_t j = 0; j < keep && static_cast<int>(picked.size()) < top; ++j) {
+              const int a = order[j] / (n * n), r = (order[j] / n) % n, c = order[j] % n;
+              bool close = false;
+              for (const auto& q : picked) {
+                const int da = std::abs(q[0] - a), dang = std::min(da, nets::kGraspAngles - da);
+                close = close || (dang < 2 && std::abs(q[1] - r) < 4 && std::abs(q[2] - c) < 4);
+              }
+              if (close) continue;
+              picked.push_back({a, r, c});
+              const int px = r * n + c;
+              ++top_run;
+              if (world.graspDescentCollision(graspAt(px, a)) < 0) {
+                const size_t before = smp.attempts.size();
+                runPhysics(px, a);
+                top_held += smp.attempts[before].success();
+              } else {
+                record({r, c, a, static_cast<uint8_t>(sim::GraspOutcome::CollisionOnDescent)});
+              }
+            }
+          }
           // Around the target: whatever the fingers meet there.
           for (int k = 0; k < around && !near_px.empty(); ++k) {
             const int px = near_px[rng() % near_px.size()];
@@ -311,6 +354,7 @@ int collectGrasps(int argc, char** argv) {
         const int d = ++done;
         std::fprintf(stderr, "\r%d/%d scenes, %lld attempts (%lld successful), %.0f s ", d, scenes,
                      attempts.load(), successes.load(), elapsed());
+        if (evals) std::fprintf(stderr, "(network's best: %lld of %lld held) ", top_held.load(), top_run.load());
     };
   });
   const json manifest = {{"scenes", scenes}, {"pushes", pushes}, {"stride", stride},
@@ -318,12 +362,17 @@ int collectGrasps(int argc, char** argv) {
                          {"seed", cfg.seed}, {"shard_format", "docs/data-formats.md (MOREGRSP v1)"},
                          {"skipped_existing", skipped}, {"new_attempts", attempts.load()},
                          {"new_successes", successes.load()}, {"physics_grasps", physics.load()},
+                         {"top", top}, {"model", top > 0 ? eo.gpn : ""},
+                         {"top_grasps", top_run.load()}, {"top_held", top_held.load()},
                          {"seconds", elapsed()}};
   writeText(out + "/manifest.json", manifest.dump(2) + "\n");
   std::printf("collect grasps: %d scenes (%d already there), %lld new attempts (%lld successful, "
               "%lld run with physics) in %.1f s with %d workers; shards in %s\n",
               scenes, skipped, attempts.load(), successes.load(), physics.load(), elapsed(),
               workers, out.c_str());
+  if (top > 0)
+    std::printf("collect grasps: the network's %d best per state: %lld of %lld held (%.1f%%)\n", top,
+                top_held.load(), top_run.load(), top_run ? 100.0 * top_held / top_run : 0.0);
   return 0;
 }
 

@@ -27,8 +27,10 @@ int trainGpn(int argc, char** argv) {
   cxxopts::Options opts("moretree train gpn",
                         "Train a GPN on grasp shards (collect grasps); held-out scenes give the "
                         "precision and recall of 'value > R_g*' against the physics outcome");
-  opts.add_options()("data", "folder of grasps_*.shard", cxxopts::value<std::string>())
+  opts.add_options()("data", "folders of grasps_*.shard, comma-separated", cxxopts::value<std::string>())
       ("out", "checkpoint to write", cxxopts::value<std::string>())
+      ("init", "start from this GPN checkpoint (its width and normalisation) instead of random weights",
+       cxxopts::value<std::string>())
       ("width", "network width (1.0: the paper's)", cxxopts::value<double>()->default_value("0.25"))
       ("epochs", "passes over the attempts", cxxopts::value<int>()->default_value("10"))
       ("batch", "(state, angle) images per step", cxxopts::value<int>()->default_value("32"))
@@ -43,13 +45,22 @@ int trainGpn(int argc, char** argv) {
   if (!parseOrHelp(opts, argc, argv, args)) return 0;
   if (!args.count("data") || !args.count("out")) throw std::invalid_argument("--data and --out are required");
   const Config cfg = resolveConfig(args);
-  const std::string dir = args["data"].as<std::string>();
   std::vector<std::string> files;
-  if (!std::filesystem::is_directory(dir)) throw std::invalid_argument("--data: " + dir + " is not a folder");
-  for (const auto& e : std::filesystem::directory_iterator(dir))
-    if (e.path().extension() == ".shard") files.push_back(e.path().string());
-  std::sort(files.begin(), files.end());
-  if (files.empty()) throw std::invalid_argument("--data: no .shard files in " + dir);
+  std::string dirs = args["data"].as<std::string>();
+  for (size_t start = 0; start <= dirs.size();) {
+    const size_t comma = std::min(dirs.find(',', start), dirs.size());
+    const std::string dir = dirs.substr(start, comma - start);
+    start = comma + 1;
+    if (dir.empty()) continue;
+    if (!std::filesystem::is_directory(dir)) throw std::invalid_argument("--data: " + dir + " is not a folder");
+    std::vector<std::string> here;
+    for (const auto& e : std::filesystem::directory_iterator(dir))
+      if (e.path().extension() == ".shard") here.push_back(e.path().string());
+    if (here.empty()) throw std::invalid_argument("--data: no .shard files in " + dir);
+    std::sort(here.begin(), here.end());
+    files.insert(files.end(), here.begin(), here.end());
+  }
+  if (files.empty()) throw std::invalid_argument("--data: no folder given");
   std::vector<nets::GraspSample> samples;
   for (const std::string& f : files) {
     auto s = nets::readGraspShard(f);
@@ -66,7 +77,10 @@ int trainGpn(int argc, char** argv) {
   tc.max_seconds = 60.0 * args["minutes"].as<double>();
   tc.log_every = 500;
   tc.threshold = cfg.search.grasp_threshold;
-  nets::Network net(nets::gpnSpec(args["width"].as<double>()), cfg.seed);
+  tc.keep_normalisation = args.count("init") > 0;
+  nets::Network net = args.count("init") ? nets::Network::load(args["init"].as<std::string>())
+                                         : nets::Network(nets::gpnSpec(args["width"].as<double>()), cfg.seed);
+  if (net.spec().kind != "gpn") throw std::invalid_argument("--init: " + args["init"].as<std::string>() + " is not a GPN");
   net.setCommand(commandLine("train", argc, argv));
   std::printf("train gpn: %zu observations from %zu shards\n", samples.size(), files.size());
   const nets::TrainReport r = nets::trainGpn(net, samples, tc, [](const std::string& l) {

@@ -67,7 +67,7 @@ TrainReport trainGpn(Network& net, const std::vector<GraspSample>& samples, cons
   }
   if (train.empty()) throw std::invalid_argument("train gpn: no training attempts (all held out?)");
   // Normalisation from the training observations.
-  {
+  if (!cfg.keep_normalisation) {
     std::vector<double> sum(4, 0.0), sq(4, 0.0);
     double count = 0;
     std::vector<char> seen(samples.size(), 0);

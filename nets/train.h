@@ -27,6 +27,9 @@ struct TrainConfig {
   /// Loss: the mean over attempts run with physics plus collision_weight times the mean over
   /// colliding descents (labelled without physics).
   double collision_weight = 0.5;
+  /// Keep the network's normalisation (a warm start from a trained checkpoint) instead of
+  /// computing it from the training observations.
+  bool keep_normalisation = false;
 };
 
 struct TrainReport {
