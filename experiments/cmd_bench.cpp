@@ -3,6 +3,7 @@
 // mean batch size, planning time per decision and actions per case, as a table and JSON.
 #include <spdlog/spdlog.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cstdio>
 
@@ -209,6 +210,8 @@ int benchNets(int argc, char** argv) {
     tc.precision = prec;
     tc.profile = args.count("profile") > 0;
     nets::TorchEvaluator ev(gpn, ppn, tc);
+    // Every pass size tuned (and with nets.cuda_graphs captured) before anything is timed.
+    if (tc.device != "cpu") ev.warmup(*std::max_element(batches.begin(), batches.end()));
     for (int b : batches) {
       if (b < 1 || b > 100000) throw std::invalid_argument("--batch: expected 1..100000");
       std::vector<nets::GraspQuery> gq(b, nets::GraspQuery{obs, false});

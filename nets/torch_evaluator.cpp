@@ -1,11 +1,17 @@
 #include "nets/torch_evaluator.h"
 
 #include <ATen/Context.h>
+#ifdef MORE_TORCH_CUDA
+#include <ATen/cuda/CUDAGraph.h>
+#include <c10/cuda/CUDAGuard.h>
+#include <c10/cuda/CUDAStream.h>
+#endif
 
 #include <algorithm>
 #include <array>
 #include <chrono>
 #include <cmath>
+#include <map>
 #include <stdexcept>
 #include <tuple>
 
@@ -73,9 +79,58 @@ struct TorchEvaluator::Impl {
       }
       part = part.to(dtype);
       if (channels_last) part = part.contiguous(at::MemoryFormat::ChannelsLast);
-      outs.push_back(n.impl().net->forward(part).slice(0, 0, real).to(torch::kFloat32));
+      torch::Tensor y;
+#ifdef MORE_TORCH_CUDA
+      // A captured pass of this size: one replay instead of a launch per layer. Its output
+      // buffer is overwritten by the next replay; torch::cat below copies it out first.
+      const auto g = graphs.find({&n, size});
+      if (g != graphs.end()) {
+        g->second.in.copy_(part);
+        g->second.graph->replay();
+        y = g->second.out;
+      }
+#endif
+      if (!y.defined()) y = n.impl().net->forward(part);
+      outs.push_back(y.slice(0, 0, real).to(torch::kFloat32));
     }
     return torch::cat(outs, 0);
+  }
+#ifdef MORE_TORCH_CUDA
+  struct Graph {
+    std::unique_ptr<at::cuda::CUDAGraph> graph;
+    torch::Tensor in, out;  // the captured pass's static input and output
+  };
+  std::map<std::pair<const Network*, int64_t>, Graph> graphs;  // by network and pass size
+  decltype(at::cuda::graph_pool_handle()) pool{};              // one memory pool for all
+  bool have_pool = false;
+#endif
+  // Captures network n's forward pass over `size` images as a CUDA graph (cfg.cuda_graphs).
+  void capture(Network& n, int64_t size, int64_t big) {
+#ifdef MORE_TORCH_CUDA
+    if (graphs.count({&n, size})) return;
+    Graph g;
+    g.in = torch::zeros({size, n.spec().channels, big, big}, torch::TensorOptions().device(device).dtype(dtype));
+    if (channels_last) g.in = g.in.contiguous(at::MemoryFormat::ChannelsLast);
+    torch::cuda::synchronize();
+    {
+      // Captured on a side stream after two eager passes there (cudnn's tuning and lazy
+      // initialisation stay out of the graph). The passes of one evaluator run one after
+      // another on one stream, so all its graphs share one memory pool.
+      c10::cuda::CUDAStreamGuard on(c10::cuda::getStreamFromPool());
+      for (int i = 0; i < 2; ++i) n.impl().net->forward(g.in);
+      c10::cuda::getCurrentCUDAStream().synchronize();
+      if (!have_pool) pool = at::cuda::graph_pool_handle(), have_pool = true;
+      g.graph = std::make_unique<at::cuda::CUDAGraph>();
+      g.graph->capture_begin(pool);
+      g.out = n.impl().net->forward(g.in);
+      g.graph->capture_end();
+    }
+    torch::cuda::synchronize();
+    graphs.emplace(std::make_pair(&n, size), std::move(g));
+#else
+    (void)n, (void)size, (void)big;
+    throw std::invalid_argument("nets.cuda_graphs: this build's LibTorch has no CUDA");
+#endif
   }
 };
 
@@ -384,6 +439,7 @@ void TorchEvaluator::warmup(int max_states) {
       if (std::find(done.begin(), done.end(), size) != done.end()) continue;
       done.push_back(size);
       m.forward(*net, torch::zeros({size, net->spec().channels, big, big}, o));
+      if (m.cfg.cuda_graphs) m.capture(*net, size, big);
     }
   };
   run(m.gpn.get(), kGraspAngles, static_cast<int64_t>(max_states) * kGraspAngles);

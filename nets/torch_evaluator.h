@@ -31,6 +31,9 @@ struct TorchEvalConfig {
   int bucket_shapes = 1;           ///< pad passes to a few sizes: 0 never, 1 on CUDA, 2 always
   int channels_last = 0;           ///< NHWC weights and inputs: 0 never, 1 on CUDA, 2 always
   bool profile = false;            ///< time each phase of grasp evaluation (synchronising)
+  /// On CUDA, warmup() captures every pass size's forward pass as a CUDA graph, replayed by
+  /// later passes of that size (one launch instead of one per layer).
+  bool cuda_graphs = false;
 };
 
 /// The pass size a batch of n images is padded to: the next of 1, 2, 3, 4, 6, 8, 12, ...,
