@@ -25,11 +25,11 @@ for spec in "${@}"; do
     t16p4) timeout 150 $B bench search "${G[@]}" --method mcts,more --threads 16 --server on --pending 4 --out $OUT/gpn_t16p4.json -v 2>&1 | tee $OUT/gpn_t16p4.txt | grep -v " trial " ;;
     t16cl) timeout ${TMO:-200} $B bench search "${G[@]}" "${CL[@]}" --method mcts,more --threads 16 --server on --pending 2 --out $OUT/gpn_t16cl.json -v 2>&1 | tee $OUT/gpn_t16cl.txt | grep -v " trial " ;;
     t16s2) timeout ${TMO:-200} $B bench search "${G[@]}" "${CL[@]}" --method mcts,more --threads 16 --server on --server-threads 2 --pending 2 --out $OUT/gpn_t16s2.json -v 2>&1 | tee $OUT/gpn_t16s2.txt | grep -v " trial " ;;
-    t16prof) timeout ${TMO:-200} $B bench search "${G[@]}" --set nets.profile=1 --method mcts,more --threads 16 --server on --pending 2 --out $OUT/gpn_t16prof.json -v 2>&1 | tee $OUT/gpn_t16prof.txt | grep -v " trial " ;;
-    t1prof) timeout ${TMO:-200} $B bench search "${G[@]}" --set nets.profile=1 --method mcts,more --threads 1 --server off --out $OUT/gpn_t1prof.json -v 2>&1 | grep -v " trial " | tee $OUT/gpn_t1prof.txt ;;
-    t16g) timeout ${TMO:-200} $B bench search "${G[@]}" --set nets.cuda_graphs=1 --method mcts,more --threads 16 --server on --pending 2 --out $OUT/gpn_t16g.json -v 2>&1 | tee $OUT/gpn_t16g.txt | grep -v " trial " ;;
-    t1g) timeout ${TMO:-200} $B bench search "${G[@]}" --set nets.cuda_graphs=1 --method mcts,more --threads 1 --server off --out $OUT/gpn_t1g.json -v 2>&1 | grep -v " trial " | tee $OUT/gpn_t1g.txt ;;
-    prof25g) timeout 100 $B bench nets --device cuda --width 0.25 --batch 1,8,32 --precision fp16 --profile --set nets.cuda_graphs=1 --out $OUT/prof25g.json 2>&1 | tail -8 ;;
+    t16prof) timeout ${TMO:-200} $B bench search "${G[@]}" --set nets.profile=true --method ${METHOD:-mcts,more} --threads 16 --server on --pending 2 --out $OUT/gpn_t16prof.json -v 2>&1 | tee $OUT/gpn_t16prof.txt | grep -v " trial " ;;
+    t1prof) timeout ${TMO:-200} $B bench search "${G[@]}" --set nets.profile=true --method mcts,more --threads 1 --server off --out $OUT/gpn_t1prof.json -v 2>&1 | grep -v " trial " | tee $OUT/gpn_t1prof.txt ;;
+    t16g) timeout ${TMO:-200} $B bench search "${G[@]}" --set nets.cuda_graphs=true --method mcts,more --threads 16 --server on --pending 2 --out $OUT/gpn_t16g.json -v 2>&1 | tee $OUT/gpn_t16g.txt | grep -v " trial " ;;
+    t1g) timeout ${TMO:-200} $B bench search "${G[@]}" --set nets.cuda_graphs=true --method mcts,more --threads 1 --server off --out $OUT/gpn_t1g.json -v 2>&1 | grep -v " trial " | tee $OUT/gpn_t1g.txt ;;
+    prof25g) timeout 100 $B bench nets --device cuda --width 0.25 --batch 1,8,32 --precision fp16 --profile --set nets.cuda_graphs=true --out $OUT/prof25g.json 2>&1 | tail -8 ;;
     t1cl) timeout ${TMO:-200} $B bench search "${G[@]}" "${CL[@]}" --method mcts,more --threads 1 --server off --out $OUT/gpn_t1cl.json -v 2>&1 | grep -v " trial " | tee $OUT/gpn_t1cl.txt ;;
     prof25) for cl in 0 1; do timeout 100 $B bench nets --device cuda --width 0.25 --batch 1,8,32 --precision fp16 --profile --set nets.channels_last=$cl --out $OUT/prof25_cl$cl.json 2>&1 | tail -8; done ;;
     nets1cl) timeout 150 $B bench nets --device cuda --width 1.0 --batch 16,64,256 --precision fp16 --set nets.channels_last=1 --out $OUT/nets1cl.json 2>&1 | tail -8 ;;

@@ -6,7 +6,8 @@
 # grasps. Needs offline/ (the cases).
 #   ROUND=1 MODEL=data/models/gpn.pt OUT=dir scripts/host-gpn-round.sh
 # Environment: SCENES (random scenes, default 800), TOP_SCENES (on-policy scenes per round,
-# default 800), TOP (grasps per state, default 8), MINUTES (training, default 4), EVAL_SCENES.
+# default 800), TOP (grasps per state, default 8), MINUTES (training, default 4), EVAL_SCENES,
+# SKIP_EVAL (set: stop after training; eval gpn on the CPU gives the same numbers).
 set -uo pipefail
 cd "$(dirname "$0")/.."
 B=${BIN:-build-cuda/moretree}
@@ -24,6 +25,7 @@ DATA=runs/grasps_random; for k in $(seq 1 "$R"); do DATA="$DATA,runs/grasps_top$
 $B train gpn --data "$DATA" --init "$MODEL" --out "$OUT/gpn_r$R.pt" --device cuda --epochs 8 \
   --minutes "${MINUTES:-4}" --batch 64 --lr 1e-3 --seed 1 | grep -v "^  step" | tail -4
 stamp train
+[ -n "${SKIP_EVAL:-}" ] && exit 0
 $B eval gpn "${FC[@]}" --model "$OUT/gpn_r$R.pt" --device cuda --seed 1000 --scenes "${EVAL_SCENES:-50}" \
   --cases offline/cases/hard --out "$OUT/eval_r$R.json" | tail -3
 stamp eval
