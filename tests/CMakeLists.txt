@@ -93,6 +93,17 @@ add_test(NAME cli.nets_info_bad COMMAND ${MT} nets info --model ${PROJECT_SOURCE
 set_tests_properties(cli.nets_info_bad PROPERTIES PASS_REGULAR_EXPRESSION "case000.txt: not a readable checkpoint")
 add_test(NAME cli.collect_grasps COMMAND ${MT} collect grasps --scenes 2 --pushes 1 --out ${RUNS}/collect_grasps)
 set_tests_properties(cli.collect_grasps PROPERTIES PASS_REGULAR_EXPRESSION "collect grasps: 2 scenes .* new attempts")
+# On-policy attempts: the shipped GPN's own best grasps, run with physics.
+add_test(NAME cli.collect_grasps_top COMMAND ${MT} collect grasps --scenes 1 --pushes 3 --physics 2 --around 0 --top 3 --seed 3
+         --gpn ${PROJECT_SOURCE_DIR}/data/models/gpn.pt --out ${RUNS}/collect_grasps_top)
+set_tests_properties(cli.collect_grasps_top PROPERTIES PASS_REGULAR_EXPRESSION "the network.s 3 best per state: [0-9]+ of [1-9][0-9]* held")
+add_test(NAME cli.collect_grasps_top_needs_model COMMAND ${MT} collect grasps --scenes 1 --top 3 --out ${RUNS}/collect_grasps_bad)
+set_tests_properties(cli.collect_grasps_top_needs_model PROPERTIES PASS_REGULAR_EXPRESSION "--top: needs --gpn CHECKPOINT")
+# A warm start from the shipped GPN on both folders.
+add_test(NAME cli.train_gpn_init COMMAND ${MT} train gpn --data ${RUNS}/collect_grasps,${RUNS}/collect_grasps_top
+         --init ${PROJECT_SOURCE_DIR}/data/models/gpn.pt --epochs 1 --batch 16 --out ${RUNS}/gpn_init.pt)
+set_tests_properties(cli.train_gpn_init PROPERTIES DEPENDS "cli.collect_grasps;cli.collect_grasps_top"
+                     PASS_REGULAR_EXPRESSION "observations from [0-9]+ shards.*train gpn: [0-9]+ training / [0-9]+ held-out attempts")
 add_test(NAME cli.robot_check COMMAND ${MT} robot check --emulator --time-scale 5
          --case ${PROJECT_SOURCE_DIR}/data/cases/case001.txt)
 set_tests_properties(cli.robot_check PROPERTIES PASS_REGULAR_EXPRESSION "powered on, brakes released: RUNNING.*moved home.*check passed")

@@ -54,6 +54,28 @@ TEST(TrainGpn, TheTinyPresetOverfitsATinySet) {
   EXPECT_GT(net.normalisation().stdev[3], 0.0f);  // computed from the data
 }
 
+TEST(TrainGpn, AWarmStartKeepsTheNormalisationAndGoesOnLearning) {
+  Network net(gpnSpec(0.125), 5);
+  Normalisation norm;
+  norm.mean = {0.1f, 0.2f, 0.3f, 0.004f};
+  norm.stdev = {0.5f, 0.5f, 0.5f, 0.01f};
+  net.setNormalisation(norm);
+  TrainConfig cfg;
+  cfg.epochs = 40;
+  cfg.batch = 8;
+  cfg.lr = 3e-3;
+  cfg.pad = 16;
+  cfg.holdout_every = 0;
+  cfg.keep_normalisation = true;
+  const TrainReport first = trainGpn(net, tinySet(), cfg);
+  EXPECT_EQ(net.normalisation().mean, norm.mean);
+  EXPECT_EQ(net.normalisation().stdev, norm.stdev);
+  // Continued from its own weights: it starts about where the first run ended.
+  const TrainReport second = trainGpn(net, tinySet(), cfg);
+  EXPECT_LT(second.first_loss, first.first_loss / 2);
+  EXPECT_LT(second.last_loss, first.first_loss / 2);
+}
+
 TEST(GraspData, ShardRoundTripAndBadFiles) {
   const auto set = tinySet();
   const std::string p = (std::filesystem::temp_directory_path() / "moretree_grasps.shard").string();
