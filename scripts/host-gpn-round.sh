@@ -7,7 +7,8 @@
 #   ROUND=1 MODEL=data/models/gpn.pt OUT=dir scripts/host-gpn-round.sh
 # Environment: SCENES (random scenes, default 800), TOP_SCENES (on-policy scenes per round,
 # default 800), TOP (grasps per state, default 8), MINUTES (training, default 4), EVAL_SCENES,
-# SKIP_EVAL (set: stop after training; eval gpn on the CPU gives the same numbers).
+# SKIP_EVAL (set: stop after training; eval gpn on the CPU gives the same numbers), CAP (seconds
+# per collection: a shard is written whole or not at all, so a capped one trains on what it has).
 set -uo pipefail
 cd "$(dirname "$0")/.."
 B=${BIN:-build-cuda/moretree}
@@ -16,9 +17,9 @@ MODEL=${MODEL:-data/models/gpn.pt}
 FC=(--set nets.finger_check=heightmap --set nets.finger_rows=13 --set nets.finger_free_px=35)
 T0=$(date +%s)
 stamp() { echo "== $1 at $(( $(date +%s) - T0 )) s"; }
-$B collect grasps --scenes "${SCENES:-800}" --physics 48 --seed 1 --out runs/grasps_random 2>/dev/null | tail -1
+timeout "${CAP:-150}" $B collect grasps --scenes "${SCENES:-800}" --physics 48 --seed 1 --out runs/grasps_random 2>/dev/null | tail -1
 stamp random
-$B collect grasps "${FC[@]}" --scenes "${TOP_SCENES:-800}" --physics 8 --around 0 --top "${TOP:-8}" \
+timeout "${CAP:-150}" $B collect grasps "${FC[@]}" --scenes "${TOP_SCENES:-800}" --physics 8 --around 0 --top "${TOP:-8}" \
   --gpn "$MODEL" --device cuda --precision fp16 --seed $((100 + R)) --out runs/grasps_top$R 2>/dev/null | tail -2
 stamp on-policy
 DATA=runs/grasps_random; for k in $(seq 1 "$R"); do DATA="$DATA,runs/grasps_top$k"; done
