@@ -11,6 +11,7 @@
 #include <array>
 #include <chrono>
 #include <cmath>
+#include <cstring>
 #include <map>
 #include <stdexcept>
 #include <tuple>
@@ -269,41 +270,40 @@ std::vector<GraspResult> TorchEvaluator::Impl::graspChunk(const std::vector<Gras
   const int64_t b = static_cast<int64_t>(batch.size()), k = kGraspAngles;
   // [B, 4, n, n] colour (0..1) and height (m); [B, 1, n, n] masks. The target's bounding box
   // of each state: the map is truncated to the target, so only that region is rotated back.
-  // One host buffer [B, 5, n, n] (colour, height, mask as floats), filled in one pass without
-  // torch's CPU ops (whose thread pool would compete with the tree threads for the cores), in
-  // pinned memory on CUDA, and uploaded in one copy.
+  // The states' images as they are (colour and mask bytes, heights), copied into pinned host
+  // buffers on CUDA and uploaded in one copy each; the conversion to floats runs on the device.
+  // (No torch CPU ops: their thread pool would compete with the tree threads for the cores.)
   std::vector<std::array<int64_t, 4>> boxes;  // row0, col0, row1, col1 (inclusive); empty: row0 > row1
   bool any_map = false;
   const int64_t area = n * n;
-  torch::Tensor host = torch::empty({b, 5, n, n}, torch::TensorOptions().dtype(torch::kFloat32)
-                                                      .pinned_memory(m.device.is_cuda()));
-  float* hp = host.data_ptr<float>();
+  const torch::TensorOptions host = torch::TensorOptions().pinned_memory(m.device.is_cuda());
+  torch::Tensor rgb_h = torch::empty({b, n, n, 3}, host.dtype(torch::kUInt8));
+  torch::Tensor mask_h = torch::empty({b, 1, n, n}, host.dtype(torch::kUInt8));
+  torch::Tensor height_h = torch::empty({b, 1, n, n}, host.dtype(torch::kFloat32));
   for (int64_t i = 0; i < b; ++i) {
     const GraspQuery& q = batch[i];
     if (!q.obs || q.obs->size != n) throw std::invalid_argument("grasp batch: observations must share one size");
     any_map = any_map || q.want_map;
-    const uint8_t* col = q.obs->color.data();
-    const float* hgt = q.obs->height.data();
     const uint8_t* msk = q.obs->mask.data();
-    float* dst = hp + i * 5 * area;
+    std::memcpy(rgb_h.data_ptr<uint8_t>() + i * 3 * area, q.obs->color.data(), 3 * area);
+    std::memcpy(mask_h.data_ptr<uint8_t>() + i * area, msk, area);
+    std::memcpy(height_h.data_ptr<float>() + i * area, q.obs->height.data(), area * sizeof(float));
     std::array<int64_t, 4> box{n, n, -1, -1};
-    for (int64_t j = 0; j < area; ++j) {
-      dst[j] = col[3 * j] / 255.0f;
-      dst[area + j] = col[3 * j + 1] / 255.0f;
-      dst[2 * area + j] = col[3 * j + 2] / 255.0f;
-      dst[3 * area + j] = hgt[j];
-      dst[4 * area + j] = msk[j];
-      if (msk[j] == 1) {
-        const int64_t r = j / n, c = j % n;
-        box[0] = std::min(box[0], r), box[1] = std::min(box[1], c);
-        box[2] = std::max(box[2], r), box[3] = std::max(box[3], c);
-      }
+    for (int64_t r = 0; r < n; ++r) {
+      const uint8_t* row = msk + r * n;
+      for (int64_t c = 0; c < n; ++c)
+        if (row[c] == 1) {
+          box[0] = std::min(box[0], r), box[2] = std::max(box[2], r);
+          box[1] = std::min(box[1], c), box[3] = std::max(box[3], c);
+        }
     }
     boxes.push_back(box);
   }
-  const torch::Tensor dev = host.to(torch::TensorOptions().device(m.device), /*non_blocking=*/true);
-  torch::Tensor x = (dev.narrow(1, 0, 4) - m.gpn_mean) / m.gpn_stdev;
-  const torch::Tensor ids = dev.narrow(1, 4, 1);
+  const torch::TensorOptions on_dev = torch::TensorOptions().device(m.device);
+  const torch::Tensor rgb = rgb_h.to(on_dev, /*non_blocking=*/true).permute({0, 3, 1, 2}).to(torch::kFloat32) / 255.0;
+  const torch::Tensor height = height_h.to(on_dev, /*non_blocking=*/true);
+  const torch::Tensor ids = mask_h.to(on_dev, /*non_blocking=*/true).to(torch::kFloat32);
+  torch::Tensor x = (torch::cat({rgb, height}, 1) - m.gpn_mean) / m.gpn_stdev;
   x = F::pad(x, F::PadFuncOptions({pad, pad, pad, pad}));
   const torch::Tensor ids_p = F::pad(ids, F::PadFuncOptions({pad, pad, pad, pad}));
   mark(0);
@@ -451,8 +451,8 @@ void TorchEvaluator::warmup(int max_states) {
 // +columns): [P, big, big], windowed and clipped as configured; `phis` gets each rotation.
 torch::Tensor TorchEvaluator::Impl::pushOutputs(const std::vector<PushQuery>& batch, std::vector<double>& phis,
                                                int64_t& n) {
-  // Each state's two channels once, in one host buffer (as for grasps); each push then picks
-  // its state's image on the device.
+  // Each state's mask once, uploaded as bytes (as for grasps); its two channels are made on the
+  // device, and each push picks its state's image there.
   n = 0;
   for (const PushQuery& q : batch) {
     if (!q.obs) throw std::invalid_argument("push batch: a query without an observation");
@@ -467,20 +467,14 @@ torch::Tensor TorchEvaluator::Impl::pushOutputs(const std::vector<PushQuery>& ba
     }
   if (of_push.empty()) return {};
   const int64_t area = n * n, states = static_cast<int64_t>(batch.size());
-  torch::Tensor host = torch::empty({states, 2, n, n}, torch::TensorOptions().dtype(torch::kFloat32)
-                                                           .pinned_memory(device.is_cuda()));
-  float* hp = host.data_ptr<float>();
-  for (int64_t i = 0; i < states; ++i) {
-    const uint8_t* msk = batch[i].obs->mask.data();
-    float* dst = hp + i * 2 * area;
-    for (int64_t j = 0; j < area; ++j) {
-      dst[j] = msk[j] > 0 ? 1.0f : 0.0f;
-      dst[area + j] = msk[j] == 1 ? 1.0f : 0.0f;
-    }
-  }
+  torch::Tensor mask_h = torch::empty({states, n, n}, torch::TensorOptions().dtype(torch::kUInt8)
+                                                         .pinned_memory(device.is_cuda()));
+  for (int64_t i = 0; i < states; ++i)
+    std::memcpy(mask_h.data_ptr<uint8_t>() + i * area, batch[i].obs->mask.data(), area);
   const int64_t pad = cfg.pad, big = n + 2 * pad;
   const torch::TensorOptions fo = torch::TensorOptions().device(device).dtype(torch::kFloat32);
-  const torch::Tensor dev = host.to(torch::TensorOptions().device(device), /*non_blocking=*/true);
+  const torch::Tensor ids = mask_h.to(torch::TensorOptions().device(device), /*non_blocking=*/true);
+  const torch::Tensor dev = torch::stack({ids > 0, ids == 1}, 1).to(torch::kFloat32);  // all objects, target
   const torch::Tensor pick = torch::tensor(of_push, torch::kInt64).to(device);
   torch::Tensor x = (dev.index_select(0, pick) - ppn_mean) / ppn_stdev;
   x = F::pad(x, F::PadFuncOptions({pad, pad, pad, pad}));
