@@ -93,10 +93,13 @@ add_test(NAME cli.nets_info_bad COMMAND ${MT} nets info --model ${PROJECT_SOURCE
 set_tests_properties(cli.nets_info_bad PROPERTIES PASS_REGULAR_EXPRESSION "case000.txt: not a readable checkpoint")
 add_test(NAME cli.collect_grasps COMMAND ${MT} collect grasps --scenes 2 --pushes 1 --out ${RUNS}/collect_grasps)
 set_tests_properties(cli.collect_grasps PROPERTIES PASS_REGULAR_EXPRESSION "collect grasps: 2 scenes .* new attempts")
-# On-policy attempts: the shipped GPN's own best grasps, run with physics.
+# On-policy attempts: the shipped GPN's own best grasps, run with physics (into a fresh folder:
+# a rerun would resume and run nothing).
+add_test(NAME cli.collect_grasps_top_clean COMMAND ${CMAKE_COMMAND} -E rm -rf ${RUNS}/collect_grasps_top)
+set_tests_properties(cli.collect_grasps_top_clean PROPERTIES FIXTURES_SETUP grasps_top_fresh)
 add_test(NAME cli.collect_grasps_top COMMAND ${MT} collect grasps --scenes 1 --pushes 3 --physics 2 --around 0 --top 3 --seed 3
          --gpn ${PROJECT_SOURCE_DIR}/data/models/gpn.pt --out ${RUNS}/collect_grasps_top)
-set_tests_properties(cli.collect_grasps_top PROPERTIES PASS_REGULAR_EXPRESSION "the network.s 3 best per state: [0-9]+ of [1-9][0-9]* held")
+set_tests_properties(cli.collect_grasps_top PROPERTIES FIXTURES_REQUIRED grasps_top_fresh PASS_REGULAR_EXPRESSION "the network.s 3 best per state: [0-9]+ of [1-9][0-9]* held")
 add_test(NAME cli.collect_grasps_top_needs_model COMMAND ${MT} collect grasps --scenes 1 --top 3 --out ${RUNS}/collect_grasps_bad)
 set_tests_properties(cli.collect_grasps_top_needs_model PROPERTIES PASS_REGULAR_EXPRESSION "--top: needs --gpn CHECKPOINT")
 # A warm start from the shipped GPN on both folders.
