@@ -94,6 +94,19 @@ std::vector<T> parseList(const std::string& text, const std::string& flag, Conv 
 }
 }  // namespace
 
+std::vector<std::string> splitList(const std::string& text) {
+  std::vector<std::string> out;
+  size_t start = 0;
+  while (start <= text.size()) {
+    const size_t comma = text.find(',', start);
+    const std::string item = text.substr(start, comma == std::string::npos ? std::string::npos : comma - start);
+    if (!item.empty()) out.push_back(item);
+    if (comma == std::string::npos) break;
+    start = comma + 1;
+  }
+  return out;
+}
+
 std::vector<int> parseIntList(const std::string& text, const std::string& flag) {
   return parseList<int>(text, flag, [](const std::string& s, size_t* u) { return std::stoi(s, u); });
 }

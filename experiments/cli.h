@@ -34,6 +34,9 @@ struct Verb {
 int dispatchVerbs(const std::string& command, const std::vector<Verb>& verbs, int argc,
                   char** argv);
 
+/// Splits "a,b,c" at the commas, dropping empty items.
+std::vector<std::string> splitList(const std::string& text);
+
 /// Parses "1,2,4" into integers; throws naming the flag.
 std::vector<int> parseIntList(const std::string& text, const std::string& flag);
 

@@ -19,19 +19,6 @@ namespace {
 
 using nlohmann::json;
 
-std::vector<std::string> splitList(const std::string& text) {
-  std::vector<std::string> out;
-  size_t start = 0;
-  while (start <= text.size()) {
-    const size_t comma = text.find(',', start);
-    const std::string item = text.substr(start, comma == std::string::npos ? std::string::npos : comma - start);
-    if (!item.empty()) out.push_back(item);
-    if (comma == std::string::npos) break;
-    start = comma + 1;
-  }
-  return out;
-}
-
 int benchSearch(int argc, char** argv) {
   cxxopts::Options opts("moretree bench search",
                         "Throughput and quality of the planners over a folder of cases");

@@ -46,12 +46,7 @@ int trainGpn(int argc, char** argv) {
   if (!args.count("data") || !args.count("out")) throw std::invalid_argument("--data and --out are required");
   const Config cfg = resolveConfig(args);
   std::vector<std::string> files;
-  std::string dirs = args["data"].as<std::string>();
-  for (size_t start = 0; start <= dirs.size();) {
-    const size_t comma = std::min(dirs.find(',', start), dirs.size());
-    const std::string dir = dirs.substr(start, comma - start);
-    start = comma + 1;
-    if (dir.empty()) continue;
+  for (const std::string& dir : splitList(args["data"].as<std::string>())) {
     if (!std::filesystem::is_directory(dir)) throw std::invalid_argument("--data: " + dir + " is not a folder");
     std::vector<std::string> here;
     for (const auto& e : std::filesystem::directory_iterator(dir))

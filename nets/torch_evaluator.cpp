@@ -268,11 +268,11 @@ std::vector<GraspResult> TorchEvaluator::Impl::graspChunk(const std::vector<Gras
   };
   const int64_t n = batch.front().obs->size, pad = m.cfg.pad, big = n + 2 * pad;
   const int64_t b = static_cast<int64_t>(batch.size()), k = kGraspAngles;
-  // [B, 4, n, n] colour (0..1) and height (m); [B, 1, n, n] masks. The target's bounding box
-  // of each state: the map is truncated to the target, so only that region is rotated back.
   // The states' images as they are (colour and mask bytes, heights), copied into pinned host
-  // buffers on CUDA and uploaded in one copy each; the conversion to floats runs on the device.
-  // (No torch CPU ops: their thread pool would compete with the tree threads for the cores.)
+  // buffers on CUDA and uploaded in one copy each; on the device they become [B, 4, n, n]
+  // colour (0..1) and height (m) and [B, 1, n, n] masks. (No torch CPU ops: their thread pool
+  // would compete with the tree threads for the cores.) The target's bounding box of each
+  // state: the map is truncated to the target, so only that region is rotated back.
   std::vector<std::array<int64_t, 4>> boxes;  // row0, col0, row1, col1 (inclusive); empty: row0 > row1
   bool any_map = false;
   const int64_t area = n * n;
