@@ -109,8 +109,9 @@ int benchSearch(int argc, char** argv) {
         if (!phases.empty() && phases.value("states", 0.0) > 0) {
           std::string line;
           for (const auto& [name, sec] : phases.items())
-            if (name != "states") line += " " + name + " " + std::to_string(1e3 * sec.get<double>() / phases["states"].get<double>()).substr(0, 6);
-          spdlog::info("{} {} x{}: grasp call ms per state:{}", method, budget, t, line);
+            if (name != "states" && name != "windowed") line += " " + name + " " + std::to_string(1e3 * sec.get<double>() / phases["states"].get<double>()).substr(0, 6);
+          spdlog::info("{} {} x{}: grasp call ms per state:{}; windowed {:.0f}% of states", method, budget, t, line,
+                       100 * phases.value("windowed", 0.0) / phases["states"].get<double>());
         }
         if (evals.server()) {
           const nets::ServerStats ss = evals.server()->stats();
@@ -217,7 +218,7 @@ int benchNets(int argc, char** argv) {
         for (int i = 0; i < iters; ++i) ev.evaluateGrasps(gq);
         std::string line;
         for (const auto& [name, sec] : ev.graspProfile())
-          if (name != "states") {
+          if (name != "states" && name != "windowed") {
             phases[name + "_ms_per_call"] = 1e3 * sec / iters;
             line += " " + name + " " + std::to_string(1e3 * sec / iters).substr(0, 6) + " ms";
           }

@@ -118,6 +118,7 @@ int netsPredict(int argc, char** argv) {
   Prediction pred = predict(ev, obs, !gpn_file.empty(), !ppn_file.empty(), cfg, &g, &cands);
   pred.device = tc.device + " " + tc.precision;
   pred.gating = tc.gating;
+  pred.window = tc.window;
   pred.clipped = tc.clip_pushes;
   const uint8_t green[3] = {40, 230, 40}, white[3] = {255, 255, 255};
   if (pred.has_grasp) {

@@ -132,6 +132,7 @@ std::vector<Field> fields(Config& c) {
   i("nets.max_images", n.max_images, 1, 65536, "images per forward pass");
   i("nets.bucket_shapes", n.bucket_shapes, 0, 2, "pad passes to a few sizes: 0 never, 1 on CUDA, 2 always");
   i("nets.channels_last", n.channels_last, 0, 2, "NHWC weights and inputs: 0 never, 1 on CUDA, 2 always");
+  i("nets.window", n.window, 0, 4096, "GPN: only a window of this size around the target in each rotated frame (0: all; a multiple of 32)");
   f.push_back({"nets.cuda_graphs", Field::Bool, &n.cuda_graphs, 0, 1, false, {},
                "CUDA: capture each pass size's forward pass as a CUDA graph at the warm-up"});
   f.push_back({"nets.profile", Field::Bool, &n.profile, 0, 1, false, {},

@@ -20,7 +20,7 @@ uint64_t observationHash(const sim::Observation& obs) {
 }
 
 json Prediction::toJson() const {
-  json j = {{"observation_hash", std::to_string(observation_hash)}, {"device", device}, {"gating", gating}, {"clipped", clipped}};
+  json j = {{"observation_hash", std::to_string(observation_hash)}, {"device", device}, {"gating", gating}, {"window", window}, {"clipped", clipped}};
   if (has_grasp) {
     json s = json::array();
     for (const Sample& x : grasp_samples) s.push_back({x.angle, x.row, x.col, x.value});
@@ -47,6 +47,7 @@ Prediction Prediction::fromJson(const json& j, const std::string& where) {
     p.device = field(j, "device").get<std::string>();
     p.gating = field(j, "gating").get<bool>();
     p.clipped = field(j, "clipped").get<bool>();
+    p.window = j.value("window", 0);
     if (j.contains("grasp")) {
       const json& g = j.at("grasp");
       p.has_grasp = true;

@@ -20,6 +20,7 @@ struct Prediction {
   uint64_t observation_hash = 0;  ///< of colour, height and mask (inputs must match to compare)
   std::string device;             ///< "cpu fp32", ...
   bool gating = true;
+  int window = 0;                 ///< nets.window of the grasp map (absent in older files: 0, the whole frame)
   bool clipped = true;            ///< push values clipped to [0, eta]
   bool has_grasp = false;
   nets::GraspResult grasp;         ///< the best grasp (map not kept)

@@ -63,6 +63,7 @@ struct TorchEvaluator::Impl {
   std::vector<GraspResult> graspChunk(const std::vector<GraspQuery>& batch);
   std::array<double, 5> phase_s{};  // profile: seconds per grasp phase (graspProfile's names)
   int64_t profiled_states = 0;      // grasp states since the last resetProfile
+  int64_t windowed_states = 0;      // of those, the ones seen through cfg.window
   bool channels_last = false;
   // In passes of at most max_images; with bucketing each pass is padded (zero images, results
   // dropped) to the next of a few sizes, so that cudnn's benchmark mode tunes its kernels for
@@ -84,7 +85,7 @@ struct TorchEvaluator::Impl {
 #ifdef MORE_TORCH_CUDA
       // A captured pass of this size: one replay instead of a launch per layer. Its output
       // buffer is overwritten by the next replay; torch::cat below copies it out first.
-      const auto g = graphs.find({&n, size});
+      const auto g = graphs.find({&n, size, part.size(2)});
       if (g != graphs.end()) {
         g->second.in.copy_(part);
         g->second.graph->replay();
@@ -101,14 +102,14 @@ struct TorchEvaluator::Impl {
     std::unique_ptr<at::cuda::CUDAGraph> graph;
     torch::Tensor in, out;  // the captured pass's static input and output
   };
-  std::map<std::pair<const Network*, int64_t>, Graph> graphs;  // by network and pass size
+  std::map<std::tuple<const Network*, int64_t, int64_t>, Graph> graphs;  // by network, pass size, frame
   decltype(at::cuda::graph_pool_handle()) pool{};              // one memory pool for all
   bool have_pool = false;
 #endif
   // Captures network n's forward pass over `size` images as a CUDA graph (cfg.cuda_graphs).
   void capture(Network& n, int64_t size, int64_t big) {
 #ifdef MORE_TORCH_CUDA
-    if (graphs.count({&n, size})) return;
+    if (graphs.count({&n, size, big})) return;
     Graph g;
     g.in = torch::zeros({size, n.spec().channels, big, big}, torch::TensorOptions().device(device).dtype(dtype));
     if (channels_last) g.in = g.in.contiguous(at::MemoryFormat::ChannelsLast);
@@ -127,7 +128,7 @@ struct TorchEvaluator::Impl {
       g.graph->capture_end();
     }
     torch::cuda::synchronize();
-    graphs.emplace(std::make_pair(&n, size), std::move(g));
+    graphs.emplace(std::make_tuple(&n, size, big), std::move(g));
 #else
     (void)n, (void)size, (void)big;
     throw std::invalid_argument("nets.cuda_graphs: this build's LibTorch has no CUDA");
@@ -166,6 +167,11 @@ TorchEvaluator::TorchEvaluator(std::shared_ptr<Network> gpn, std::shared_ptr<Net
     throw std::invalid_argument("finger_rows: expected an odd number in 1..41");
   if (cfg.finger_free_px < 0 || cfg.finger_free_px > 61)
     throw std::invalid_argument("finger_free_px: expected 0..61");
+  const int big = 224 + 2 * cfg.pad;
+  if (cfg.window != 0 && (cfg.window < 96 || cfg.window % 32 != 0 || (big - cfg.window) % 32 != 0))
+    throw std::invalid_argument("window: expected 0 (the whole frame) or a multiple of 32 from 96 whose "
+                                "difference to the padded size " + std::to_string(big) + " is a multiple of 32, got " +
+                                std::to_string(cfg.window));
 }
 
 TorchEvaluator::~TorchEvaluator() = default;
@@ -222,6 +228,51 @@ torch::Tensor boxSums(const torch::Tensor& integral, int64_t h, int64_t w, int64
 torch::Tensor integralImage(const torch::Tensor& x, int64_t pad) {
   const torch::Tensor p = F::pad(x, F::PadFuncOptions({pad + 1, pad, pad + 1, pad}));
   return p.cumsum(2).cumsum(3);
+}
+
+// With TorchEvalConfig::window w (< big): the top-left corner (row, col) of the w x w window
+// of each rotated big x big frame that the GPN sees, for state i at angle a at [i * 16 + a].
+// The corners are multiples of 32, the networks' total stride: the window's pixels are the
+// full frame's and its features line up with the full frame's, so only the context beyond the
+// window's edge is lost. Each window holds the rotated target's box and the finger check's
+// reach around it (rows +-reach_rows, columns +-31), unless it meets the frame's edge (beyond
+// which both see zeros), and is centred on the target as far as the alignment allows. False
+// when some state's target does not fit: that batch runs in the full frame.
+bool windowCorners(const std::vector<std::array<int64_t, 4>>& boxes, int64_t pad, int64_t big,
+                   int64_t w, int64_t reach_rows, std::vector<std::array<int64_t, 2>>& corners) {
+  constexpr int64_t kAlign = 32;
+  corners.clear();
+  for (const auto& bx : boxes)
+    for (int64_t a = 0; a < kGraspAngles; ++a) {
+      const int64_t middle = (big - w) / 2 / kAlign * kAlign;
+      std::array<int64_t, 2> corner{middle, middle};
+      if (bx[0] <= bx[2]) {
+        const double phi = rotationToColumns(2 * kPi * a / kGraspAngles);
+        double lo[2] = {1e18, 1e18}, hi[2] = {-1e18, -1e18};
+        for (double r : {bx[0] - 0.5, bx[2] + 0.5})
+          for (double c : {bx[1] - 0.5, bx[3] + 0.5}) {
+            double rc[2];
+            rotatedPixel(r + pad, c + pad, static_cast<int>(big), phi, rc[0], rc[1]);
+            for (int d = 0; d < 2; ++d) lo[d] = std::min(lo[d], rc[d]), hi[d] = std::max(hi[d], rc[d]);
+          }
+        for (int d = 0; d < 2; ++d) {
+          const double reach = d == 0 ? static_cast<double>(reach_rows) : 31.0;
+          const double need0 = std::floor(lo[d]) - reach, need1 = std::ceil(hi[d]) + reach;
+          const double mid = 0.5 * (lo[d] + hi[d]);
+          int64_t best = -1;
+          double best_off = 0;
+          for (int64_t p = 0; p + w <= big; p += kAlign) {
+            if ((p > 0 && need0 < p) || (p + w < big && need1 > p + w - 1)) continue;
+            const double off = std::abs(p + 0.5 * (w - 1) - mid);
+            if (best < 0 || off < best_off) best = p, best_off = off;
+          }
+          if (best < 0) return false;
+          corner[d] = best;
+        }
+      }
+      corners.push_back(corner);
+    }
+  return true;
 }
 
 }  // namespace
@@ -307,8 +358,35 @@ std::vector<GraspResult> TorchEvaluator::Impl::graspChunk(const std::vector<Gras
   x = F::pad(x, F::PadFuncOptions({pad, pad, pad, pad}));
   const torch::Tensor ids_p = F::pad(ids, F::PadFuncOptions({pad, pad, pad, pad}));
   mark(0);
-  // Rotation a turns the closing axis (cos theta, sin theta) of (row, col) onto +column.
-  const torch::Tensor grid = m.angleGrids(big, false).repeat({b, 1, 1, 1});
+  // Rotation a turns the closing axis (cos theta, sin theta) of (row, col) onto +column. The
+  // network sees each whole rotated frame (big x big), or with cfg.window only a window of it
+  // around the target (windowCorners): the full frame's grid at (p0 + u, q0 + v) is its grid at
+  // (u, v) plus R(phi) (2 q0, 2 p0) / big.
+  std::vector<std::array<int64_t, 2>> corners;
+  const int64_t w = m.cfg.window;
+  const bool windowed = w > 0 && w < big &&
+                        windowCorners(boxes, pad, big, w, std::max<int64_t>(6, m.cfg.finger_rows / 2), corners);
+  const int64_t frame = windowed ? w : big;
+  m.windowed_states += windowed ? b : 0;
+  torch::Tensor grid, shift;  // shift: full frame -> window, normalised, [B*16, 1, 1, 2] (x, y)
+  if (windowed) {
+    std::vector<float> move(b * k * 2), sh(b * k * 2);
+    for (int64_t j = 0; j < b * k; ++j) {
+      const double phi = rotationToColumns(2 * kPi * (j % k) / kGraspAngles);
+      const double tx = 2.0 * corners[j][1] / big, ty = 2.0 * corners[j][0] / big;
+      move[2 * j] = static_cast<float>(std::cos(phi) * tx - std::sin(phi) * ty);
+      move[2 * j + 1] = static_cast<float>(std::sin(phi) * tx + std::cos(phi) * ty);
+      sh[2 * j] = static_cast<float>(static_cast<double>(big - 2 * corners[j][1]) / w - 1);
+      sh[2 * j + 1] = static_cast<float>(static_cast<double>(big - 2 * corners[j][0]) / w - 1);
+    }
+    const torch::Tensor mv = torch::from_blob(move.data(), {b * k, 1, 1, 2}, torch::kFloat32).clone().to(m.device);
+    shift = torch::from_blob(sh.data(), {b * k, 1, 1, 2}, torch::kFloat32).clone().to(m.device);
+    grid = m.angleGrids(big, false).narrow(1, 0, w).narrow(2, 0, w).repeat({b, 1, 1, 1}) + mv;
+  } else {
+    grid = m.angleGrids(big, false).repeat({b, 1, 1, 1});
+  }
+  // Back out of the network's frames: a grid of the big frame, or of the window.
+  auto toFrame = [&](const torch::Tensor& g) { return windowed ? g * (static_cast<double>(big) / w) + shift : g; };
   const torch::Tensor xr = rotate(x.repeat_interleave(k, 0), grid, false);
   mark(1);
   torch::Tensor out = torch::sigmoid(m.forward(*m.gpn, xr));  // [B*16, 1, big, big]
@@ -338,9 +416,9 @@ std::vector<GraspResult> TorchEvaluator::Impl::graspChunk(const std::vector<Gras
     const torch::Tensor io = integralImage(other, 31), ia = integralImage(any, 31);
     // The window: rows -6..6, columns -20..19; the pads: rows -half..half, columns -31..31
     // less the free columns -31 + free0 .. -32 + free0 + free.
-    const torch::Tensor cnt = boxSums(io, 13, 40, 6, 20, 31, 31, big, big);
-    const torch::Tensor hit = boxSums(ia, 2 * half + 1, 63, half, 31, 31, 31, big, big) -
-                              boxSums(ia, 2 * half + 1, free, half, 31 - free0, 31, 31, big, big);
+    const torch::Tensor cnt = boxSums(io, 13, 40, 6, 20, 31, 31, frame, frame);
+    const torch::Tensor hit = boxSums(ia, 2 * half + 1, 63, half, 31, 31, 31, frame, frame) -
+                              boxSums(ia, 2 * half + 1, free, half, 31 - free0, 31, 31, frame, frame);
     const double area = 13.0 * 40.0;
     torch::Tensor gate = torch::where(cnt > area / 10, torch::zeros_like(cnt),
                                       torch::where(cnt > area / 20, 0.5 * torch::ones_like(cnt), torch::ones_like(cnt)));
@@ -351,7 +429,7 @@ std::vector<GraspResult> TorchEvaluator::Impl::graspChunk(const std::vector<Gras
   std::vector<GraspResult> res(b);
   if (any_map) {
     // Back to the observation's frame, cropped, truncated to the target: the whole map.
-    out = rotate(out, m.angleGrids(big, true).repeat({b, 1, 1, 1}), false).view({b, k, big, big});
+    out = rotate(out, toFrame(m.angleGrids(big, true).repeat({b, 1, 1, 1})), false).view({b, k, big, big});
     out = out.slice(2, pad, pad + n).slice(3, pad, pad + n);
     out = out * (ids == 1.0).to(torch::kFloat32);  // [B, 16, n, n] * [B, 1, n, n]
     out = out.clamp(0.0, 1.0);
@@ -391,7 +469,7 @@ std::vector<GraspResult> TorchEvaluator::Impl::graspChunk(const std::vector<Gras
     crops.push_back(back.narrow(1, pad + r0, s).narrow(2, pad + c0, s));
     crop_masks.push_back(ids[i].narrow(1, r0, s).narrow(2, c0, s));
   }
-  out = rotate(out, torch::cat(crops, 0), false).view({b, k, s, s});
+  out = rotate(out, toFrame(torch::cat(crops, 0)), false).view({b, k, s, s});
   out = out * (torch::stack(crop_masks) == 1.0).to(torch::kFloat32);
   out = out.clamp(0.0, 1.0);
   const auto best = out.reshape({b, -1}).max(1);
@@ -417,12 +495,14 @@ std::vector<std::pair<std::string, double>> TorchEvaluator::graspProfile() const
   std::vector<std::pair<std::string, double>> out;
   for (size_t i = 0; i < impl_->phase_s.size(); ++i) out.emplace_back(names[i], impl_->phase_s[i]);
   out.emplace_back("states", static_cast<double>(impl_->profiled_states));
+  out.emplace_back("windowed", static_cast<double>(impl_->windowed_states));
   return out;
 }
 
 void TorchEvaluator::resetProfile() {
   impl_->phase_s = {};
   impl_->profiled_states = 0;
+  impl_->windowed_states = 0;
 }
 
 void TorchEvaluator::warmup(int max_states) {
@@ -438,8 +518,11 @@ void TorchEvaluator::warmup(int max_states) {
       const int64_t size = bucketSize(std::min<int64_t>(images, m.cfg.max_images), m.cfg.max_images);
       if (std::find(done.begin(), done.end(), size) != done.end()) continue;
       done.push_back(size);
-      m.forward(*net, torch::zeros({size, net->spec().channels, big, big}, o));
-      if (m.cfg.cuda_graphs) m.capture(*net, size, big);
+      for (const int64_t frame : {big, net == m.gpn.get() && m.cfg.window > 0 && m.cfg.window < big ? int64_t{m.cfg.window} : int64_t{0}}) {
+        if (frame == 0) continue;
+        m.forward(*net, torch::zeros({size, net->spec().channels, frame, frame}, o));
+        if (m.cfg.cuda_graphs) m.capture(*net, size, frame);
+      }
     }
   };
   run(m.gpn.get(), kGraspAngles, static_cast<int64_t>(max_states) * kGraspAngles);

@@ -30,10 +30,14 @@ struct TorchEvalConfig {
   int max_images = 512;            ///< images per forward pass (larger batches are split)
   int bucket_shapes = 1;           ///< pad passes to a few sizes: 0 never, 1 on CUDA, 2 always
   int channels_last = 0;           ///< NHWC weights and inputs: 0 never, 1 on CUDA, 2 always
+  /// The GPN sees only a window x window region of each rotated frame around the target
+  /// (0: the whole frame). Multiples of 32 keep the window's features aligned with the full
+  /// frame's; a batch whose target, with the finger check's reach, does not fit runs whole.
+  int window = 160;
   bool profile = false;            ///< time each phase of grasp evaluation (synchronising)
   /// On CUDA, warmup() captures every pass size's forward pass as a CUDA graph, replayed by
   /// later passes of that size (one launch instead of one per layer).
-  bool cuda_graphs = false;
+  bool cuda_graphs = true;
 };
 
 /// The pass size a batch of n images is padded to: the next of 1, 2, 3, 4, 6, 8, 12, ...,

@@ -6,7 +6,9 @@
 # width 0.25 without and with channels_last; t16cl / t1cl: the search with channels_last;
 # t16s2: channels_last and two server threads, each with its own replica; t16prof / t1prof:
 # t16 / t1 with each grasp call's phases timed (synchronised); t16g / t1g / prof25g: with the
-# forward passes as CUDA graphs (nets.cuda_graphs).
+# forward passes as CUDA graphs (nets.cuda_graphs); t16w0 / t1w0: t16 / t1 with the whole frame
+# and eager passes (nets.window=0, nets.cuda_graphs=false); t16ppn: MORE-50 with a PPN
+# checkpoint (tests/nets/data/host_ppn.pt), whose passes are captured too.
 # Needs offline/ (carry it). SET="--set k=v ..." goes to every search step.
 #   SHA=<commit> [LIMIT=cases] [TMO=seconds per step] OUT=dir scripts/host-gpn-bench.sh t1 t16 nets25 nets1
 set -uo pipefail
@@ -17,6 +19,7 @@ SKIP_TESTS=1 CMAKE_ARGS="-DMORE_SHARED_CASES=$PWD/offline/cases -DMORE_GIT_COMMI
 echo "built in $(( $(date +%s) - T0 )) s"; nvidia-smi --query-gpu=name --format=csv,noheader
 B=build-cuda/moretree
 CL=(--set nets.channels_last=1)
+W0=(--set nets.window=0 --set nets.cuda_graphs=false)  # session 6's defaults: the whole frame, eager passes
 G=(${SET:-} --gpn data/models/gpn.pt --device cuda --precision fp16 --budget 50 --trials 1 --cases offline/cases/hard --limit ${LIMIT:-0})
 for spec in "${@}"; do
   case $spec in
@@ -27,6 +30,9 @@ for spec in "${@}"; do
     t16s2) timeout ${TMO:-200} $B bench search "${G[@]}" "${CL[@]}" --method mcts,more --threads 16 --server on --server-threads 2 --pending 2 --out $OUT/gpn_t16s2.json -v 2>&1 | tee $OUT/gpn_t16s2.txt | grep -v " trial " ;;
     t16prof) timeout ${TMO:-200} $B bench search "${G[@]}" --set nets.profile=true --method ${METHOD:-mcts,more} --threads 16 --server on --pending 2 --out $OUT/gpn_t16prof.json -v 2>&1 | tee $OUT/gpn_t16prof.txt | grep -v " trial " ;;
     t1prof) timeout ${TMO:-200} $B bench search "${G[@]}" --set nets.profile=true --method mcts,more --threads 1 --server off --out $OUT/gpn_t1prof.json -v 2>&1 | grep -v " trial " | tee $OUT/gpn_t1prof.txt ;;
+    t16w0) timeout ${TMO:-200} $B bench search "${G[@]}" "${W0[@]}" --method mcts,more --threads 16 --server on --pending 2 --out $OUT/gpn_t16w0.json -v 2>&1 | tee $OUT/gpn_t16w0.txt | grep -v " trial " ;;
+    t1w0) timeout ${TMO:-200} $B bench search "${G[@]}" "${W0[@]}" --method mcts,more --threads 1 --server off --out $OUT/gpn_t1w0.json -v 2>&1 | grep -v " trial " | tee $OUT/gpn_t1w0.txt ;;
+    t16ppn) timeout ${TMO:-200} $B bench search "${G[@]}" --ppn tests/nets/data/host_ppn.pt --method more --threads 16 --server on --pending 2 --out $OUT/gpn_t16ppn.json -v 2>&1 | tee $OUT/gpn_t16ppn.txt | grep -v " trial " ;;
     t16g) timeout ${TMO:-200} $B bench search "${G[@]}" --set nets.cuda_graphs=true --method mcts,more --threads 16 --server on --pending 2 --out $OUT/gpn_t16g.json -v 2>&1 | tee $OUT/gpn_t16g.txt | grep -v " trial " ;;
     t1g) timeout ${TMO:-200} $B bench search "${G[@]}" --set nets.cuda_graphs=true --method mcts,more --threads 1 --server off --out $OUT/gpn_t1g.json -v 2>&1 | grep -v " trial " | tee $OUT/gpn_t1g.txt ;;
     prof25g) timeout 100 $B bench nets --device cuda --width 0.25 --batch 1,8,32 --precision fp16 --profile --set nets.cuda_graphs=true --out $OUT/prof25g.json 2>&1 | tail -8 ;;

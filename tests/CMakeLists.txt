@@ -24,6 +24,7 @@ add_executable(moretree_tests
   nets/push_data_test.cpp
   nets/rotation_test.cpp
   nets/torch_evaluator_test.cpp
+  nets/window_test.cpp
   nets/train_test.cpp
   sim/case_generator_test.cpp
   sim/grasp_check_test.cpp

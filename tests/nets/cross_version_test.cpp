@@ -33,6 +33,7 @@ TEST(CrossVersion, HostCheckpointsGiveTheHostOutputs) {
   ASSERT_EQ(observationHash(*obs), ref.observation_hash) << "the rendered input differs from the host's";
   nets::TorchEvalConfig tc;
   tc.gating = ref.gating;
+  tc.window = ref.window;
   tc.clip_pushes = ref.clipped;
   nets::TorchEvaluator ev(gpn, ppn, tc);
   const Prediction got = predict(ev, obs, true, true, cfg);

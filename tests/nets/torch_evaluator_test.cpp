@@ -160,11 +160,12 @@ TEST(TorchEvaluator, ChunkedBatchesAndChannelsLastGiveTheSameResults) {
   for (size_t i = 0; i < ga[3].map.size(); ++i) ASSERT_NEAR(ga[3].map[i], gb[3].map[i], 1e-5) << i;
   // The profile counted every state and some time in each phase.
   const auto prof = b.graspProfile();
-  ASSERT_EQ(prof.size(), 6u);
-  EXPECT_EQ(prof.back().second, 5.0);
+  ASSERT_EQ(prof.size(), 7u);
+  EXPECT_EQ(prof[5].second, 5.0);  // states
+  EXPECT_EQ(prof[6].second, 0.0);  // windowed: none, these 64 x 64 frames are smaller than the window
   EXPECT_GT(prof[2].second, 0.0);  // forward
   b.resetProfile();
-  EXPECT_EQ(b.graspProfile().back().second, 0.0);
+  EXPECT_EQ(b.graspProfile()[5].second, 0.0);
 }
 
 // Without a map request only the target's region is rotated back; the best grasp must be the
