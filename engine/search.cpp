@@ -372,6 +372,7 @@ void TreeSearch::worker(int thread, uint64_t seed) {
   for (;;) {
     std::vector<Iteration> wave;
     Select last = Select::Ok;
+    Clock::time_point tl = Clock::now();
     {
       std::lock_guard<std::mutex> lock(mutex_);
       while (static_cast<int>(wave.size()) < cfg_.pending && !stop_ && started_ < cfg_.budget) {
@@ -387,11 +388,14 @@ void TreeSearch::worker(int thread, uint64_t seed) {
           break;
         }
       }
+      st.tree_s += since(tl);
     }
     if (wave.empty()) {
       // Everything selectable is pending on other threads.
       ++st.stalls;
+      const Clock::time_point t0 = Clock::now();
       std::this_thread::sleep_for(std::chrono::microseconds(50));
+      st.stall_s += since(t0);
       continue;
     }
 
@@ -429,6 +433,7 @@ void TreeSearch::worker(int thread, uint64_t seed) {
       if (!it.fresh || it.rejected) continue;
       if (!it.terminal && rules_->usesPriors() && !it.cands.empty()) awaitPriors(it);
       const std::vector<float>& priors = it.values;
+      tl = Clock::now();
       std::lock_guard<std::mutex> lock(mutex_);
       Node& n = tree_.node(it.leaf);
       n.state = it.state;
@@ -444,6 +449,7 @@ void TreeSearch::worker(int thread, uint64_t seed) {
         it.reward_depth = n.depth;
       }
       it.rolling = !it.terminal;
+      st.tree_s += since(tl);
     }
 
     // Rollouts, in lockstep over the wave's leaves so that their evaluations batch.
@@ -506,10 +512,13 @@ void TreeSearch::worker(int thread, uint64_t seed) {
       }
     }
 
+    tl = Clock::now();
     std::lock_guard<std::mutex> lock(mutex_);
     for (Iteration& it : wave) backup(it, st);
+    st.tree_s += since(tl);
   }
   std::lock_guard<std::mutex> lock(mutex_);
+  exits_.push_back(Clock::now());
   totals_.expansions += st.expansions;
   totals_.rejected += st.rejected;
   totals_.rollout_steps += st.rollout_steps;
@@ -521,6 +530,8 @@ void TreeSearch::worker(int thread, uint64_t seed) {
   totals_.sim_s += st.sim_s;
   totals_.render_s += st.render_s;
   totals_.wait_s += st.wait_s;
+  totals_.tree_s += st.tree_s;
+  totals_.stall_s += st.stall_s;
 }
 
 SearchResult TreeSearch::run(const sim::State& root, std::shared_ptr<const sim::Observation> obs,
@@ -531,6 +542,7 @@ SearchResult TreeSearch::run(const sim::State& root, std::shared_ptr<const sim::
   tree_.reset(root);
   graspable_parents_.clear();
   started_ = done_iterations_ = 0;
+  exits_.clear();
   stop_ = early_stop_ = false;
   seed_ = seed;
   totals_ = {};
@@ -558,6 +570,8 @@ SearchResult TreeSearch::run(const sim::State& root, std::shared_ptr<const sim::
     for (int t = 1; t < cfg_.threads; ++t) threads.emplace_back([this, t, seed] { worker(t, seed); });
     worker(0, seed);
     for (std::thread& t : threads) t.join();
+    const auto end = std::chrono::steady_clock::now();
+    for (const auto& e : exits_) totals_.done_s += std::chrono::duration<double>(end - e).count();
   }
   // The final choice.
   const Node& r = tree_.node(0);

@@ -6,6 +6,7 @@
 #pragma once
 
 #include <atomic>
+#include <chrono>
 #include <cstdint>
 #include <memory>
 #include <mutex>
@@ -81,8 +82,10 @@ struct SearchStats {
   bool early_stop = false;
   double seconds = 0;
   // Tree threads' seconds, summed over threads: physics (transition cache misses and hits),
-  // rendering leaves, and waiting on the evaluators' futures.
-  double sim_s = 0, render_s = 0, wait_s = 0;
+  // rendering leaves, waiting on the evaluators' futures, in the tree's lock (waiting for it
+  // and holding it), stalled (every selectable path pending on other threads), and done (a
+  // thread that found nothing left to start, until the search ends).
+  double sim_s = 0, render_s = 0, wait_s = 0, tree_s = 0, stall_s = 0, done_s = 0;
 };
 
 struct SearchResult {
@@ -126,6 +129,7 @@ class TreeSearch {
   bool stop_ = false;
   bool early_stop_ = false;
   std::vector<int> graspable_parents_;  // nodes with a graspable expanded child
+  std::vector<std::chrono::steady_clock::time_point> exits_;  // when each thread found nothing left
   uint64_t seed_ = 0;
   SearchStats totals_;
 };

@@ -70,7 +70,8 @@ int benchSearch(int argc, char** argv) {
         double plan_s = 0;
         long long decisions = 0, iterations = 0, simulated = 0, evals_n = 0;
         int actions = 0, successes = 0;
-        double search_s = 0, sim_s = 0, render_s = 0, wait_s = 0;  // thread-seconds of the searches
+        // Thread-seconds of the searches.
+        double search_s = 0, sim_s = 0, render_s = 0, wait_s = 0, tree_s = 0, stall_s = 0, done_s = 0;
         json per_case = json::array();
         for (const auto& scene : scenes)
           for (int trial = 0; trial < trials; ++trial) {
@@ -84,7 +85,8 @@ int benchSearch(int argc, char** argv) {
             successes += ep.success;
             for (const engine::StepRecord& r : ep.steps) {
               const engine::SearchStats& ss = r.plan.stats.search;
-              search_s += ss.seconds * t, sim_s += ss.sim_s, render_s += ss.render_s, wait_s += ss.wait_s;
+              search_s += ss.seconds * t, sim_s += ss.sim_s, render_s += ss.render_s, wait_s += ss.wait_s,
+              tree_s += ss.tree_s, stall_s += ss.stall_s, done_s += ss.done_s;
             }
             spdlog::debug("{} {} x{}: {} trial {}: {} actions, {}, {:.3f} s planning", method, budget, t,
                           scene->name, trial, ep.actions, ep.success ? "retrieved" : "not retrieved",
@@ -95,13 +97,15 @@ int benchSearch(int argc, char** argv) {
             per_case.push_back(c);
           }
         const double batch = evals.server() ? evals.server()->stats().meanBatch() : 1.0;
-        // Where the tree threads' time went (the rest: selection, sampling, backups, locks).
+        // Where the tree threads' time went (the rest: push sampling, the root's set-up, the
+        // threads' start).
         const json split = {{"thread_seconds", search_s}, {"sim_s", sim_s}, {"render_s", render_s},
-                            {"wait_s", wait_s}};
+                            {"wait_s", wait_s}, {"tree_s", tree_s}, {"stall_s", stall_s}, {"done_s", done_s}};
         if (search_s > 0)
-          spdlog::info("{} {} x{}: tree threads {:.1f} s: physics {:.0f}%, render {:.0f}%, waiting on evaluations {:.0f}%",
+          spdlog::info("{} {} x{}: tree threads {:.1f} s: physics {:.0f}%, render {:.0f}%, waiting on evaluations {:.0f}%, "
+                       "tree lock {:.0f}%, stalled {:.0f}%, done {:.0f}%",
                        method, budget, t, search_s, 100 * sim_s / search_s, 100 * render_s / search_s,
-                       100 * wait_s / search_s);
+                       100 * wait_s / search_s, 100 * tree_s / search_s, 100 * stall_s / search_s, 100 * done_s / search_s);
         json phases = json::object();
         for (nets::TorchEvaluator* te : evals.replicas())
           for (const auto& [name, sec] : te->graspProfile())

@@ -8,7 +8,8 @@
 # t16 / t1 with each grasp call's phases timed (synchronised); t16g / t1g / prof25g: with the
 # forward passes as CUDA graphs (nets.cuda_graphs); t16w0 / t1w0: t16 / t1 with the whole frame
 # and eager passes (nets.window=0, nets.cuda_graphs=false); t16ppn: MORE-50 with a PPN
-# checkpoint (tests/nets/data/host_ppn.pt), whose passes are captured too.
+# checkpoint (tests/nets/data/host_ppn.pt), whose passes are captured too; t16mw25 / t16mw0: t16
+# with the server waiting at most 0.25 ms / not at all for a fuller batch.
 # Needs offline/ (carry it). SET="--set k=v ..." goes to every search step.
 #   SHA=<commit> [LIMIT=cases] [TMO=seconds per step] OUT=dir scripts/host-gpn-bench.sh t1 t16 nets25 nets1
 set -uo pipefail
@@ -33,6 +34,7 @@ for spec in "${@}"; do
     t16w0) timeout ${TMO:-200} $B bench search "${G[@]}" "${W0[@]}" --method mcts,more --threads 16 --server on --pending 2 --out $OUT/gpn_t16w0.json -v 2>&1 | tee $OUT/gpn_t16w0.txt | grep -v " trial " ;;
     t1w0) timeout ${TMO:-200} $B bench search "${G[@]}" "${W0[@]}" --method mcts,more --threads 1 --server off --out $OUT/gpn_t1w0.json -v 2>&1 | grep -v " trial " | tee $OUT/gpn_t1w0.txt ;;
     t16ppn) timeout ${TMO:-200} $B bench search "${G[@]}" --ppn tests/nets/data/host_ppn.pt --method more --threads 16 --server on --pending 2 --out $OUT/gpn_t16ppn.json -v 2>&1 | tee $OUT/gpn_t16ppn.txt | grep -v " trial " ;;
+    t16mw25|t16mw0) mw=$([ $spec = t16mw25 ] && echo 0.25 || echo 0); timeout ${TMO:-200} $B bench search "${G[@]}" --set server.max_wait_ms=$mw --method mcts,more --threads 16 --server on --pending 2 --out $OUT/gpn_$spec.json -v 2>&1 | tee $OUT/gpn_$spec.txt | grep -v " trial " ;;
     t16g) timeout ${TMO:-200} $B bench search "${G[@]}" --set nets.cuda_graphs=true --method mcts,more --threads 16 --server on --pending 2 --out $OUT/gpn_t16g.json -v 2>&1 | tee $OUT/gpn_t16g.txt | grep -v " trial " ;;
     t1g) timeout ${TMO:-200} $B bench search "${G[@]}" --set nets.cuda_graphs=true --method mcts,more --threads 1 --server off --out $OUT/gpn_t1g.json -v 2>&1 | grep -v " trial " | tee $OUT/gpn_t1g.txt ;;
     prof25g) timeout 100 $B bench nets --device cuda --width 0.25 --batch 1,8,32 --precision fp16 --profile --set nets.cuda_graphs=true --out $OUT/prof25g.json 2>&1 | tail -8 ;;
