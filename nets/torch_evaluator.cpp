@@ -106,12 +106,13 @@ struct TorchEvaluator::Impl {
   decltype(at::cuda::graph_pool_handle()) pool{};              // one memory pool for all
   bool have_pool = false;
 #endif
-  // Captures network n's forward pass over `size` images as a CUDA graph (cfg.cuda_graphs).
-  void capture(Network& n, int64_t size, int64_t big) {
+  // Captures network n's forward pass over `size` frame x frame images as a CUDA graph
+  // (cfg.cuda_graphs).
+  void capture(Network& n, int64_t size, int64_t frame) {
 #ifdef MORE_TORCH_CUDA
-    if (graphs.count({&n, size, big})) return;
+    if (graphs.count({&n, size, frame})) return;
     Graph g;
-    g.in = torch::zeros({size, n.spec().channels, big, big}, torch::TensorOptions().device(device).dtype(dtype));
+    g.in = torch::zeros({size, n.spec().channels, frame, frame}, torch::TensorOptions().device(device).dtype(dtype));
     if (channels_last) g.in = g.in.contiguous(at::MemoryFormat::ChannelsLast);
     torch::cuda::synchronize();
     {
@@ -128,9 +129,9 @@ struct TorchEvaluator::Impl {
       g.graph->capture_end();
     }
     torch::cuda::synchronize();
-    graphs.emplace(std::make_tuple(&n, size, big), std::move(g));
+    graphs.emplace(std::make_tuple(&n, size, frame), std::move(g));
 #else
-    (void)n, (void)size, (void)big;
+    (void)n, (void)size, (void)frame;
     throw std::invalid_argument("nets.cuda_graphs: this build's LibTorch has no CUDA");
 #endif
   }
@@ -389,7 +390,7 @@ std::vector<GraspResult> TorchEvaluator::Impl::graspChunk(const std::vector<Gras
   auto toFrame = [&](const torch::Tensor& g) { return windowed ? g * (static_cast<double>(big) / w) + shift : g; };
   const torch::Tensor xr = rotate(x.repeat_interleave(k, 0), grid, false);
   mark(1);
-  torch::Tensor out = torch::sigmoid(m.forward(*m.gpn, xr));  // [B*16, 1, big, big]
+  torch::Tensor out = torch::sigmoid(m.forward(*m.gpn, xr));  // [B*16, 1, frame, frame]
   mark(2);
   if (m.cfg.gating) {
     // In the rotated frame the fingers close along the columns: a 13 x 40 window across them

@@ -69,7 +69,8 @@ class TorchEvaluator : public Evaluator {
   void warmup(int max_states);
 
   /// With cfg.profile: seconds spent per phase of grasp evaluation (upload, rotate, forward,
-  /// gating, reduce) since the last reset, and the states evaluated ("states").
+  /// gating, reduce) since the last reset, the states evaluated ("states"), and (with or
+  /// without cfg.profile) how many of them the GPN saw through cfg.window ("windowed").
   std::vector<std::pair<std::string, double>> graspProfile() const;
   void resetProfile();
 

@@ -54,7 +54,9 @@ TEST(GraspWindow, TheWindowAroundTheTargetGivesTheWholeFramesValues) {
   const int n = qs[1].obs->size;
   for (size_t j = 0; j < ra[1].map.size(); ++j) {
     ASSERT_NEAR(ra[1].map[j], rb[1].map[j], 0.03) << j;
-    if (qs[1].obs->mask[j % (n * n)] != 1) ASSERT_EQ(rb[1].map[j], 0.0f) << j;
+    if (qs[1].obs->mask[j % (n * n)] != 1) {
+      ASSERT_EQ(rb[1].map[j], 0.0f) << j;
+    }
   }
   std::printf("largest difference of the best value: %.4f\n", largest);
 }
