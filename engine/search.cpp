@@ -527,11 +527,7 @@ void TreeSearch::worker(int thread, uint64_t seed) {
   totals_.push_evals += st.push_evals;
   totals_.pushes_valued += st.pushes_valued;
   totals_.stalls += st.stalls;
-  totals_.sim_s += st.sim_s;
-  totals_.render_s += st.render_s;
-  totals_.wait_s += st.wait_s;
-  totals_.tree_s += st.tree_s;
-  totals_.stall_s += st.stall_s;
+  totals_.addTimes(st);  // done_s stays 0 in st: run() adds it after the join
 }
 
 SearchResult TreeSearch::run(const sim::State& root, std::shared_ptr<const sim::Observation> obs,

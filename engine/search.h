@@ -86,6 +86,11 @@ struct SearchStats {
   // and holding it), stalled (every selectable path pending on other threads), and done (a
   // thread that found nothing left to start, until the search ends).
   double sim_s = 0, render_s = 0, wait_s = 0, tree_s = 0, stall_s = 0, done_s = 0;
+  /// Adds o's thread-seconds (the six above) to these.
+  void addTimes(const SearchStats& o) {
+    sim_s += o.sim_s, render_s += o.render_s, wait_s += o.wait_s;
+    tree_s += o.tree_s, stall_s += o.stall_s, done_s += o.done_s;
+  }
 };
 
 struct SearchResult {

@@ -70,8 +70,8 @@ int benchSearch(int argc, char** argv) {
         double plan_s = 0;
         long long decisions = 0, iterations = 0, simulated = 0, evals_n = 0;
         int actions = 0, successes = 0;
-        // Thread-seconds of the searches.
-        double search_s = 0, sim_s = 0, render_s = 0, wait_s = 0, tree_s = 0, stall_s = 0, done_s = 0;
+        double search_s = 0;     // thread-seconds of the searches
+        engine::SearchStats tt;  // and where they went
         json per_case = json::array();
         for (const auto& scene : scenes)
           for (int trial = 0; trial < trials; ++trial) {
@@ -85,8 +85,8 @@ int benchSearch(int argc, char** argv) {
             successes += ep.success;
             for (const engine::StepRecord& r : ep.steps) {
               const engine::SearchStats& ss = r.plan.stats.search;
-              search_s += ss.seconds * t, sim_s += ss.sim_s, render_s += ss.render_s, wait_s += ss.wait_s,
-              tree_s += ss.tree_s, stall_s += ss.stall_s, done_s += ss.done_s;
+              search_s += ss.seconds * t;
+              tt.addTimes(ss);
             }
             spdlog::debug("{} {} x{}: {} trial {}: {} actions, {}, {:.3f} s planning", method, budget, t,
                           scene->name, trial, ep.actions, ep.success ? "retrieved" : "not retrieved",
@@ -99,13 +99,14 @@ int benchSearch(int argc, char** argv) {
         const double batch = evals.server() ? evals.server()->stats().meanBatch() : 1.0;
         // Where the tree threads' time went (the rest: push sampling, the root's set-up, the
         // threads' start).
-        const json split = {{"thread_seconds", search_s}, {"sim_s", sim_s}, {"render_s", render_s},
-                            {"wait_s", wait_s}, {"tree_s", tree_s}, {"stall_s", stall_s}, {"done_s", done_s}};
+        const json split = {{"thread_seconds", search_s}, {"sim_s", tt.sim_s}, {"render_s", tt.render_s},
+                            {"wait_s", tt.wait_s}, {"tree_s", tt.tree_s}, {"stall_s", tt.stall_s}, {"done_s", tt.done_s}};
         if (search_s > 0)
           spdlog::info("{} {} x{}: tree threads {:.1f} s: physics {:.0f}%, render {:.0f}%, waiting on evaluations {:.0f}%, "
                        "tree lock {:.0f}%, stalled {:.0f}%, done {:.0f}%",
-                       method, budget, t, search_s, 100 * sim_s / search_s, 100 * render_s / search_s,
-                       100 * wait_s / search_s, 100 * tree_s / search_s, 100 * stall_s / search_s, 100 * done_s / search_s);
+                       method, budget, t, search_s, 100 * tt.sim_s / search_s, 100 * tt.render_s / search_s,
+                       100 * tt.wait_s / search_s, 100 * tt.tree_s / search_s, 100 * tt.stall_s / search_s,
+                       100 * tt.done_s / search_s);
         json phases = json::object();
         for (nets::TorchEvaluator* te : evals.replicas())
           for (const auto& [name, sec] : te->graspProfile())

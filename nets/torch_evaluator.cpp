@@ -243,9 +243,9 @@ bool windowCorners(const std::vector<std::array<int64_t, 4>>& boxes, int64_t pad
                    int64_t w, int64_t reach_rows, std::vector<std::array<int64_t, 2>>& corners) {
   constexpr int64_t kAlign = 32;
   corners.clear();
+  const int64_t middle = (big - w) / 2 / kAlign * kAlign;  // for a state without a target
   for (const auto& bx : boxes)
     for (int64_t a = 0; a < kGraspAngles; ++a) {
-      const int64_t middle = (big - w) / 2 / kAlign * kAlign;
       std::array<int64_t, 2> corner{middle, middle};
       if (bx[0] <= bx[2]) {
         const double phi = rotationToColumns(2 * kPi * a / kGraspAngles);
@@ -371,18 +371,22 @@ std::vector<GraspResult> TorchEvaluator::Impl::graspChunk(const std::vector<Gras
   m.windowed_states += windowed ? b : 0;
   torch::Tensor grid, shift;  // shift: full frame -> window, normalised, [B*16, 1, 1, 2] (x, y)
   if (windowed) {
-    std::vector<float> move(b * k * 2), sh(b * k * 2);
+    // Per (state, angle): the grid's move into the window, then the shift out of it, (x, y)
+    // each, uploaded in one copy.
+    std::vector<float> offsets(b * k * 4);
     for (int64_t j = 0; j < b * k; ++j) {
       const double phi = rotationToColumns(2 * kPi * (j % k) / kGraspAngles);
       const double tx = 2.0 * corners[j][1] / big, ty = 2.0 * corners[j][0] / big;
-      move[2 * j] = static_cast<float>(std::cos(phi) * tx - std::sin(phi) * ty);
-      move[2 * j + 1] = static_cast<float>(std::sin(phi) * tx + std::cos(phi) * ty);
-      sh[2 * j] = static_cast<float>(static_cast<double>(big - 2 * corners[j][1]) / w - 1);
-      sh[2 * j + 1] = static_cast<float>(static_cast<double>(big - 2 * corners[j][0]) / w - 1);
+      float* o = &offsets[4 * j];
+      o[0] = static_cast<float>(std::cos(phi) * tx - std::sin(phi) * ty);
+      o[1] = static_cast<float>(std::sin(phi) * tx + std::cos(phi) * ty);
+      o[2] = static_cast<float>(static_cast<double>(big - 2 * corners[j][1]) / w - 1);
+      o[3] = static_cast<float>(static_cast<double>(big - 2 * corners[j][0]) / w - 1);
     }
-    const torch::Tensor mv = torch::from_blob(move.data(), {b * k, 1, 1, 2}, torch::kFloat32).clone().to(m.device);
-    shift = torch::from_blob(sh.data(), {b * k, 1, 1, 2}, torch::kFloat32).clone().to(m.device);
-    grid = m.angleGrids(big, false).narrow(1, 0, w).narrow(2, 0, w).repeat({b, 1, 1, 1}) + mv;
+    const torch::Tensor off = torch::from_blob(offsets.data(), {b * k, 1, 1, 4}, torch::kFloat32)
+                                  .to(m.device, torch::kFloat32, /*non_blocking=*/false, /*copy=*/true);
+    shift = off.narrow(3, 2, 2);
+    grid = m.angleGrids(big, false).narrow(1, 0, w).narrow(2, 0, w).repeat({b, 1, 1, 1}) + off.narrow(3, 0, 2);
   } else {
     grid = m.angleGrids(big, false).repeat({b, 1, 1, 1});
   }
@@ -512,22 +516,24 @@ void TorchEvaluator::warmup(int max_states) {
   Impl& m = *impl_;
   const int64_t big = 224 + 2 * m.cfg.pad;
   const torch::TensorOptions o = torch::TensorOptions().device(m.device).dtype(torch::kFloat32);
-  auto run = [&](Network* net, int64_t step, int64_t most) {
+  auto run = [&](Network* net, int64_t step, int64_t most, const std::vector<int64_t>& frames) {
     if (!net) return;
     std::vector<int64_t> done;
     for (int64_t images = step; images <= std::max(step, most); images += step) {
       const int64_t size = bucketSize(std::min<int64_t>(images, m.cfg.max_images), m.cfg.max_images);
       if (std::find(done.begin(), done.end(), size) != done.end()) continue;
       done.push_back(size);
-      for (const int64_t frame : {big, net == m.gpn.get() && m.cfg.window > 0 && m.cfg.window < big ? int64_t{m.cfg.window} : int64_t{0}}) {
-        if (frame == 0) continue;
+      for (const int64_t frame : frames) {
         m.forward(*net, torch::zeros({size, net->spec().channels, frame, frame}, o));
         if (m.cfg.cuda_graphs) m.capture(*net, size, frame);
       }
     }
   };
-  run(m.gpn.get(), kGraspAngles, static_cast<int64_t>(max_states) * kGraspAngles);
-  run(m.ppn.get(), 1, m.cfg.max_images);
+  // The GPN runs in the whole frame and, with cfg.window, in the window (graspChunk).
+  std::vector<int64_t> gpn_frames{big};
+  if (m.cfg.window > 0 && m.cfg.window < big) gpn_frames.push_back(m.cfg.window);
+  run(m.gpn.get(), kGraspAngles, static_cast<int64_t>(max_states) * kGraspAngles, gpn_frames);
+  run(m.ppn.get(), 1, m.cfg.max_images, {big});
   torch::cuda::synchronize();
 }
 
