@@ -155,6 +155,7 @@ struct TreeSearch::Iteration {
   int leaf = -1;
   bool fresh = false;         // the leaf is new: simulate its push
   bool rejected = false;
+  bool abandoned = false;     // dropped in flight by an early stop
   Node::Reject reason = Node::Reject::None;
   sim::State from;            // the parent's state (fresh leaves)
   sim::Push push;
@@ -263,36 +264,44 @@ void TreeSearch::backup(Iteration& it, SearchStats& st) {
   std::vector<int> parents;
   for (int e : it.path) parents.push_back(parent), parent = e;
   Node& leaf = tree_.node(it.leaf);
-  if (it.rejected) {
+  if (it.abandoned) {
+    // Only its virtual loss is taken back; a leaf never simulated is unexpanded again.
+    if (leaf.status == Node::Status::Expanding) leaf.status = Node::Status::Unexpanded;
+    ++st.abandoned;
+    --started_;
+  } else if (it.rejected) {
     // A rejected push frees its slot of the budget.
     leaf.status = Node::Status::Invalid;
     leaf.reject = it.reason;
     ++st.rejected;
     --started_;
   }
+  const bool counts = !it.rejected && !it.abandoned;
   for (size_t k = it.path.size(); k-- > 0;) {
     Node& e = tree_.node(it.path[k]);
     Node& p = tree_.node(parents[k]);
     e.in_flight--;
     p.node_in_flight--;
-    if (it.rejected) continue;
+    if (!counts) continue;
     const double r = it.reward * std::pow(cfg_.discount, it.reward_depth - e.depth);
     Tree::addResult(e, static_cast<float>(r), rules_->keep());
     e.visits++;
     p.node_visits++;
   }
-  if (!it.rejected) {
+  if (counts) {
     // N(s) of the leaf itself (it is the s of its own children).
     leaf.node_visits++;
     ++done_iterations_;
   }
   if (done_iterations_ >= cfg_.budget) stop_ = true;
+  checkEarlyStop();
+}
+
+void TreeSearch::checkEarlyStop() {
   // Early stop: a graspable node was expanded and every node of its level below the same
-  // parent is expanded (checked again on later backups, as siblings finish).
-  if (it.fresh && !it.rejected && leaf.graspable &&
-      std::find(graspable_parents_.begin(), graspable_parents_.end(), leaf.parent) ==
-          graspable_parents_.end())
-    graspable_parents_.push_back(leaf.parent);
+  // parent is expanded or rejected (checked as each leaf is expanded and on every backup, as
+  // siblings finish).
+  if (early_stop_) return;
   if (cfg_.early_stop && (!cfg_.collection || done_iterations_ >= cfg_.min_rollouts)) {
     for (int pi : graspable_parents_) {
       const Node& p = tree_.node(pi);
@@ -303,6 +312,7 @@ void TreeSearch::backup(Iteration& it, SearchStats& st) {
       }
       if (full) {
         stop_ = early_stop_ = true;
+        abandon_.store(true, std::memory_order_relaxed);
         break;
       }
     }
@@ -402,6 +412,10 @@ void TreeSearch::worker(int thread, uint64_t seed) {
     // Expansion: simulate each new leaf's push, render, ask for its grasp value.
     for (Iteration& it : wave) {
       if (!it.fresh) continue;
+      if (abandon_.load(std::memory_order_relaxed)) {
+        it.abandoned = true;
+        continue;
+      }
       auto t = transition(it.from, it.push);
       if (rejected(*t)) {
         it.rejected = true;
@@ -415,7 +429,7 @@ void TreeSearch::worker(int thread, uint64_t seed) {
       ++st.expansions;
     }
     for (Iteration& it : wave) {
-      if (!it.fresh || it.rejected) continue;
+      if (!it.fresh || it.rejected || it.abandoned) continue;
       it.leaf_grasp = awaitGrasp(it);
       it.value = it.leaf_grasp.value;
       const bool graspable = it.value > thr;
@@ -430,7 +444,7 @@ void TreeSearch::worker(int thread, uint64_t seed) {
       }
     }
     for (Iteration& it : wave) {
-      if (!it.fresh || it.rejected) continue;
+      if (!it.fresh || it.rejected || it.abandoned) continue;
       if (!it.terminal && rules_->usesPriors() && !it.cands.empty()) awaitPriors(it);
       const std::vector<float>& priors = it.values;
       tl = Clock::now();
@@ -449,6 +463,11 @@ void TreeSearch::worker(int thread, uint64_t seed) {
         it.reward_depth = n.depth;
       }
       it.rolling = !it.terminal;
+      const Node& done = tree_.node(it.leaf);  // (addChildren may have moved n)
+      if (done.graspable && std::find(graspable_parents_.begin(), graspable_parents_.end(), done.parent) ==
+                                graspable_parents_.end())
+        graspable_parents_.push_back(done.parent);
+      checkEarlyStop();
       st.tree_s += since(tl);
     }
 
@@ -457,6 +476,11 @@ void TreeSearch::worker(int thread, uint64_t seed) {
       bool any = false;
       for (Iteration& it : wave) {
         if (!it.rolling) continue;
+        if (abandon_.load(std::memory_order_relaxed)) {
+          it.rolling = false;
+          it.abandoned = true;
+          continue;
+        }
         if (it.cands.empty()) it.cands = candidatesOf(it);
         // The leaf's own candidates were valued for its children's priors already.
         if (rules_->greedyRollout() && !it.cands.empty() && it.values.size() != it.cands.size()) {
@@ -527,6 +551,7 @@ void TreeSearch::worker(int thread, uint64_t seed) {
   totals_.push_evals += st.push_evals;
   totals_.pushes_valued += st.pushes_valued;
   totals_.stalls += st.stalls;
+  totals_.abandoned += st.abandoned;
   totals_.addTimes(st);  // done_s stays 0 in st: run() adds it after the join
 }
 
@@ -540,6 +565,7 @@ SearchResult TreeSearch::run(const sim::State& root, std::shared_ptr<const sim::
   started_ = done_iterations_ = 0;
   exits_.clear();
   stop_ = early_stop_ = false;
+  abandon_.store(false);
   seed_ = seed;
   totals_ = {};
   SearchResult res;

@@ -77,6 +77,7 @@ struct SearchStats {
   int push_evals = 0;        ///< states sent to the PPN
   long long pushes_valued = 0;
   int stalls = 0;            ///< selections that found every path pending
+  int abandoned = 0;         ///< iterations in flight dropped when the search stopped early
   int nodes = 0;
   int max_depth = 0;
   bool early_stop = false;
@@ -122,6 +123,7 @@ class TreeSearch {
   Select select(Iteration& it);
   void worker(int thread, uint64_t seed);
   void backup(Iteration& it, SearchStats& local);
+  void checkEarlyStop();  // under mutex_
 
   SearchConfig cfg_;
   SearchContext ctx_;
@@ -133,6 +135,9 @@ class TreeSearch {
   int done_iterations_ = 0;   // iterations backed up
   bool stop_ = false;
   bool early_stop_ = false;
+  // Set with early_stop_: the iterations still in flight are dropped (their rollouts are not
+  // finished, their fresh leaves not simulated), as one thread would never have started them.
+  std::atomic<bool> abandon_{false};
   std::vector<int> graspable_parents_;  // nodes with a graspable expanded child
   std::vector<std::chrono::steady_clock::time_point> exits_;  // when each thread found nothing left
   uint64_t seed_ = 0;
