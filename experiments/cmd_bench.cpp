@@ -69,7 +69,7 @@ int benchSearch(int argc, char** argv) {
         Solver solver(cfg, evals);
         double plan_s = 0;
         long long decisions = 0, iterations = 0, simulated = 0, evals_n = 0;
-        int actions = 0, successes = 0;
+        int actions = 0, successes = 0, early_stops = 0, abandoned = 0;
         double search_s = 0;     // thread-seconds of the searches
         engine::SearchStats tt;  // and where they went
         json per_case = json::array();
@@ -87,6 +87,8 @@ int benchSearch(int argc, char** argv) {
               const engine::SearchStats& ss = r.plan.stats.search;
               search_s += ss.seconds * t;
               tt.addTimes(ss);
+              early_stops += ss.early_stop;
+              abandoned += ss.abandoned;
             }
             spdlog::debug("{} {} x{}: {} trial {}: {} actions, {}, {:.3f} s planning", method, budget, t,
                           scene->name, trial, ep.actions, ep.success ? "retrieved" : "not retrieved",
@@ -118,6 +120,8 @@ int benchSearch(int argc, char** argv) {
           spdlog::info("{} {} x{}: grasp call ms per state:{}; windowed {:.0f}% of states", method, budget, t, line,
                        100 * phases.value("windowed", 0.0) / phases["states"].get<double>());
         }
+        spdlog::info("{} {} x{}: {} of {} searches stopped early, {} iterations in flight dropped", method,
+                     budget, t, early_stops, decisions, abandoned);
         if (evals.server()) {
           const nets::ServerStats ss = evals.server()->stats();
           spdlog::debug("server: {} batches, mean {:.2f}, largest {}, forward {:.2f} s, queue wait {:.2f} s",
@@ -145,6 +149,8 @@ int benchSearch(int argc, char** argv) {
                     {"actions_per_case", apc},
                     {"completion", successes / episodes},
                     {"thread_time", split},
+                    {"early_stops", early_stops},
+                    {"abandoned_iterations", abandoned},
                     {"per_case", per_case}};
         if (cfg.nets.profile) row["gpn_phases_s"] = phases;
         if (evals.server()) {
