@@ -17,6 +17,24 @@ torch::nn::Conv2d conv(int64_t in, int64_t out, int64_t k, int64_t stride, bool 
 }
 }  // namespace
 
+void Folded::make(const torch::nn::Conv2dImpl& c, const torch::nn::BatchNorm2dImpl& bn, bool channels_last) {
+  torch::NoGradGuard no_grad;
+  const torch::Dtype dt = c.weight.scalar_type();
+  // In fp32 whatever the weights' precision, then back to it.
+  const torch::Tensor g = bn.weight.to(torch::kFloat32) /
+                          torch::sqrt(bn.running_var.to(torch::kFloat32) + bn.options.eps());
+  torch::Tensor cb = c.bias.defined() ? c.bias.to(torch::kFloat32) : torch::zeros_like(g);
+  w = (c.weight.to(torch::kFloat32) * g.view({-1, 1, 1, 1})).to(dt);
+  if (channels_last) w = w.contiguous(at::MemoryFormat::ChannelsLast);
+  b = ((cb - bn.running_mean.to(torch::kFloat32)) * g + bn.bias.to(torch::kFloat32)).to(dt);
+}
+
+torch::Tensor Folded::apply(torch::nn::Conv2dImpl& c, torch::nn::BatchNorm2dImpl& bn, const torch::Tensor& x,
+                            bool training) const {
+  if (training || !w.defined()) return bn.forward(c.forward(x));
+  return F::conv2d(x, w, F::Conv2dFuncOptions().bias(b).stride(c.options.stride()).padding(c.options.padding()));
+}
+
 BasicBlockImpl::BasicBlockImpl(int64_t in, int64_t out, int64_t stride) {
   conv1 = register_module("conv1", conv(in, out, 3, stride));
   bn1 = register_module("bn1", torch::nn::BatchNorm2d(out));
@@ -29,9 +47,20 @@ BasicBlockImpl::BasicBlockImpl(int64_t in, int64_t out, int64_t stride) {
 }
 
 torch::Tensor BasicBlockImpl::forward(const torch::Tensor& x) {
-  torch::Tensor y = torch::relu(bn1(conv1(x)));
-  y = bn2(conv2(y));
-  return torch::relu(y + (downsample ? downsample->forward(x) : x));
+  const bool t = is_training();
+  torch::Tensor y = torch::relu(f1.apply(*conv1, *bn1, x, t));
+  y = f2.apply(*conv2, *bn2, y, t);
+  torch::Tensor s = x;
+  if (downsample)
+    s = fd.apply(*downsample[0]->as<torch::nn::Conv2dImpl>(), *downsample[1]->as<torch::nn::BatchNorm2dImpl>(), x, t);
+  return torch::relu(y + s);
+}
+
+void BasicBlockImpl::fuse(bool channels_last) {
+  f1.make(*conv1, *bn1, channels_last);
+  f2.make(*conv2, *bn2, channels_last);
+  if (downsample)
+    fd.make(*downsample[0]->as<torch::nn::Conv2dImpl>(), *downsample[1]->as<torch::nn::BatchNorm2dImpl>(), channels_last);
 }
 
 ResNetFpnImpl::ResNetFpnImpl(int depth, double width, int64_t in_channels, int64_t fpn_channels) {
@@ -72,8 +101,14 @@ int64_t ResNetFpnImpl::bodyParameters() const {
   return n;
 }
 
+void ResNetFpnImpl::fuse(bool channels_last) {
+  f1.make(*conv1, *bn1, channels_last);
+  for (torch::nn::Sequential* layer : {&layer1, &layer2, &layer3, &layer4})
+    for (const auto& block : (*layer)->children()) block->as<BasicBlockImpl>()->fuse(channels_last);
+}
+
 torch::Tensor ResNetFpnImpl::forward(const torch::Tensor& x) {
-  torch::Tensor c = torch::relu(bn1(conv1(x)));
+  torch::Tensor c = torch::relu(f1.apply(*conv1, *bn1, x, is_training()));
   c = F::max_pool2d(c, F::MaxPool2dFuncOptions(3).stride(2).padding(1));
   const torch::Tensor c2 = layer1->forward(c);
   const torch::Tensor c3 = layer2->forward(c2);
@@ -109,12 +144,23 @@ torch::Tensor HeadImpl::forward(const torch::Tensor& p2) {
                                  .mode(torch::kBilinear)
                                  .align_corners(false));
   };
-  torch::Tensor y = torch::relu(b1(c1(p2)));
-  y = torch::relu(b2(c2(y)));
-  y = up2(y);
-  y = torch::relu(b3(c3(y)));
-  y = up2(y);
-  return c4(y);
+  // c3 with its batch norm, and c4, are per-pixel affine maps, and bilinear upsampling (its
+  // weights sum to one) commutes with them: each runs before its upsampling, at a quarter of the
+  // pixels, with the same result: relu(b3(c3(up(y)))) = relu(up(b3(c3(y)))), c4(up(z)) = up(c4(z)).
+  // (In training b3 normalises by the batch's statistics at the upsampled size: the order of
+  // the paper.)
+  const bool t = is_training();
+  torch::Tensor y = torch::relu(f1.apply(*c1, *b1, p2, t));
+  y = torch::relu(f2.apply(*c2, *b2, y, t));
+  if (t) return c4(up2(torch::relu(b3(c3(up2(y))))));
+  y = torch::relu(up2(f3.apply(*c3, *b3, y, t)));
+  return up2(c4(y));
+}
+
+void HeadImpl::fuse(bool channels_last) {
+  f1.make(*c1, *b1, channels_last);
+  f2.make(*c2, *b2, channels_last);
+  f3.make(*c3, *b3, channels_last);
 }
 
 NetImpl::NetImpl(int depth, double width, int64_t in_channels) {
@@ -124,5 +170,10 @@ NetImpl::NetImpl(int depth, double width, int64_t in_channels) {
 }
 
 torch::Tensor NetImpl::forward(const torch::Tensor& x) { return head(backbone(x)); }
+
+void NetImpl::fuse(bool channels_last) {
+  backbone->fuse(channels_last);
+  head->fuse(channels_last);
+}
 
 }  // namespace nets::detail

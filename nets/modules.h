@@ -9,6 +9,18 @@
 
 namespace nets::detail {
 
+/// A convolution with the batch norm after it folded in, for inference: bn(conv(x)) is
+/// conv(x, w, b) with w = conv.w * g, b = bn.beta - bn.mean * g, g = bn.gamma / sqrt(var + eps).
+/// Made by fuse() from the module's own parameters (which stay as they are, so checkpoints and
+/// training see none of it); used only while the module is in eval mode.
+struct Folded {
+  torch::Tensor w, b;
+  void make(const torch::nn::Conv2dImpl& c, const torch::nn::BatchNorm2dImpl& bn, bool channels_last);
+  /// bn(c(x)): folded in eval mode once made, else the two modules.
+  torch::Tensor apply(torch::nn::Conv2dImpl& c, torch::nn::BatchNorm2dImpl& bn, const torch::Tensor& x,
+                      bool training) const;
+};
+
 /// torchvision's BasicBlock: two 3x3 convolutions with batch norm, and a 1x1 projection on
 /// the shortcut when the shape changes.
 struct BasicBlockImpl : torch::nn::Module {
@@ -17,6 +29,8 @@ struct BasicBlockImpl : torch::nn::Module {
   torch::nn::Conv2d conv1{nullptr}, conv2{nullptr};
   torch::nn::BatchNorm2d bn1{nullptr}, bn2{nullptr};
   torch::nn::Sequential downsample{nullptr};
+  Folded f1, f2, fd;
+  void fuse(bool channels_last);
 };
 TORCH_MODULE(BasicBlock);
 
@@ -32,6 +46,8 @@ struct ResNetFpnImpl : torch::nn::Module {
   torch::nn::BatchNorm2d bn1{nullptr};
   torch::nn::Sequential layer1{nullptr}, layer2{nullptr}, layer3{nullptr}, layer4{nullptr};
   std::vector<torch::nn::Conv2d> lateral, smooth;
+  Folded f1;
+  void fuse(bool channels_last);
 };
 TORCH_MODULE(ResNetFpn);
 
@@ -42,6 +58,8 @@ struct HeadImpl : torch::nn::Module {
   torch::Tensor forward(const torch::Tensor& p2);
   torch::nn::Conv2d c1{nullptr}, c2{nullptr}, c3{nullptr}, c4{nullptr};
   torch::nn::BatchNorm2d b1{nullptr}, b2{nullptr}, b3{nullptr};
+  Folded f1, f2, f3;
+  void fuse(bool channels_last);
 };
 TORCH_MODULE(Head);
 
@@ -49,6 +67,9 @@ TORCH_MODULE(Head);
 struct NetImpl : torch::nn::Module {
   NetImpl(int depth, double width, int64_t in_channels);
   torch::Tensor forward(const torch::Tensor& x);
+  /// Folds every batch norm into its convolution for eval-mode passes (call after moving the
+  /// module to its device and dtype; again after any change of the weights).
+  void fuse(bool channels_last);
   ResNetFpn backbone{nullptr};
   Head head{nullptr};
 };

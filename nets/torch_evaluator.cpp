@@ -56,6 +56,7 @@ struct TorchEvaluator::Impl {
     if (channels_last)
       for (torch::Tensor& p : n.impl().net->parameters())
         if (p.dim() == 4) p.set_data(p.contiguous(at::MemoryFormat::ChannelsLast));
+    n.impl().net->fuse(channels_last);  // the batch norms folded into the convolutions
     mean = torch::tensor(n.normalisation().mean).view({1, -1, 1, 1}).to(device);
     stdev = torch::tensor(n.normalisation().stdev).view({1, -1, 1, 1}).to(device);
   }
