@@ -326,17 +326,19 @@ void TreeSearch::worker(int thread, uint64_t seed) {
   const int max_depth = rules_->maxDepth();
   const double thr = cfg_.grasp_threshold;
 
-  auto submitGrasp = [&](Iteration& it) {
-    it.grasp = GraspTicket{};
-    it.grasp.key = it.state.hash();
-    if (ctx_.grasps->find(it.grasp.key, it.grasp.result)) {
-      it.grasp.ready = true;
+  auto submit = [&](const sim::State& s, const std::shared_ptr<const sim::Observation>& obs) {
+    GraspTicket g;
+    g.key = s.hash();
+    if (ctx_.grasps->find(g.key, g.result)) {
+      g.ready = true;
       ++st.grasp_cache_hits;
-      return;
+      return g;
     }
-    it.grasp.future = ctx_.gpn->submitGrasp({it.obs, false});
+    g.future = ctx_.gpn->submitGrasp({obs, false});
     ++st.grasp_evals;
+    return g;
   };
+  auto submitGrasp = [&](Iteration& it) { it.grasp = submit(it.state, it.obs); };
   using Clock = std::chrono::steady_clock;
   auto since = [](Clock::time_point t0) { return std::chrono::duration<double>(Clock::now() - t0).count(); };
   auto transition = [&](const sim::State& from, const sim::Push& push) {
@@ -356,23 +358,42 @@ void TreeSearch::worker(int thread, uint64_t seed) {
     it.values = it.priors.get();
     st.wait_s += since(t0);
   };
-  auto awaitGrasp = [&](Iteration& it) -> const nets::GraspResult& {
-    if (!it.grasp.ready) {
+  auto await = [&](GraspTicket& g) -> const nets::GraspResult& {
+    if (!g.ready) {
       const Clock::time_point t0 = Clock::now();
-      it.grasp.result = it.grasp.future.get();
+      g.result = g.future.get();
       st.wait_s += since(t0);
-      it.grasp.ready = true;
-      ctx_.grasps->insert(it.grasp.key, it.grasp.result);
+      g.ready = true;
+      ctx_.grasps->insert(g.key, g.result);
     }
-    return it.grasp.result;
+    return g.result;
   };
+  auto awaitGrasp = [&](Iteration& it) -> const nets::GraspResult& { return await(it.grasp); };
   auto rejected = [](const Transition& t) {
     return t.report.start_blocked || t.report.moved.empty() || !t.report.left_workspace.empty();
   };
-  auto candidatesOf = [&](const Iteration& it) {
-    return samplePushes(*it.obs, ctx_.renderer->workspace(), seed_ ^ it.state.hash(),
-                        cfg_.sampler);
+  auto candidates = [&](const sim::Observation& obs, const sim::State& s) {
+    return samplePushes(obs, ctx_.renderer->workspace(), seed_ ^ s.hash(), cfg_.sampler);
   };
+  auto candidatesOf = [&](const Iteration& it) { return candidates(*it.obs, it.state); };
+  // A uniformly random order of n candidates.
+  auto shuffled = [&](size_t n) {
+    std::vector<int> order(n);
+    std::iota(order.begin(), order.end(), 0);
+    for (size_t i = order.size(); i > 1; --i) std::swap(order[i - 1], order[rng() % i]);
+    return order;
+  };
+  // The first of `order` (at most rollout_tries of them) that leads on from s, or null.
+  auto firstValid = [&](const sim::State& s, const std::vector<PushCandidate>& cands, const std::vector<int>& order) {
+    std::shared_ptr<const Transition> next;
+    for (int k = 0; k < std::min<int>(cfg_.rollout_tries, order.size()); ++k) {
+      auto t = transition(s, cands[order[k]].push);
+      if (!rejected(*t)) return t;
+    }
+    return next;
+  };
+  const bool ahead = !rules_->greedyRollout() &&
+                     (cfg_.rollout_ahead == 2 || (cfg_.rollout_ahead == 1 && cfg_.threads > 1));
   auto pushPoints = [](const std::vector<PushCandidate>& cands) {
     std::vector<nets::PushPoint> pts;
     for (const PushCandidate& c : cands) pts.push_back({c.start.row, c.start.col, c.angle});
@@ -471,6 +492,52 @@ void TreeSearch::worker(int thread, uint64_t seed) {
       st.tree_s += since(tl);
     }
 
+    if (ahead) {
+      // Random rollouts, each simulated to its end first (its grasp values on their way), then
+      // read up to its first graspable state.
+      struct Step {
+        int depth;
+        GraspTicket grasp;
+      };
+      std::vector<std::vector<Step>> chains(wave.size());
+      for (size_t w = 0; w < wave.size(); ++w) {
+        Iteration& it = wave[w];
+        if (!it.rolling) continue;
+        sim::State s = it.state;
+        std::shared_ptr<const sim::Observation> obs = it.obs;
+        std::vector<PushCandidate> cands = std::move(it.cands);
+        for (int depth = it.depth; depth < max_depth; ++depth) {
+          if (abandon_.load(std::memory_order_relaxed)) {
+            it.abandoned = true;
+            break;
+          }
+          if (cands.empty()) cands = candidates(*obs, s);
+          const std::shared_ptr<const Transition> next = firstValid(s, cands, shuffled(cands.size()));
+          cands.clear();
+          if (!next) break;  // no push leads on: the rollout ends at s
+          ++st.rollout_steps;
+          s = next->next;
+          obs = renderOf(s);
+          chains[w].push_back({depth + 1, submit(s, obs)});
+        }
+      }
+      for (size_t w = 0; w < wave.size(); ++w) {
+        Iteration& it = wave[w];
+        if (!it.rolling) continue;
+        it.rolling = false;
+        if (it.abandoned) continue;
+        double value = it.value;
+        int depth = it.depth;
+        for (Step& step : chains[w]) {
+          value = await(step.grasp).value;
+          depth = step.depth;
+          if (value > thr) break;
+        }
+        it.reward = terminalReward(value, thr, cfg_.reward_delta);
+        it.reward_depth = depth;
+      }
+    }
+
     // Rollouts, in lockstep over the wave's leaves so that their evaluations batch.
     for (;;) {
       bool any = false;
@@ -491,23 +558,17 @@ void TreeSearch::worker(int thread, uint64_t seed) {
       }
       for (Iteration& it : wave) {
         if (!it.rolling) continue;
-        std::vector<int> order(it.cands.size());
-        std::iota(order.begin(), order.end(), 0);
+        std::vector<int> order;
         if (rules_->greedyRollout() && !it.cands.empty()) {
           if (it.values.size() != it.cands.size()) awaitPriors(it);
           const std::vector<float>& v = it.values;
+          order.resize(it.cands.size());
+          std::iota(order.begin(), order.end(), 0);
           std::stable_sort(order.begin(), order.end(), [&](int a, int b) { return v[a] > v[b]; });
         } else {
-          for (size_t i = order.size(); i > 1; --i) std::swap(order[i - 1], order[rng() % i]);
+          order = shuffled(it.cands.size());
         }
-        std::shared_ptr<const Transition> next;
-        for (int k = 0; k < std::min<int>(cfg_.rollout_tries, order.size()); ++k) {
-          auto t = transition(it.state, it.cands[order[k]].push);
-          if (!rejected(*t)) {
-            next = t;
-            break;
-          }
-        }
+        const std::shared_ptr<const Transition> next = firstValid(it.state, it.cands, order);
         it.cands.clear();
         it.values.clear();
         if (!next) {

@@ -48,6 +48,13 @@ struct SearchConfig {
 
   int action_cap = 16;              ///< actions per episode, [1, 1000]
   int rollout_tries = 8;            ///< candidates tried per rollout step before it ends, [1, 1000]
+  /// Random rollouts (plain MCTS) simulate their whole chain of pushes before waiting on any of
+  /// its grasp values (the next push does not depend on them): one wait per rollout instead of
+  /// one per step. The reward is the same (the chain is cut at its first graspable state); the
+  /// pushes beyond that state are simulated for nothing, so it pays only where evaluations
+  /// take a while to come back (several threads through the batching server).
+  /// 0 never, 1 with more than one tree thread, 2 always.
+  int rollout_ahead = 1;
 
   PushSamplerConfig sampler;        ///< push candidates
 };

@@ -98,6 +98,24 @@ TEST(Search, BlockedTargetIsFreedByTheFirstPush) {
   }
 }
 
+// Random rollouts simulated whole before their grasp values are read (two threads through the
+// server) still free the blocked target, and leave no virtual loss behind.
+TEST(Search, RolloutsSimulatedAheadFreeTheBlockedTarget) {
+  SearchConfig c = config("mcts", 50, 2);
+  c.rollout_ahead = 1;
+  c.pending = 2;
+  Rig rig(c, true);
+  TreeSearch search(c, rig.ctx);
+  robot::SimExecutor exec(blockedCase(), sim::SimConfig{});
+  const SearchResult r = searchBlocked(search, rig, 3);
+  ASSERT_TRUE(r.found);
+  EXPECT_EQ(search.outstandingVirtualLoss(), 0);
+  EXPECT_GT(r.stats.rollout_steps, 0);
+  EXPECT_LE(r.stats.iterations, c.budget);
+  ASSERT_TRUE(exec.execute({robot::Action::Kind::Push, r.push.push, {}}).executed);
+  EXPECT_GT(rig.oracle.evaluate(exec.observe().image, false).value, 0.8) << "the chosen push did not free the target";
+}
+
 TEST(Search, VirtualLossReturnsToZero) {
   for (const char* vl : {"visits", "weighted"})
     for (const char* m : {"mcts", "more"}) {
