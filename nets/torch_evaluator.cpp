@@ -12,6 +12,7 @@
 #include <chrono>
 #include <cmath>
 #include <cstring>
+#include <functional>
 #include <map>
 #include <stdexcept>
 #include <tuple>
@@ -62,6 +63,17 @@ struct TorchEvaluator::Impl {
   }
   torch::Tensor pushOutputs(const std::vector<PushQuery>& batch, std::vector<double>& phis, int64_t& n);
   std::vector<GraspResult> graspChunk(const std::vector<GraspQuery>& batch);
+  std::pair<torch::Tensor, torch::Tensor> gatedMaps(const torch::Tensor& rgb_u8, const torch::Tensor& height,
+                                                    const torch::Tensor& mask_u8, const torch::Tensor& off,
+                                                    int64_t frame, bool direct, const std::function<void(int)>& mark);
+  /// States per grasp pass: each is 16 images.
+  int64_t chunkStates() const { return std::max<int64_t>(1, cfg.max_images / kGraspAngles); }
+  // One forward pass of n as it is, in the evaluator's precision and layout; float32 out.
+  torch::Tensor netForward(Network& n, const torch::Tensor& x) {
+    torch::Tensor in = x.to(dtype);
+    if (channels_last) in = in.contiguous(at::MemoryFormat::ChannelsLast);
+    return n.impl().net->forward(in).to(torch::kFloat32);
+  }
   std::array<double, 5> phase_s{};  // profile: seconds per grasp phase (graspProfile's names)
   int64_t profiled_states = 0;      // grasp states since the last resetProfile
   int64_t windowed_states = 0;      // of those, the ones seen through cfg.window
@@ -80,8 +92,6 @@ struct TorchEvaluator::Impl {
         shape[0] = size - real;
         part = torch::cat({part, torch::zeros(shape, part.options())}, 0);
       }
-      part = part.to(dtype);
-      if (channels_last) part = part.contiguous(at::MemoryFormat::ChannelsLast);
       torch::Tensor y;
 #ifdef MORE_TORCH_CUDA
       // A captured pass of this size: one replay instead of a launch per layer. Its output
@@ -90,11 +100,11 @@ struct TorchEvaluator::Impl {
       if (g != graphs.end()) {
         g->second.in.copy_(part);
         g->second.graph->replay();
-        y = g->second.out;
+        y = g->second.out.to(torch::kFloat32);
       }
 #endif
-      if (!y.defined()) y = n.impl().net->forward(part);
-      outs.push_back(y.slice(0, 0, real).to(torch::kFloat32));
+      if (!y.defined()) y = netForward(n, part);
+      outs.push_back(y.slice(0, 0, real));
     }
     return torch::cat(outs, 0);
   }
@@ -107,6 +117,47 @@ struct TorchEvaluator::Impl {
   decltype(at::cuda::graph_pool_handle()) pool{};              // one memory pool for all
   bool have_pool = false;
 #endif
+#ifdef MORE_TORCH_CUDA
+  // A captured grasp pass (gatedMaps) for `states` states in one frame size: its static inputs
+  // and outputs.
+  struct GraspGraph {
+    std::unique_ptr<at::cuda::CUDAGraph> graph;
+    torch::Tensor rgb, height, mask, off, out, ids;
+  };
+  std::map<std::pair<int64_t, int64_t>, GraspGraph> grasp_graphs;  // by states, frame
+#endif
+  // Captures the whole device part of a grasp call (gatedMaps) for `states` states and the
+  // frame size as a CUDA graph (cfg.cuda_graphs).
+  void captureGrasps(int64_t states, int64_t frame) {
+#ifdef MORE_TORCH_CUDA
+    if (grasp_graphs.count({states, frame})) return;
+    const int64_t n = 224, big = n + 2 * cfg.pad;
+    GraspGraph g;
+    const torch::TensorOptions o = torch::TensorOptions().device(device);
+    g.rgb = torch::zeros({states, n, n, 3}, o.dtype(torch::kUInt8));
+    g.height = torch::zeros({states, 1, n, n}, o.dtype(torch::kFloat32));
+    g.mask = torch::zeros({states, 1, n, n}, o.dtype(torch::kUInt8));
+    if (frame < big) g.off = torch::zeros({states * kGraspAngles, 1, 1, 4}, o.dtype(torch::kFloat32));
+    angleGrids(big, false), angleGrids(big, true);  // made (and kept) outside the graph's pool
+    const std::function<void(int)> none = [](int) {};
+    torch::cuda::synchronize();
+    {
+      c10::cuda::CUDAStreamGuard on(c10::cuda::getStreamFromPool());
+      for (int i = 0; i < 2; ++i) gatedMaps(g.rgb, g.height, g.mask, g.off, frame, true, none);
+      c10::cuda::getCurrentCUDAStream().synchronize();
+      if (!have_pool) pool = at::cuda::graph_pool_handle(), have_pool = true;
+      g.graph = std::make_unique<at::cuda::CUDAGraph>();
+      g.graph->capture_begin(pool);
+      std::tie(g.out, g.ids) = gatedMaps(g.rgb, g.height, g.mask, g.off, frame, true, none);
+      g.graph->capture_end();
+    }
+    torch::cuda::synchronize();
+    grasp_graphs.emplace(std::make_pair(states, frame), std::move(g));
+#else
+    (void)states, (void)frame;
+    throw std::invalid_argument("nets.cuda_graphs: this build's LibTorch has no CUDA");
+#endif
+  }
   // Captures network n's forward pass over `size` frame x frame images as a CUDA graph
   // (cfg.cuda_graphs).
   void capture(Network& n, int64_t size, int64_t frame) {
@@ -307,6 +358,75 @@ std::vector<GraspResult> TorchEvaluator::evaluateGrasps(const std::vector<GraspQ
   return res;
 }
 
+// The device part of a grasp call, from the uploaded images to the gated maps in the network's
+// frames: normalisation, padding, the 16 rotations (into the window with `off`), the GPN and the
+// published gating; also the masks as floats. Device ops only, none that waits on the host, so
+// that it can be captured as one CUDA graph (`direct`: the network is called as it is, without
+// pass splitting or graph lookup).
+std::pair<torch::Tensor, torch::Tensor> TorchEvaluator::Impl::gatedMaps(
+    const torch::Tensor& rgb_u8, const torch::Tensor& height, const torch::Tensor& mask_u8,
+    const torch::Tensor& off, int64_t frame, bool direct, const std::function<void(int)>& mark) {
+  Impl& m = *this;
+  const int64_t b = rgb_u8.size(0), k = kGraspAngles, pad = m.cfg.pad, big = rgb_u8.size(1) + 2 * pad;
+  const int64_t w = frame;
+  const bool windowed = off.defined();
+  // Each state's images 16 times in a row (repeat_interleave without its host synchronisation).
+  auto perAngle = [&](const torch::Tensor& t) {
+    std::vector<int64_t> shape = t.sizes().vec(), flat = t.sizes().vec();
+    shape.insert(shape.begin() + 1, k);
+    flat[0] *= k;
+    return t.unsqueeze(1).expand(shape).reshape(flat);
+  };
+  const torch::Tensor rgb = rgb_u8.permute({0, 3, 1, 2}).to(torch::kFloat32) / 255.0;
+  const torch::Tensor ids = mask_u8.to(torch::kFloat32);
+  torch::Tensor x = (torch::cat({rgb, height}, 1) - m.gpn_mean) / m.gpn_stdev;
+  x = F::pad(x, F::PadFuncOptions({pad, pad, pad, pad}));
+  const torch::Tensor ids_p = F::pad(ids, F::PadFuncOptions({pad, pad, pad, pad}));
+  mark(0);
+  const torch::Tensor grid =
+      windowed ? m.angleGrids(big, false).narrow(1, 0, w).narrow(2, 0, w).repeat({b, 1, 1, 1}) + off.narrow(3, 0, 2)
+               : m.angleGrids(big, false).repeat({b, 1, 1, 1});
+  const torch::Tensor xr = rotate(perAngle(x), grid, false);
+  mark(1);
+  torch::Tensor out = torch::sigmoid(direct ? m.netForward(*m.gpn, xr) : m.forward(*m.gpn, xr));  // [B*16, 1, frame, frame]
+  mark(2);
+  if (m.cfg.gating) {
+    // In the rotated frame the fingers close along the columns: a 13 x 40 window across them
+    // counts other objects' pixels (halve above 1/20, zero above 1/10), and 11 x 63 pads with
+    // the middle 40 free must not overlap anything.
+    const torch::Tensor idr = rotate(perAngle(ids_p), grid, true);
+    const torch::Tensor other = (idr > 1.5).to(torch::kFloat32);
+    // What the finger check must not touch: any object pixel (published), or with
+    // finger_check "heightmap" the pixels higher than the fingertips' depth (the target's top
+    // minus grasp_depth), i.e. what the descending fingers would actually hit.
+    torch::Tensor any;
+    if (m.cfg.finger_check == "heightmap") {
+      const torch::Tensor h = x.narrow(1, 3, 1) * m.gpn_stdev.narrow(1, 3, 1) + m.gpn_mean.narrow(1, 3, 1);
+      const torch::Tensor on_target = (ids_p == 1.0);
+      const torch::Tensor top = torch::where(on_target, h, torch::zeros_like(h)).amax({1, 2, 3}, true);
+      const torch::Tensor z0 = (top - m.cfg.grasp_depth).clamp_min(0.001);
+      const torch::Tensor obstacle = ((h > z0) & (ids_p > 0.5)).to(torch::kFloat32);
+      any = (rotate(perAngle(obstacle), grid, true) > 0.5).to(torch::kFloat32);
+    } else {
+      any = (idr > 0.5).to(torch::kFloat32);
+    }
+    const int64_t half = m.cfg.finger_rows / 2, free = m.cfg.finger_free_px;
+    const int64_t free0 = (63 - free + 1) / 2;
+    const torch::Tensor io = integralImage(other, 31), ia = integralImage(any, 31);
+    // The window: rows -6..6, columns -20..19; the pads: rows -half..half, columns -31..31
+    // less the free columns -31 + free0 .. -32 + free0 + free.
+    const torch::Tensor cnt = boxSums(io, 13, 40, 6, 20, 31, 31, frame, frame);
+    const torch::Tensor hit = boxSums(ia, 2 * half + 1, 63, half, 31, 31, 31, frame, frame) -
+                              boxSums(ia, 2 * half + 1, free, half, 31 - free0, 31, 31, frame, frame);
+    const double area = 13.0 * 40.0;
+    torch::Tensor gate = torch::where(cnt > area / 10, torch::zeros_like(cnt),
+                                      torch::where(cnt > area / 20, 0.5 * torch::ones_like(cnt), torch::ones_like(cnt)));
+    gate = gate * (hit < 0.5).to(torch::kFloat32);
+    out = out * gate;
+  }
+  return {out, ids};
+}
+
 std::vector<GraspResult> TorchEvaluator::Impl::graspChunk(const std::vector<GraspQuery>& batch) {
   if (batch.empty()) return {};
   Impl& m = *this;
@@ -352,14 +472,6 @@ std::vector<GraspResult> TorchEvaluator::Impl::graspChunk(const std::vector<Gras
     }
     boxes.push_back(box);
   }
-  const torch::TensorOptions on_dev = torch::TensorOptions().device(m.device);
-  const torch::Tensor rgb = rgb_h.to(on_dev, /*non_blocking=*/true).permute({0, 3, 1, 2}).to(torch::kFloat32) / 255.0;
-  const torch::Tensor height = height_h.to(on_dev, /*non_blocking=*/true);
-  const torch::Tensor ids = mask_h.to(on_dev, /*non_blocking=*/true).to(torch::kFloat32);
-  torch::Tensor x = (torch::cat({rgb, height}, 1) - m.gpn_mean) / m.gpn_stdev;
-  x = F::pad(x, F::PadFuncOptions({pad, pad, pad, pad}));
-  const torch::Tensor ids_p = F::pad(ids, F::PadFuncOptions({pad, pad, pad, pad}));
-  mark(0);
   // Rotation a turns the closing axis (cos theta, sin theta) of (row, col) onto +column. The
   // network sees each whole rotated frame (big x big), or with cfg.window only a window of it
   // around the target (windowCorners): the full frame's grid at (p0 + u, q0 + v) is its grid at
@@ -370,11 +482,12 @@ std::vector<GraspResult> TorchEvaluator::Impl::graspChunk(const std::vector<Gras
                         windowCorners(boxes, pad, big, w, std::max<int64_t>(6, m.cfg.finger_rows / 2), corners);
   const int64_t frame = windowed ? w : big;
   m.windowed_states += windowed ? b : 0;
-  torch::Tensor grid, shift;  // shift: full frame -> window, normalised, [B*16, 1, 1, 2] (x, y)
+  // Per (state, angle) with the window: the grid's move into the window, then the shift out of
+  // it, (x, y) each.
+  torch::Tensor off_h;
   if (windowed) {
-    // Per (state, angle): the grid's move into the window, then the shift out of it, (x, y)
-    // each, uploaded in one copy.
-    std::vector<float> offsets(b * k * 4);
+    off_h = torch::empty({b * k, 1, 1, 4}, host.dtype(torch::kFloat32));
+    float* offsets = off_h.data_ptr<float>();
     for (int64_t j = 0; j < b * k; ++j) {
       const double phi = rotationToColumns(2 * kPi * (j % k) / kGraspAngles);
       const double tx = 2.0 * corners[j][1] / big, ty = 2.0 * corners[j][0] / big;
@@ -384,53 +497,38 @@ std::vector<GraspResult> TorchEvaluator::Impl::graspChunk(const std::vector<Gras
       o[2] = static_cast<float>(static_cast<double>(big - 2 * corners[j][1]) / w - 1);
       o[3] = static_cast<float>(static_cast<double>(big - 2 * corners[j][0]) / w - 1);
     }
-    const torch::Tensor off = torch::from_blob(offsets.data(), {b * k, 1, 1, 4}, torch::kFloat32)
-                                  .to(m.device, torch::kFloat32, /*non_blocking=*/false, /*copy=*/true);
-    shift = off.narrow(3, 2, 2);
-    grid = m.angleGrids(big, false).narrow(1, 0, w).narrow(2, 0, w).repeat({b, 1, 1, 1}) + off.narrow(3, 0, 2);
-  } else {
-    grid = m.angleGrids(big, false).repeat({b, 1, 1, 1});
   }
+  torch::Tensor out, ids, off;  // gated maps [B*16, 1, frame, frame], masks [B, 1, n, n], offsets
+#ifdef MORE_TORCH_CUDA
+  // A captured pass of the whole device part for this many states (bucketed) and frame: the
+  // inputs are copied into its static buffers (the states beyond b keep what they held; their
+  // results are dropped) and it is replayed.
+  const auto gg = m.grasp_graphs.find({bucketSize(b, m.chunkStates()), frame});
+  if (gg != m.grasp_graphs.end()) {
+    GraspGraph& g = gg->second;
+    g.rgb.narrow(0, 0, b).copy_(rgb_h, /*non_blocking=*/true);
+    g.height.narrow(0, 0, b).copy_(height_h, /*non_blocking=*/true);
+    g.mask.narrow(0, 0, b).copy_(mask_h, /*non_blocking=*/true);
+    if (windowed) g.off.narrow(0, 0, b * k).copy_(off_h, /*non_blocking=*/true);
+    mark(0);
+    g.graph->replay();
+    out = g.out.narrow(0, 0, b * k);
+    ids = g.ids.narrow(0, 0, b);
+    if (windowed) off = g.off.narrow(0, 0, b * k);
+    mark(2);
+  }
+#endif
+  if (!out.defined()) {
+    const torch::TensorOptions on_dev = torch::TensorOptions().device(m.device);
+    const torch::Tensor rgb = rgb_h.to(on_dev, /*non_blocking=*/true);
+    const torch::Tensor height = height_h.to(on_dev, /*non_blocking=*/true);
+    const torch::Tensor mask = mask_h.to(on_dev, /*non_blocking=*/true);
+    if (windowed) off = off_h.to(on_dev, /*non_blocking=*/true);
+    std::tie(out, ids) = m.gatedMaps(rgb, height, mask, off, frame, false, mark);
+  }
+  const torch::Tensor shift = windowed ? off.narrow(3, 2, 2) : torch::Tensor();  // full frame -> window
   // Back out of the network's frames: a grid of the big frame, or of the window.
   auto toFrame = [&](const torch::Tensor& g) { return windowed ? g * (static_cast<double>(big) / w) + shift : g; };
-  const torch::Tensor xr = rotate(x.repeat_interleave(k, 0), grid, false);
-  mark(1);
-  torch::Tensor out = torch::sigmoid(m.forward(*m.gpn, xr));  // [B*16, 1, frame, frame]
-  mark(2);
-  if (m.cfg.gating) {
-    // In the rotated frame the fingers close along the columns: a 13 x 40 window across them
-    // counts other objects' pixels (halve above 1/20, zero above 1/10), and 11 x 63 pads with
-    // the middle 40 free must not overlap anything.
-    const torch::Tensor idr = rotate(ids_p.repeat_interleave(k, 0), grid, true);
-    const torch::Tensor other = (idr > 1.5).to(torch::kFloat32);
-    // What the finger check must not touch: any object pixel (published), or with
-    // finger_check "heightmap" the pixels higher than the fingertips' depth (the target's top
-    // minus grasp_depth), i.e. what the descending fingers would actually hit.
-    torch::Tensor any;
-    if (m.cfg.finger_check == "heightmap") {
-      const torch::Tensor h = x.narrow(1, 3, 1) * m.gpn_stdev.narrow(1, 3, 1) + m.gpn_mean.narrow(1, 3, 1);
-      const torch::Tensor on_target = (ids_p == 1.0);
-      const torch::Tensor top = torch::where(on_target, h, torch::zeros_like(h)).amax({1, 2, 3}, true);
-      const torch::Tensor z0 = (top - m.cfg.grasp_depth).clamp_min(0.001);
-      const torch::Tensor obstacle = ((h > z0) & (ids_p > 0.5)).to(torch::kFloat32);
-      any = (rotate(obstacle.repeat_interleave(k, 0), grid, true) > 0.5).to(torch::kFloat32);
-    } else {
-      any = (idr > 0.5).to(torch::kFloat32);
-    }
-    const int64_t half = m.cfg.finger_rows / 2, free = m.cfg.finger_free_px;
-    const int64_t free0 = (63 - free + 1) / 2;
-    const torch::Tensor io = integralImage(other, 31), ia = integralImage(any, 31);
-    // The window: rows -6..6, columns -20..19; the pads: rows -half..half, columns -31..31
-    // less the free columns -31 + free0 .. -32 + free0 + free.
-    const torch::Tensor cnt = boxSums(io, 13, 40, 6, 20, 31, 31, frame, frame);
-    const torch::Tensor hit = boxSums(ia, 2 * half + 1, 63, half, 31, 31, 31, frame, frame) -
-                              boxSums(ia, 2 * half + 1, free, half, 31 - free0, 31, 31, frame, frame);
-    const double area = 13.0 * 40.0;
-    torch::Tensor gate = torch::where(cnt > area / 10, torch::zeros_like(cnt),
-                                      torch::where(cnt > area / 20, 0.5 * torch::ones_like(cnt), torch::ones_like(cnt)));
-    gate = gate * (hit < 0.5).to(torch::kFloat32);
-    out = out * gate;
-  }
   mark(3);
   std::vector<GraspResult> res(b);
   if (any_map) {
@@ -530,10 +628,22 @@ void TorchEvaluator::warmup(int max_states) {
       }
     }
   };
-  // The GPN runs in the whole frame and, with cfg.window, in the window (graspChunk).
+  // The GPN runs in the whole frame and, with cfg.window, in the window (graspChunk). With
+  // graphs each grasp call's whole device part is captured, per (bucketed) number of states.
   std::vector<int64_t> gpn_frames{big};
   if (m.cfg.window > 0 && m.cfg.window < big) gpn_frames.push_back(m.cfg.window);
-  run(m.gpn.get(), kGraspAngles, static_cast<int64_t>(max_states) * kGraspAngles, gpn_frames);
+  if (m.gpn && m.cfg.cuda_graphs) {
+    const int64_t most = std::min<int64_t>(std::max(1, max_states), m.chunkStates());
+    std::vector<int64_t> done;
+    for (int64_t states = 1; states <= most; ++states) {
+      const int64_t size = bucketSize(states, m.chunkStates());
+      if (std::find(done.begin(), done.end(), size) != done.end()) continue;
+      done.push_back(size);
+      for (const int64_t frame : gpn_frames) m.captureGrasps(size, frame);
+    }
+  } else {
+    run(m.gpn.get(), kGraspAngles, static_cast<int64_t>(max_states) * kGraspAngles, gpn_frames);
+  }
   run(m.ppn.get(), 1, m.cfg.max_images, {big});
   torch::cuda::synchronize();
 }

@@ -19,6 +19,7 @@ add_executable(moretree_tests
   robot/calibration_test.cpp
   robot/realsense_test.cpp
   nets/cross_version_test.cpp
+  nets/cuda_graph_test.cpp
   nets/grasp_oracle_test.cpp
   nets/network_test.cpp
   nets/push_data_test.cpp

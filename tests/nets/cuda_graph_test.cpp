@@ -1,0 +1,62 @@
+// On a CUDA device: grasp calls replayed from captured graphs (nets.cuda_graphs, the whole
+// device part of a call: rotation, network, gating) give what eager passes give, for every
+// bucketed batch size, in the window and in the whole frame. Skipped without CUDA.
+#include <gtest/gtest.h>
+
+#include "experiments/config.h"
+#include "nets/network.h"
+#include "nets/torch_evaluator.h"
+#include "nets/torch_info.h"
+#include "sim/case_generator.h"
+#include "sim/renderer.h"
+#include "sim/world.h"
+#include "tests/test_paths.h"
+
+namespace nets {
+namespace {
+
+TEST(CudaGraphs, CapturedGraspPassesGiveTheEagerResults) {
+  if (torchCudaDevices() == 0) GTEST_SKIP() << "no CUDA device";
+  auto gpn = std::make_shared<Network>(Network::load(testing_paths::sourceDir() + "/data/models/gpn.pt"));
+  const experiments::Config cfg = experiments::loadConfig("", {});
+  sim::World world(cfg.sim);
+  const sim::Renderer renderer(cfg.sim.workspace);
+  std::vector<GraspQuery> qs;
+  for (int i = 0; i < 7; ++i) {
+    world.load(std::make_shared<const sim::Scene>(sim::generateCase(cfg.seed, i, cfg.cases, cfg.sim).scene));
+    qs.push_back({std::make_shared<const sim::Observation>(renderer.render(world.state())), i == 2});
+  }
+  for (const char* check : {"published", "heightmap"})
+    for (int window : {160, 0}) {
+      TorchEvalConfig eager = experiments::torchEvalConfig(cfg);
+      eager.device = "cuda";
+      eager.finger_check = check;
+      eager.window = window;
+      eager.cuda_graphs = false;
+      TorchEvalConfig graphs = eager;
+      graphs.cuda_graphs = true;
+      TorchEvaluator a(gpn, nullptr, eager), b(gpn, nullptr, graphs);
+      b.warmup(8);
+      // 1, 3 and 7 states (the last padded to a pass of 8), twice: the second time the
+      // padding states hold the first call's inputs.
+      for (int round = 0; round < 2; ++round)
+        for (size_t count : {1u, 3u, 7u}) {
+          const std::vector<GraspQuery> batch(qs.begin(), qs.begin() + count);
+          const auto ra = a.evaluateGrasps(batch), rb = b.evaluateGrasps(batch);
+          for (size_t i = 0; i < count; ++i) {
+            const std::string where = std::string(check) + " window " + std::to_string(window) + " state " + std::to_string(i);
+            EXPECT_NEAR(ra[i].value, rb[i].value, 1e-4) << where;
+            if (ra[i].value > 1e-3) {
+              EXPECT_EQ(ra[i].angle, rb[i].angle) << where;
+              EXPECT_EQ(ra[i].row, rb[i].row) << where;
+              EXPECT_EQ(ra[i].col, rb[i].col) << where;
+            }
+            ASSERT_EQ(ra[i].map.size(), rb[i].map.size()) << where;
+            for (size_t j = 0; j < ra[i].map.size(); ++j) ASSERT_NEAR(ra[i].map[j], rb[i].map[j], 1e-4) << where << " pixel " << j;
+          }
+        }
+    }
+}
+
+}  // namespace
+}  // namespace nets
