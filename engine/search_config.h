@@ -53,8 +53,10 @@ struct SearchConfig {
   /// one per step. The reward is the same (the chain is cut at its first graspable state); the
   /// pushes beyond that state are simulated for nothing, so it pays only where evaluations
   /// take a while to come back (several threads through the batching server).
-  /// 0 never, 1 with more than one tree thread, 2 always.
-  int rollout_ahead = 1;
+  /// 0 never (the default: on the H100 host, MCTS-50 at 16 threads took 0.117 s per case
+  /// without and 0.133 with, the extra physics costing more than the waits saved), 1 with
+  /// more than one tree thread, 2 always.
+  int rollout_ahead = 0;
 
   PushSamplerConfig sampler;        ///< push candidates
 };

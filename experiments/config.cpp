@@ -137,6 +137,8 @@ std::vector<Field> fields(Config& c) {
   i("nets.window", n.window, 0, 4096, "GPN: only a window of this size around the target in each rotated frame (0: all; a multiple of 32)");
   f.push_back({"nets.cuda_graphs", Field::Bool, &n.cuda_graphs, 0, 1, false, {},
                "CUDA: capture each pass size's forward pass as a CUDA graph at the warm-up"});
+  f.push_back({"nets.blocking_sync", Field::Bool, &n.blocking_sync, 0, 1, false, {},
+               "CUDA: wait for the device asleep (a blocking-sync event) rather than spinning on a core"});
   f.push_back({"nets.profile", Field::Bool, &n.profile, 0, 1, false, {},
                "time each phase of a grasp call (synchronising; bench search prints them)"});
   robot::ArmConfig& a = c.robot.arm;

@@ -2,6 +2,7 @@
 
 #include <ATen/Context.h>
 #ifdef MORE_TORCH_CUDA
+#include <ATen/cuda/CUDAEvent.h>
 #include <ATen/cuda/CUDAGraph.h>
 #include <c10/cuda/CUDAGuard.h>
 #include <c10/cuda/CUDAStream.h>
@@ -73,6 +74,17 @@ struct TorchEvaluator::Impl {
     torch::Tensor in = x.to(dtype);
     if (channels_last) in = in.contiguous(at::MemoryFormat::ChannelsLast);
     return n.impl().net->forward(in).to(torch::kFloat32);
+  }
+  // With cfg.blocking_sync on CUDA: waits for the work queued so far with the calling thread
+  // asleep (a blocking-sync event), not spinning on a core the tree threads could use; the copy
+  // to the host that follows then finds the results ready.
+  void awaitDevice() const {
+#ifdef MORE_TORCH_CUDA
+    if (!cfg.blocking_sync || !device.is_cuda()) return;
+    at::cuda::CUDAEvent done(cudaEventBlockingSync | cudaEventDisableTiming);
+    done.record();
+    done.synchronize();
+#endif
   }
   std::array<double, 5> phase_s{};  // profile: seconds per grasp phase (graspProfile's names)
   int64_t profiled_states = 0;      // grasp states since the last resetProfile
@@ -539,6 +551,7 @@ std::vector<GraspResult> TorchEvaluator::Impl::graspChunk(const std::vector<Gras
     out = out.clamp(0.0, 1.0);
     const torch::Tensor flat = out.reshape({b, -1});
     const auto best = flat.max(1);
+    m.awaitDevice();
     const torch::Tensor vals = std::get<0>(best).to(torch::kCPU), idx = std::get<1>(best).to(torch::kCPU);
     for (int64_t i = 0; i < b; ++i) {
       GraspResult& r = res[i];
@@ -577,6 +590,7 @@ std::vector<GraspResult> TorchEvaluator::Impl::graspChunk(const std::vector<Gras
   out = out * (torch::stack(crop_masks) == 1.0).to(torch::kFloat32);
   out = out.clamp(0.0, 1.0);
   const auto best = out.reshape({b, -1}).max(1);
+  m.awaitDevice();
   const torch::Tensor vals = std::get<0>(best).to(torch::kCPU), idx = std::get<1>(best).to(torch::kCPU);
   const auto va = vals.accessor<float, 1>();
   const auto ia = idx.accessor<int64_t, 1>();
@@ -709,7 +723,9 @@ std::vector<std::vector<float>> TorchEvaluator::evaluatePushes(const std::vector
       flat.push_back((j * big + row) * big + col);
     }
   const torch::Tensor where = torch::tensor(flat, torch::kInt64).to(t.device());
-  const torch::Tensor vals = t.reshape({-1}).index_select(0, where).to(torch::kCPU).contiguous();
+  const torch::Tensor picked = t.reshape({-1}).index_select(0, where);
+  impl_->awaitDevice();
+  const torch::Tensor vals = picked.to(torch::kCPU).contiguous();
   const float* v = vals.data_ptr<float>();
   j = 0;
   for (size_t i = 0; i < batch.size(); ++i)

@@ -29,7 +29,10 @@ struct TorchEvalConfig {
   bool clip_pushes = true;         ///< false: raw push values (inspection and tests only)
   int max_images = 512;            ///< images per forward pass (larger batches are split)
   int bucket_shapes = 1;           ///< pad passes to a few sizes: 0 never, 1 on CUDA, 2 always
-  int channels_last = 0;           ///< NHWC weights and inputs: 0 never, 1 on CUDA, 2 always
+  int channels_last = 1;           ///< NHWC weights and inputs: 0 never, 1 on CUDA, 2 always
+  /// CUDA: the server thread sleeps while it waits for the device (a blocking-sync event)
+  /// instead of spinning on a core.
+  bool blocking_sync = false;
   /// The GPN sees only a window x window region of each rotated frame around the target
   /// (0: the whole frame). Multiples of 32 keep the window's features aligned with the full
   /// frame's; a batch whose target, with the finger check's reach, does not fit runs whole.

@@ -3,6 +3,7 @@
 # benchmark (22 hard cases at budget 50, fp16, constant prior) with 1 thread answered directly
 # and with 16 threads through the batching server; t16p4: 16 threads, 4 pending; t16p1: 16
 # threads, 1 pending, channels_last; t16ra0: t16 (MCTS) without rollouts simulated ahead;
+# t16bs: t16 with the server thread asleep while it waits for the device (nets.blocking_sync);
 # gtest: the CUDA graph test (and the cross-version and window tests) on the device; nets25 / nets1:
 # bench nets at width 0.25 (data/models/gpn.pt's) and 1.0; prof25: the phases of a grasp call at
 # width 0.25 without and with channels_last; t16cl / t1cl: the search with channels_last;
@@ -28,13 +29,14 @@ G=(${SET:-} --gpn data/models/gpn.pt --device cuda --precision fp16 --budget 50 
 for spec in "${@}"; do
   case $spec in
     t1) timeout ${TMO:-200} $B bench search "${G[@]}" --method mcts,more --threads 1 --server off --out $OUT/gpn_t1.json -v 2>&1 | grep -v " trial " | tee $OUT/gpn_t1.txt ;;
-    t16) timeout ${TMO:-200} $B bench search "${G[@]}" --method mcts,more --threads 16 --server on --pending 2 --out $OUT/gpn_t16.json -v 2>&1 | tee $OUT/gpn_t16.txt | grep -v " trial " ;;
+    t16) timeout ${TMO:-200} $B bench search "${G[@]}" --method mcts,more --threads 16 --server on --out $OUT/gpn_t16.json -v 2>&1 | tee $OUT/gpn_t16.txt | grep -v " trial " ;;
+    t16bs) timeout ${TMO:-200} $B bench search "${G[@]}" --set nets.blocking_sync=true --method mcts,more --threads 16 --server on --out $OUT/gpn_t16bs.json -v 2>&1 | tee $OUT/gpn_t16bs.txt | grep -v " trial " ;;
     gtest) timeout 120 build-cuda/tests/moretree_tests --gtest_filter='CudaGraphs*:CrossVersion*:GraspWindow*' 2>&1 | tail -12 ;;
     t16ra0) timeout ${TMO:-200} $B bench search "${G[@]}" --set search.rollout_ahead=0 --method mcts --threads 16 --server on --pending 2 --out $OUT/gpn_t16ra0.json -v 2>&1 | tee $OUT/gpn_t16ra0.txt | grep -v " trial " ;;
     t16p1) timeout ${TMO:-200} $B bench search "${G[@]}" "${CL[@]}" --method mcts,more --threads 16 --server on --pending 1 --out $OUT/gpn_t16p1.json -v 2>&1 | tee $OUT/gpn_t16p1.txt | grep -v " trial " ;;
     t16p4) timeout 150 $B bench search "${G[@]}" --method mcts,more --threads 16 --server on --pending 4 --out $OUT/gpn_t16p4.json -v 2>&1 | tee $OUT/gpn_t16p4.txt | grep -v " trial " ;;
     t16cl) timeout ${TMO:-200} $B bench search "${G[@]}" "${CL[@]}" --method mcts,more --threads 16 --server on --pending 2 --out $OUT/gpn_t16cl.json -v 2>&1 | tee $OUT/gpn_t16cl.txt | grep -v " trial " ;;
-    t16s2) timeout ${TMO:-200} $B bench search "${G[@]}" "${CL[@]}" --method mcts,more --threads 16 --server on --server-threads 2 --pending 2 --out $OUT/gpn_t16s2.json -v 2>&1 | tee $OUT/gpn_t16s2.txt | grep -v " trial " ;;
+    t16s2) timeout ${TMO:-200} $B bench search "${G[@]}" "${CL[@]}" --method mcts,more --threads 16 --server on --server-threads 2 --out $OUT/gpn_t16s2.json -v 2>&1 | tee $OUT/gpn_t16s2.txt | grep -v " trial " ;;
     t16prof) timeout ${TMO:-200} $B bench search "${G[@]}" --set nets.profile=true --method ${METHOD:-mcts,more} --threads 16 --server on --pending 2 --out $OUT/gpn_t16prof.json -v 2>&1 | tee $OUT/gpn_t16prof.txt | grep -v " trial " ;;
     t1prof) timeout ${TMO:-200} $B bench search "${G[@]}" --set nets.profile=true --method mcts,more --threads 1 --server off --out $OUT/gpn_t1prof.json -v 2>&1 | grep -v " trial " | tee $OUT/gpn_t1prof.txt ;;
     t16w0) timeout ${TMO:-200} $B bench search "${G[@]}" "${W0[@]}" --method mcts,more --threads 16 --server on --pending 2 --out $OUT/gpn_t16w0.json -v 2>&1 | tee $OUT/gpn_t16w0.txt | grep -v " trial " ;;
