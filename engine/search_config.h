@@ -53,10 +53,12 @@ struct SearchConfig {
   /// one per step. The reward is the same (the chain is cut at its first graspable state); the
   /// pushes beyond that state are simulated for nothing, so it pays only where evaluations
   /// take a while to come back (several threads through the batching server).
-  /// 0 never (the default: on the H100 host, MCTS-50 at 16 threads took 0.117 s per case
-  /// without and 0.133 with, the extra physics costing more than the waits saved), 1 with
-  /// more than one tree thread, 2 always.
-  int rollout_ahead = 0;
+  /// 0 never, 1 with more than one tree thread (the default), 2 always. On the H100 host,
+  /// MCTS-50 at 16 threads with one pending leaf took 0.105 s per case with it and 0.150
+  /// without (two runs whose 1-thread baselines agreed within 3%); with two pending leaves it
+  /// was worse (0.133 against 0.117 in one run): each thread then simulates two chains before
+  /// it waits.
+  int rollout_ahead = 1;
 
   PushSamplerConfig sampler;        ///< push candidates
 };

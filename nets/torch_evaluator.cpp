@@ -4,6 +4,7 @@
 #ifdef MORE_TORCH_CUDA
 #include <ATen/cuda/CUDAEvent.h>
 #include <ATen/cuda/CUDAGraph.h>
+#include <c10/cuda/CUDACachingAllocator.h>
 #include <c10/cuda/CUDAGuard.h>
 #include <c10/cuda/CUDAStream.h>
 #endif
@@ -32,6 +33,9 @@ namespace {
 constexpr double kPi = 3.14159265358979323846;
 
 }  // namespace
+
+// With nets.window, the whole-frame grasp passes captured as graphs: up to this many states.
+constexpr int64_t kWholeFrameGraphStates = 8;
 
 int64_t bucketSize(int64_t n, int64_t cap) {
   // 1, 2, 3, 4, 6, 8, 12, 16, 24, 32, ...: at most a third wasted.
@@ -239,7 +243,18 @@ TorchEvaluator::TorchEvaluator(std::shared_ptr<Network> gpn, std::shared_ptr<Net
                                 std::to_string(cfg.window));
 }
 
-TorchEvaluator::~TorchEvaluator() = default;
+TorchEvaluator::~TorchEvaluator() {
+#ifdef MORE_TORCH_CUDA
+  // The graphs' private pools and the cached blocks go back to the device, so that the next
+  // evaluator of the process (bench search makes one per row) can capture its own.
+  if (impl_->device.is_cuda()) {
+    impl_->grasp_graphs.clear();
+    impl_->graphs.clear();
+    torch::cuda::synchronize();
+    c10::cuda::CUDACachingAllocator::emptyCache();
+  }
+#endif
+}
 
 std::string TorchEvaluator::name() const {
   std::string s;
@@ -653,7 +668,11 @@ void TorchEvaluator::warmup(int max_states) {
       const int64_t size = bucketSize(states, m.chunkStates());
       if (std::find(done.begin(), done.end(), size) != done.end()) continue;
       done.push_back(size);
-      for (const int64_t frame : gpn_frames) m.captureGrasps(size, frame);
+      for (const int64_t frame : gpn_frames)
+        // With a window the whole frame is the rare fallback: its large passes run eagerly
+        // rather than hold graphs of up to 32 x 16 images of 320 x 320 (the device's memory).
+        if (frame == m.cfg.window || gpn_frames.size() == 1 || size <= kWholeFrameGraphStates)
+          m.captureGrasps(size, frame);
     }
   } else {
     run(m.gpn.get(), kGraspAngles, static_cast<int64_t>(max_states) * kGraspAngles, gpn_frames);
