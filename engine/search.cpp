@@ -384,13 +384,13 @@ void TreeSearch::worker(int thread, uint64_t seed) {
     return order;
   };
   // The first of `order` (at most rollout_tries of them) that leads on from s, or null.
-  auto firstValid = [&](const sim::State& s, const std::vector<PushCandidate>& cands, const std::vector<int>& order) {
-    std::shared_ptr<const Transition> next;
+  auto firstValid = [&](const sim::State& s, const std::vector<PushCandidate>& cands,
+                        const std::vector<int>& order) -> std::shared_ptr<const Transition> {
     for (int k = 0; k < std::min<int>(cfg_.rollout_tries, order.size()); ++k) {
       auto t = transition(s, cands[order[k]].push);
       if (!rejected(*t)) return t;
     }
-    return next;
+    return nullptr;
   };
   const bool ahead = !rules_->greedyRollout() &&
                      (cfg_.rollout_ahead == 2 || (cfg_.rollout_ahead == 1 && cfg_.threads > 1));

@@ -141,6 +141,25 @@ struct TorchEvaluator::Impl {
     torch::Tensor rgb, height, mask, off, out, ids;
   };
   std::map<std::pair<int64_t, int64_t>, GraspGraph> grasp_graphs;  // by states, frame
+  // `pass` as a CUDA graph: captured on a side stream after two eager runs there (cudnn's
+  // tuning and lazy initialisation stay out of the graph). The passes of one evaluator run one
+  // after another on one stream, so all its graphs share one memory pool.
+  template <class Pass>
+  std::unique_ptr<at::cuda::CUDAGraph> captureGraph(const Pass& pass) {
+    auto graph = std::make_unique<at::cuda::CUDAGraph>();
+    torch::cuda::synchronize();
+    {
+      c10::cuda::CUDAStreamGuard on(c10::cuda::getStreamFromPool());
+      for (int i = 0; i < 2; ++i) pass();
+      c10::cuda::getCurrentCUDAStream().synchronize();
+      if (!have_pool) pool = at::cuda::graph_pool_handle(), have_pool = true;
+      graph->capture_begin(pool);
+      pass();
+      graph->capture_end();
+    }
+    torch::cuda::synchronize();
+    return graph;
+  }
 #endif
   // Captures the whole device part of a grasp call (gatedMaps) for `states` states and the
   // frame size as a CUDA graph (cfg.cuda_graphs).
@@ -156,18 +175,7 @@ struct TorchEvaluator::Impl {
     if (frame < big) g.off = torch::zeros({states * kGraspAngles, 1, 1, 4}, o.dtype(torch::kFloat32));
     angleGrids(big, false), angleGrids(big, true);  // made (and kept) outside the graph's pool
     const std::function<void(int)> none = [](int) {};
-    torch::cuda::synchronize();
-    {
-      c10::cuda::CUDAStreamGuard on(c10::cuda::getStreamFromPool());
-      for (int i = 0; i < 2; ++i) gatedMaps(g.rgb, g.height, g.mask, g.off, frame, true, none);
-      c10::cuda::getCurrentCUDAStream().synchronize();
-      if (!have_pool) pool = at::cuda::graph_pool_handle(), have_pool = true;
-      g.graph = std::make_unique<at::cuda::CUDAGraph>();
-      g.graph->capture_begin(pool);
-      std::tie(g.out, g.ids) = gatedMaps(g.rgb, g.height, g.mask, g.off, frame, true, none);
-      g.graph->capture_end();
-    }
-    torch::cuda::synchronize();
+    g.graph = captureGraph([&] { std::tie(g.out, g.ids) = gatedMaps(g.rgb, g.height, g.mask, g.off, frame, true, none); });
     grasp_graphs.emplace(std::make_pair(states, frame), std::move(g));
 #else
     (void)states, (void)frame;
@@ -182,21 +190,7 @@ struct TorchEvaluator::Impl {
     Graph g;
     g.in = torch::zeros({size, n.spec().channels, frame, frame}, torch::TensorOptions().device(device).dtype(dtype));
     if (channels_last) g.in = g.in.contiguous(at::MemoryFormat::ChannelsLast);
-    torch::cuda::synchronize();
-    {
-      // Captured on a side stream after two eager passes there (cudnn's tuning and lazy
-      // initialisation stay out of the graph). The passes of one evaluator run one after
-      // another on one stream, so all its graphs share one memory pool.
-      c10::cuda::CUDAStreamGuard on(c10::cuda::getStreamFromPool());
-      for (int i = 0; i < 2; ++i) n.impl().net->forward(g.in);
-      c10::cuda::getCurrentCUDAStream().synchronize();
-      if (!have_pool) pool = at::cuda::graph_pool_handle(), have_pool = true;
-      g.graph = std::make_unique<at::cuda::CUDAGraph>();
-      g.graph->capture_begin(pool);
-      g.out = n.impl().net->forward(g.in);
-      g.graph->capture_end();
-    }
-    torch::cuda::synchronize();
+    g.graph = captureGraph([&] { g.out = n.impl().net->forward(g.in); });
     graphs.emplace(std::make_tuple(&n, size, frame), std::move(g));
 #else
     (void)n, (void)size, (void)frame;
@@ -395,7 +389,6 @@ std::pair<torch::Tensor, torch::Tensor> TorchEvaluator::Impl::gatedMaps(
     const torch::Tensor& off, int64_t frame, bool direct, const std::function<void(int)>& mark) {
   Impl& m = *this;
   const int64_t b = rgb_u8.size(0), k = kGraspAngles, pad = m.cfg.pad, big = rgb_u8.size(1) + 2 * pad;
-  const int64_t w = frame;
   const bool windowed = off.defined();
   // Each state's images 16 times in a row (repeat_interleave without its host synchronisation).
   auto perAngle = [&](const torch::Tensor& t) {
@@ -411,7 +404,7 @@ std::pair<torch::Tensor, torch::Tensor> TorchEvaluator::Impl::gatedMaps(
   const torch::Tensor ids_p = F::pad(ids, F::PadFuncOptions({pad, pad, pad, pad}));
   mark(0);
   const torch::Tensor grid =
-      windowed ? m.angleGrids(big, false).narrow(1, 0, w).narrow(2, 0, w).repeat({b, 1, 1, 1}) + off.narrow(3, 0, 2)
+      windowed ? m.angleGrids(big, false).narrow(1, 0, frame).narrow(2, 0, frame).repeat({b, 1, 1, 1}) + off.narrow(3, 0, 2)
                : m.angleGrids(big, false).repeat({b, 1, 1, 1});
   const torch::Tensor xr = rotate(perAngle(x), grid, false);
   mark(1);
