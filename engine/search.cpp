@@ -180,6 +180,14 @@ TreeSearch::TreeSearch(const SearchConfig& cfg, const SearchContext& ctx)
     throw std::invalid_argument("search: incomplete context");
   if (ctx.pool->size() < cfg.threads)
     throw std::invalid_argument("search: the pool has fewer worlds than threads");
+  if (cfg.budget_counts != "started" && cfg.budget_counts != "finished")
+    throw std::invalid_argument("search.budget_counts: expected started or finished, got '" +
+                                cfg.budget_counts + "'");
+  count_finished_ = cfg.budget_counts == "finished";
+}
+
+bool TreeSearch::budgetStarted() const {
+  return (count_finished_ ? done_iterations_ : started_) >= cfg_.budget;
 }
 
 TreeSearch::~TreeSearch() = default;
@@ -264,6 +272,8 @@ void TreeSearch::backup(Iteration& it, SearchStats& st) {
   std::vector<int> parents;
   for (int e : it.path) parents.push_back(parent), parent = e;
   Node& leaf = tree_.node(it.leaf);
+  // Counting finished iterations, one that comes back after the last of the budget is dropped.
+  if (count_finished_ && done_iterations_ >= cfg_.budget && !it.rejected) it.abandoned = true;
   if (it.abandoned) {
     // Only its virtual loss is taken back; a leaf never simulated is unexpanded again.
     if (leaf.status == Node::Status::Expanding) leaf.status = Node::Status::Unexpanded;
@@ -293,7 +303,11 @@ void TreeSearch::backup(Iteration& it, SearchStats& st) {
     leaf.node_visits++;
     ++done_iterations_;
   }
-  if (done_iterations_ >= cfg_.budget) stop_ = true;
+  if (done_iterations_ >= cfg_.budget) {
+    stop_ = true;
+    // What is still in flight is beyond the budget.
+    if (count_finished_) abandon_.store(true, std::memory_order_relaxed);
+  }
   checkEarlyStop();
 }
 
@@ -341,9 +355,10 @@ void TreeSearch::worker(int thread, uint64_t seed) {
   auto submitGrasp = [&](Iteration& it) { it.grasp = submit(it.state, it.obs); };
   using Clock = std::chrono::steady_clock;
   auto since = [](Clock::time_point t0) { return std::chrono::duration<double>(Clock::now() - t0).count(); };
+  // Null: the push was cut short because what is in flight is being dropped (abandon_).
   auto transition = [&](const sim::State& from, const sim::Push& push) {
     const Clock::time_point t0 = Clock::now();
-    auto t = ctx_.transitions->get(from, push, world);
+    auto t = ctx_.transitions->get(from, push, world, &abandon_);
     st.sim_s += since(t0);
     return t;
   };
@@ -383,21 +398,38 @@ void TreeSearch::worker(int thread, uint64_t seed) {
     for (size_t i = order.size(); i > 1; --i) std::swap(order[i - 1], order[rng() % i]);
     return order;
   };
-  // The first of `order` (at most rollout_tries of them) that leads on from s, or null.
+  // The first of `order` (at most rollout_tries of them) that leads on from s, or null (none
+  // does, or a push was cut short: then abandon_ is set).
   auto firstValid = [&](const sim::State& s, const std::vector<PushCandidate>& cands,
                         const std::vector<int>& order) -> std::shared_ptr<const Transition> {
     for (int k = 0; k < std::min<int>(cfg_.rollout_tries, order.size()); ++k) {
       auto t = transition(s, cands[order[k]].push);
-      if (!rejected(*t)) return t;
+      if (!t || !rejected(*t)) return t;
     }
     return nullptr;
   };
+  auto dropped = [&] { return abandon_.load(std::memory_order_relaxed); };
   const bool ahead = !rules_->greedyRollout() &&
                      (cfg_.rollout_ahead == 2 || (cfg_.rollout_ahead == 1 && cfg_.threads > 1));
   auto pushPoints = [](const std::vector<PushCandidate>& cands) {
     std::vector<nets::PushPoint> pts;
     for (const PushCandidate& c : cands) pts.push_back({c.start.row, c.start.col, c.angle});
     return pts;
+  };
+  // MORE values the pushes of a state below the depth limit as its grasp value is asked for,
+  // not after it comes back: the two queries then wait together. If the state turns out to
+  // be graspable, the push values are not needed and their future is dropped.
+  auto submitPriors = [&](Iteration& it) {
+    if (it.cands.empty()) it.cands = candidatesOf(it);
+    if (it.cands.empty() || it.priors.valid()) return;
+    it.priors = ctx_.ppn->submitPushes({it.obs, pushPoints(it.cands)});
+    ++st.push_evals;
+    st.pushes_valued += it.cands.size();
+  };
+  auto dropPriors = [](Iteration& it) {
+    it.cands.clear();
+    it.values.clear();
+    it.priors = {};
   };
 
   for (;;) {
@@ -406,14 +438,14 @@ void TreeSearch::worker(int thread, uint64_t seed) {
     Clock::time_point tl = Clock::now();
     {
       std::lock_guard<std::mutex> lock(mutex_);
-      while (static_cast<int>(wave.size()) < cfg_.pending && !stop_ && started_ < cfg_.budget) {
+      while (static_cast<int>(wave.size()) < cfg_.pending && !stop_ && !budgetStarted()) {
         Iteration it;
         last = select(it);
         if (last != Select::Ok) break;
         wave.push_back(std::move(it));
       }
       if (wave.empty()) {
-        if (stop_ || started_ >= cfg_.budget) break;  // nothing left to start
+        if (stop_ || budgetStarted()) break;  // nothing left to start
         if (last == Select::Dead) {
           stop_ = true;  // no push from the root is left
           break;
@@ -433,11 +465,15 @@ void TreeSearch::worker(int thread, uint64_t seed) {
     // Expansion: simulate each new leaf's push, render, ask for its grasp value.
     for (Iteration& it : wave) {
       if (!it.fresh) continue;
-      if (abandon_.load(std::memory_order_relaxed)) {
+      if (dropped()) {
         it.abandoned = true;
         continue;
       }
       auto t = transition(it.from, it.push);
+      if (!t) {
+        it.abandoned = true;
+        continue;
+      }
       if (rejected(*t)) {
         it.rejected = true;
         it.reason = t->report.moved.empty() && !t->report.start_blocked ? Node::Reject::NoMotion
@@ -447,6 +483,7 @@ void TreeSearch::worker(int thread, uint64_t seed) {
       it.state = t->next;
       it.obs = renderOf(it.state);
       submitGrasp(it);
+      if (rules_->usesPriors() && it.depth < max_depth) submitPriors(it);
       ++st.expansions;
     }
     for (Iteration& it : wave) {
@@ -455,14 +492,8 @@ void TreeSearch::worker(int thread, uint64_t seed) {
       it.value = it.leaf_grasp.value;
       const bool graspable = it.value > thr;
       it.terminal = graspable || it.depth >= max_depth;
-      if (!it.terminal) {
-        it.cands = candidatesOf(it);
-        if (rules_->usesPriors() && !it.cands.empty()) {
-          it.priors = ctx_.ppn->submitPushes({it.obs, pushPoints(it.cands)});
-          ++st.push_evals;
-          st.pushes_valued += it.cands.size();
-        }
-      }
+      if (it.terminal) dropPriors(it);
+      else if (it.cands.empty()) it.cands = candidatesOf(it);
     }
     for (Iteration& it : wave) {
       if (!it.fresh || it.rejected || it.abandoned) continue;
@@ -507,14 +538,17 @@ void TreeSearch::worker(int thread, uint64_t seed) {
         std::shared_ptr<const sim::Observation> obs = it.obs;
         std::vector<PushCandidate> cands = std::move(it.cands);
         for (int depth = it.depth; depth < max_depth; ++depth) {
-          if (abandon_.load(std::memory_order_relaxed)) {
+          if (dropped()) {
             it.abandoned = true;
             break;
           }
           if (cands.empty()) cands = candidates(*obs, s);
           const std::shared_ptr<const Transition> next = firstValid(s, cands, shuffled(cands.size()));
           cands.clear();
-          if (!next) break;  // no push leads on: the rollout ends at s
+          if (!next) {
+            it.abandoned = dropped();
+            break;  // no push leads on: the rollout ends at s
+          }
           ++st.rollout_steps;
           s = next->next;
           obs = renderOf(s);
@@ -543,17 +577,17 @@ void TreeSearch::worker(int thread, uint64_t seed) {
       bool any = false;
       for (Iteration& it : wave) {
         if (!it.rolling) continue;
-        if (abandon_.load(std::memory_order_relaxed)) {
+        if (dropped()) {
           it.rolling = false;
           it.abandoned = true;
           continue;
         }
-        if (it.cands.empty()) it.cands = candidatesOf(it);
-        // The leaf's own candidates were valued for its children's priors already.
-        if (rules_->greedyRollout() && !it.cands.empty() && it.values.size() != it.cands.size()) {
-          it.priors = ctx_.ppn->submitPushes({it.obs, pushPoints(it.cands)});
-          ++st.push_evals;
-          st.pushes_valued += it.cands.size();
+        // The leaf's own candidates were valued for its children's priors already, and a
+        // rollout state's as its grasp value was asked for.
+        if (!rules_->greedyRollout()) {
+          if (it.cands.empty()) it.cands = candidatesOf(it);
+        } else if (it.cands.empty() || it.values.size() != it.cands.size()) {
+          submitPriors(it);
         }
       }
       for (Iteration& it : wave) {
@@ -574,6 +608,7 @@ void TreeSearch::worker(int thread, uint64_t seed) {
         if (!next) {
           // No push leads on: the rollout ends at this state.
           it.rolling = false;
+          it.abandoned = dropped();
           it.reward = terminalReward(it.value, thr, cfg_.reward_delta);
           it.reward_depth = it.depth;
           continue;
@@ -583,6 +618,7 @@ void TreeSearch::worker(int thread, uint64_t seed) {
         it.depth++;
         it.obs = renderOf(it.state);
         submitGrasp(it);
+        if (rules_->greedyRollout() && it.depth < max_depth) submitPriors(it);
         any = true;
       }
       if (!any) break;
@@ -593,6 +629,7 @@ void TreeSearch::worker(int thread, uint64_t seed) {
           it.rolling = false;
           it.reward = terminalReward(it.value, thr, cfg_.reward_delta);
           it.reward_depth = it.depth;
+          dropPriors(it);
         }
       }
     }

@@ -77,7 +77,7 @@ struct SearchStats {
   int push_evals = 0;        ///< states sent to the PPN
   long long pushes_valued = 0;
   int stalls = 0;            ///< selections that found every path pending
-  int abandoned = 0;         ///< iterations in flight dropped when the search stopped early
+  int abandoned = 0;         ///< iterations in flight dropped when the search stopped (early, or the budget finished)
   int nodes = 0;
   int max_depth = 0;
   bool early_stop = false;
@@ -124,6 +124,7 @@ class TreeSearch {
   void worker(int thread, uint64_t seed);
   void backup(Iteration& it, SearchStats& local);
   void checkEarlyStop();  // under mutex_
+  bool budgetStarted() const;  // under mutex_: no further iteration may start
 
   SearchConfig cfg_;
   SearchContext ctx_;
@@ -133,10 +134,12 @@ class TreeSearch {
   std::mutex mutex_;          // guards tree_ and the counters below
   int started_ = 0;           // iterations selected
   int done_iterations_ = 0;   // iterations backed up
+  bool count_finished_ = true;  // search.budget_counts == "finished"
   bool stop_ = false;
   bool early_stop_ = false;
-  // Set with early_stop_: the iterations still in flight are dropped (their rollouts are not
-  // finished, their fresh leaves not simulated), as one thread would never have started them.
+  // Set with early_stop_, or when a budget of finished iterations is met: the iterations still
+  // in flight are dropped (their rollouts are not finished, their fresh leaves not simulated),
+  // as one thread would never have started them.
   std::atomic<bool> abandon_{false};
   std::vector<int> graspable_parents_;  // nodes with a graspable expanded child
   std::vector<std::chrono::steady_clock::time_point> exits_;  // when each thread found nothing left

@@ -59,6 +59,13 @@ struct SearchConfig {
   /// was worse (0.133 against 0.117 in one run): each thread then simulates two chains before
   /// it waits.
   int rollout_ahead = 1;
+  /// What the budget counts. "started": N_max iterations are started, and the search ends when
+  /// the last of them is backed up, so with several threads most of them idle at the end of
+  /// every decision. "finished": threads go on starting iterations until N_max are backed up;
+  /// those still in flight then are dropped (their virtual loss taken back, as after an early
+  /// stop). Either way the tree gets N_max backups (fewer after an early stop); with one thread
+  /// and one pending leaf the two are the same search.
+  std::string budget_counts = "finished";
 
   PushSamplerConfig sampler;        ///< push candidates
 };

@@ -30,30 +30,43 @@ TransitionCache::TransitionCache(size_t shards) : shards_(shards == 0 ? 1 : shar
 
 std::shared_ptr<const Transition> TransitionCache::get(const sim::State& from,
                                                        const sim::Push& push,
-                                                       sim::World& world) {
-  Key key{from, push};
+                                                       sim::World& world,
+                                                       const std::atomic<bool>* cancel) {
+  const Key key{from, push};
   Shard& shard = shards_[KeyHash()(key) % shards_.size()];
-  std::promise<std::shared_ptr<const Transition>> promise;
-  std::unique_lock<std::mutex> lock(shard.mutex);
-  auto it = shard.map.find(key);
-  if (it != shard.map.end()) {
-    ++shard.hits;
-    const Entry e = it->second;
-    lock.unlock();  // another thread may still be simulating it
-    return e.get();
-  }
-  ++shard.misses;
-  shard.map.emplace(std::move(key), promise.get_future().share());
-  lock.unlock();
-  try {
-    auto t = std::make_shared<Transition>();
-    t->report = world.push(from, push);
-    t->next = world.state();
-    promise.set_value(t);
-    return t;
-  } catch (...) {
-    promise.set_exception(std::current_exception());
-    throw;
+  for (;;) {
+    std::unique_lock<std::mutex> lock(shard.mutex);
+    auto it = shard.map.find(key);
+    if (it != shard.map.end()) {
+      ++shard.hits;
+      const Entry e = it->second;
+      lock.unlock();  // another thread may still be simulating it
+      std::shared_ptr<const Transition> t = e.get();
+      if (t) return t;
+      if (cancel && cancel->load(std::memory_order_relaxed)) return nullptr;
+      continue;  // that simulation was cut short (and its entry removed): run it here
+    }
+    ++shard.misses;
+    std::promise<std::shared_ptr<const Transition>> promise;
+    shard.map.emplace(key, promise.get_future().share());
+    lock.unlock();
+    try {
+      auto t = std::make_shared<Transition>();
+      t->report = world.push(from, push, cancel);
+      if (t->report.cancelled) {
+        lock.lock();
+        shard.map.erase(key);
+        lock.unlock();
+        promise.set_value(nullptr);
+        return nullptr;
+      }
+      t->next = world.state();
+      promise.set_value(t);
+      return t;
+    } catch (...) {
+      promise.set_exception(std::current_exception());
+      throw;
+    }
   }
 }
 

@@ -2,6 +2,7 @@
 // same state, by any thread.
 #pragma once
 
+#include <atomic>
 #include <cstddef>
 #include <future>
 #include <memory>
@@ -26,9 +27,12 @@ class TransitionCache {
   explicit TransitionCache(size_t shards = 64);
 
   /// The transition of `push` from `from`; on a miss it is simulated in `world` (which is left
-  /// in the resulting state).
+  /// in the resulting state). A set `cancel` cuts that simulation short: then nothing is
+  /// cached and the result is null. (A caller waiting on a push that another caller's flag cut
+  /// short simulates it itself.)
   std::shared_ptr<const Transition> get(const sim::State& from, const sim::Push& push,
-                                        sim::World& world);
+                                        sim::World& world,
+                                        const std::atomic<bool>* cancel = nullptr);
 
   size_t hits() const;
   size_t misses() const;

@@ -56,14 +56,20 @@ EvalStack::EvalStack(const Config& cfg, const EvalOptions& o) {
     std::vector<nets::Evaluator*> backends;
     for (int i = 0; i < o.server_threads; ++i) backends.push_back(split_[std::min<size_t>(i, split_.size() - 1)].get());
     server_ = std::make_unique<nets::BatchingServer>(backends, cfg.server);
-    async_ = server_.get();
+    gpn_ = ppn_ = server_.get();
+    if (net_g != net_p) {
+      stand_in_ = std::make_unique<nets::DirectEvaluator>(*oracle_);
+      (net_g ? ppn_ : gpn_) = stand_in_.get();
+    }
   } else {
     direct_ = std::make_unique<nets::DirectEvaluator>(*split_.front());
-    async_ = direct_.get();
+    gpn_ = ppn_ = direct_.get();
   }
 }
 
-std::string EvalStack::describe() const { return async_->name(); }
+std::string EvalStack::describe() const {
+  return gpn_ == ppn_ ? gpn_->name() : "grasps: " + gpn_->name() + "; pushes: " + ppn_->name();
+}
 
 void addEvalOptions(cxxopts::Options& opts) {
   opts.add_options("evaluation")

@@ -28,8 +28,8 @@ struct EvalOptions {
 class EvalStack {
  public:
   EvalStack(const Config& cfg, const EvalOptions& opts);
-  nets::AsyncEvaluator& gpn() { return *async_; }
-  nets::AsyncEvaluator& ppn() { return *async_; }
+  nets::AsyncEvaluator& gpn() { return *gpn_; }
+  nets::AsyncEvaluator& ppn() { return *ppn_; }
   /// The server, when one is used (for its statistics), else nullptr.
   nets::BatchingServer* server() { return server_.get(); }
   /// The network replicas (none with the stand-ins), e.g. for their profiles.
@@ -46,7 +46,11 @@ class EvalStack {
   std::vector<std::unique_ptr<nets::SplitEvaluator>> split_;
   std::unique_ptr<nets::BatchingServer> server_;
   std::unique_ptr<nets::DirectEvaluator> direct_;
-  nets::AsyncEvaluator* async_ = nullptr;
+  // Beside a served network, the stand-in of the other side is answered on the caller's
+  // thread: it is cheap CPU work and would only queue behind the network's batches.
+  std::unique_ptr<nets::DirectEvaluator> stand_in_;
+  nets::AsyncEvaluator* gpn_ = nullptr;
+  nets::AsyncEvaluator* ppn_ = nullptr;
 };
 
 /// Adds --gpn, --ppn, --device, --precision, --server and --server-threads.

@@ -2,7 +2,8 @@
 # One device session on the CUDA host: build, then the named steps. t1 / t16: the GPN search
 # benchmark (22 hard cases at budget 50, fp16, constant prior) with 1 thread answered directly
 # and with 16 threads through the batching server; t16p4: 16 threads, 4 pending; t16p1: 16
-# threads, 1 pending, channels_last; t16ra0: t16 (MCTS) without rollouts simulated ahead;
+# threads, 1 pending, channels_last; t16st: t16 with the budget counting started iterations
+# (session 8's search: the threads idle at the end of each decision); t16ra0: t16 (MCTS) without rollouts simulated ahead;
 # t16bs: t16 with the server thread asleep while it waits for the device (nets.blocking_sync);
 # gtest: the CUDA graph test (and the cross-version and window tests) on the device; nets25 / nets1:
 # bench nets at width 0.25 (data/models/gpn.pt's) and 1.0; prof25: the phases of a grasp call at
@@ -30,6 +31,7 @@ for spec in "${@}"; do
   case $spec in
     t1) timeout ${TMO:-200} $B bench search "${G[@]}" --method mcts,more --threads 1 --server off --out $OUT/gpn_t1.json -v 2>&1 | grep -v " trial " | tee $OUT/gpn_t1.txt ;;
     t16) timeout ${TMO:-200} $B bench search "${G[@]}" --method mcts,more --threads 16 --server on --out $OUT/gpn_t16.json -v 2>&1 | tee $OUT/gpn_t16.txt | grep -v " trial " ;;
+    t16st) timeout ${TMO:-200} $B bench search "${G[@]}" --set search.budget_counts=started --method mcts,more --threads 16 --server on --out $OUT/gpn_t16st.json -v 2>&1 | tee $OUT/gpn_t16st.txt | grep -v " trial " ;;
     t16bs) timeout ${TMO:-200} $B bench search "${G[@]}" --set nets.blocking_sync=true --method mcts,more --threads 16 --server on --out $OUT/gpn_t16bs.json -v 2>&1 | tee $OUT/gpn_t16bs.txt | grep -v " trial " ;;
     gtest) timeout 120 build-cuda/tests/moretree_tests --gtest_filter='CudaGraphs*:CrossVersion*:GraspWindow*' 2>&1 | tail -12 ;;
     t16ra0) timeout ${TMO:-200} $B bench search "${G[@]}" --set search.rollout_ahead=0 --method mcts --threads 16 --server on --pending 2 --out $OUT/gpn_t16ra0.json -v 2>&1 | tee $OUT/gpn_t16ra0.txt | grep -v " trial " ;;

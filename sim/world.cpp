@@ -303,10 +303,12 @@ struct World::Impl {
     return true;
   }
 
-  // Steps until every object rests (checked after each step) or the cap; returns steps taken.
-  int settle(int cap, bool& settled) {
+  // Steps until every object rests (checked after each step), the cap, or a set cancel flag;
+  // returns steps taken.
+  int settle(int cap, bool& settled, const std::atomic<bool>* cancel = nullptr) {
     settled = false;
     for (int i = 0; i < cap; ++i) {
+      if (cancel && cancel->load(std::memory_order_relaxed)) return i;
       step();
       if (atRest()) {
         settled = true;
@@ -367,12 +369,12 @@ struct World::Impl {
     return top;
   }
 
-  PushReport push(const Push& p);
+  PushReport push(const Push& p, const std::atomic<bool>* cancel);
   GraspReport grasp(const Grasp& g);
   int descentCollision(const Grasp& g) const;
 };
 
-PushReport World::Impl::push(const Push& p) {
+PushReport World::Impl::push(const Push& p, const std::atomic<bool>* cancel) {
   PushReport rep;
   if (!scene) throw std::logic_error("World::push: no scene loaded");
   const State before = snapshot();
@@ -400,6 +402,7 @@ PushReport World::Impl::push(const Push& p) {
       }
     }
     for (int k = k0 + 1; k <= n; ++k) {
+      if (cancel && cancel->load(std::memory_order_relaxed)) break;
       const double s = prof.at(k * cfg.time_step);
       btTransform t(btQuaternion::getIdentity(),
                     btVector3(btScalar(p.x0 + dx * s / length), btScalar(p.y0 + dy * s / length),
@@ -418,8 +421,13 @@ PushReport World::Impl::push(const Push& p) {
   }
   // Hold the tip where it stopped (zero velocity) while the blocks come to rest.
   tip->setInterpolationWorldTransform(tip->getWorldTransform());
-  rep.steps += settle(cfg.settle_max_steps, rep.settled);
+  rep.steps += settle(cfg.settle_max_steps, rep.settled, cancel);
   placeTip(0.5, 0.0, kParkZ);
+  if (cancel && cancel->load(std::memory_order_relaxed)) {
+    PushReport cut;
+    cut.cancelled = true;
+    return cut;
+  }
 
   const State after = snapshot();
   const Workspace& ws = cfg.workspace;
@@ -612,7 +620,7 @@ State World::gather(double x, double y, double accel, int steps) {
 
 void World::restore(const State& state) { impl_->restore(state); }
 State World::state() const { return impl_->snapshot(); }
-PushReport World::push(const Push& p) { return impl_->push(p); }
+PushReport World::push(const Push& p, const std::atomic<bool>* cancel) { return impl_->push(p, cancel); }
 GraspReport World::grasp(const Grasp& g) { return impl_->grasp(g); }
 
 bool World::tipBlocked(double x, double y) const {

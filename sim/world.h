@@ -2,6 +2,7 @@
 // force-limited fingers. Bullet stays inside world.cpp; this header has plain types only.
 #pragma once
 
+#include <atomic>
 #include <memory>
 #include <string>
 #include <vector>
@@ -28,6 +29,7 @@ struct PushReport {
   std::vector<int> moved;           ///< objects that moved (see moved_distance / moved_angle)
   std::vector<int> left_workspace;  ///< objects whose origin is now outside the workspace
   bool target_left = false;         ///< the target left the workspace: the episode fails
+  bool cancelled = false;           ///< cut short by its cancel flag: the world holds no valid result
   bool failed() const { return target_left; }
 };
 
@@ -77,10 +79,12 @@ class World {
 
   /// Pushes from the current state. The world is first reset canonically (as by
   /// restore(state())), so restore(s); push(a) always gives the same result, bit for bit.
-  PushReport push(const Push& push);
-  PushReport push(const State& from, const Push& p) {
+  /// A set `cancel` (checked between physics steps) cuts the push short: the report says
+  /// cancelled and nothing else in it, or in the world's state, is a result.
+  PushReport push(const Push& push, const std::atomic<bool>* cancel = nullptr);
+  PushReport push(const State& from, const Push& p, const std::atomic<bool>* cancel = nullptr) {
     restore(from);
-    return push(p);
+    return push(p, cancel);
   }
 
   /// Attempts a grasp from the current state; the state is left unchanged.

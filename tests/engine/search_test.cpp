@@ -156,21 +156,34 @@ TEST(Search, OneThreadAndASeedRepeatExactly) {
 }
 
 TEST(Search, ThreadsShareOneTreeAndStayWithinBudget) {
-  SearchConfig c = config("mcts", 40, 4);
-  c.pending = 3;
-  c.early_stop = false;
-  Rig rig(c, true);
-  TreeSearch search(c, rig.ctx);
-  const SearchResult r = searchBlocked(search, rig, 2);
-  EXPECT_EQ(r.stats.iterations, 40);
-  EXPECT_EQ(search.outstandingVirtualLoss(), 0);
-  EXPECT_GT(rig.server->stats().meanBatch(), 1.0);  // pending leaves of 4 threads batch up
-  // Every backed-up visit of a root child is one rollout.
-  int visits = 0;
-  const Node& root = search.tree().node(0);
-  for (int ch = root.first_child; ch < root.first_child + root.num_children; ++ch)
-    visits += search.tree().node(ch).visits;
-  EXPECT_EQ(visits, 40);
+  // Either way the budget is counted, the tree gets exactly the budget's backups.
+  for (const char* counts : {"finished", "started"}) {
+    SCOPED_TRACE(counts);
+    SearchConfig c = config("mcts", 40, 4);
+    c.pending = 3;
+    c.early_stop = false;
+    c.budget_counts = counts;
+    Rig rig(c, true);
+    TreeSearch search(c, rig.ctx);
+    const SearchResult r = searchBlocked(search, rig, 2);
+    EXPECT_EQ(r.stats.iterations, 40);
+    EXPECT_EQ(search.outstandingVirtualLoss(), 0);
+    EXPECT_GT(rig.server->stats().meanBatch(), 1.0);  // pending leaves of 4 threads batch up
+    // Counting started iterations, none is dropped without an early stop.
+    if (c.budget_counts == "started") {
+      EXPECT_EQ(r.stats.abandoned, 0);
+    }
+    // Every backed-up visit of a root child is one rollout.
+    int visits = 0;
+    const Node& root = search.tree().node(0);
+    for (int ch = root.first_child; ch < root.first_child + root.num_children; ++ch)
+      visits += search.tree().node(ch).visits;
+    EXPECT_EQ(visits, 40);
+  }
+  SearchConfig bad = config("mcts", 40, 4);
+  bad.budget_counts = "all";
+  Rig rig(bad, true);
+  EXPECT_THROW(TreeSearch(bad, rig.ctx), std::invalid_argument);
 }
 
 TEST(Search, EarlyStopInCollectionModeWaitsForTheMinimum) {

@@ -2,6 +2,7 @@
 
 #include <gtest/gtest.h>
 
+#include <atomic>
 #include <thread>
 
 #include "engine/push_sampler.h"
@@ -60,6 +61,60 @@ TEST(TransitionCache, ConcurrentRequestsSimulateOnce) {
   EXPECT_EQ(cache.misses(), 2u);
   EXPECT_EQ(cache.hits(), 6u);
   for (int t = 2; t < 8; ++t) EXPECT_EQ(results[t].get(), results[t % 2].get());
+}
+
+TEST(TransitionCache, ACancelledPushIsNotCachedAndAWaiterSimulatesItItself) {
+  sim::SimPool pool(2, sim::SimConfig{});
+  sim::State s;
+  std::vector<PushCandidate> candidates;
+  {
+    auto lease = pool.acquire();
+    s = lease->load(std::make_shared<const sim::Scene>(
+        sim::loadScene(testing_paths::sourceDir() + "/data/cases/case003.txt")));
+    candidates = samplePushes(sim::Renderer().render(s), sim::Workspace{}, 2);
+  }
+  ASSERT_GE(candidates.size(), 1u);
+  const sim::Push push = candidates[0].push;
+  sim::World fresh;
+  fresh.push(s, push);
+  const sim::State expected = fresh.state();
+
+  // A flag already set: the world reports the push cancelled, the cache keeps nothing, and
+  // the world's next push is exact again.
+  std::atomic<bool> cancel{true};
+  {
+    auto lease = pool.acquire();
+    EXPECT_TRUE(lease->push(s, push, &cancel).cancelled);
+    TransitionCache cache;
+    EXPECT_EQ(cache.get(s, push, *lease, &cancel), nullptr);
+    EXPECT_EQ(cache.size(), 0u);
+    const auto t = cache.get(s, push, *lease);
+    ASSERT_NE(t, nullptr);
+    EXPECT_EQ(t->next, expected);
+  }
+
+  // Cut short while another caller (without a flag) waits on it: the waiter gets the exact
+  // result all the same.
+  cancel = false;
+  TransitionCache cache;
+  std::shared_ptr<const Transition> first, second;
+  std::thread a([&] {
+    auto lease = pool.acquire();
+    first = cache.get(s, push, *lease, &cancel);
+  });
+  while (cache.size() == 0) std::this_thread::yield();
+  std::thread b([&] {
+    auto lease = pool.acquire();
+    second = cache.get(s, push, *lease);
+  });
+  cancel = true;
+  a.join();
+  b.join();
+  ASSERT_NE(second, nullptr);
+  EXPECT_EQ(second->next, expected);
+  if (first) {
+    EXPECT_EQ(first->next, expected);  // it may have finished before the flag
+  }
 }
 
 }  // namespace

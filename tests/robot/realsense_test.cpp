@@ -66,7 +66,9 @@ TEST(RealSense, OpeningWithoutTheLibraryOrACameraIsAClearError) {
     if (!realSenseAvailable()) FAIL() << "opened a camera without the library";
   } catch (const std::runtime_error& e) {
     EXPECT_NE(std::string(e.what()).find("RealSense"), std::string::npos) << e.what();
-    if (!realSenseAvailable()) EXPECT_NE(std::string(e.what()).find("librealsense2"), std::string::npos);
+    if (!realSenseAvailable()) {
+      EXPECT_NE(std::string(e.what()).find("librealsense2"), std::string::npos);
+    }
   }
 }
 
