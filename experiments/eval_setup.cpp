@@ -6,7 +6,32 @@
 
 #include <spdlog/spdlog.h>
 
+#include "nets/torch_info.h"
+
 namespace experiments {
+
+std::vector<std::string> resolveDevices(const EvalOptions& o) {
+  if (o.devices.empty()) return {o.device};
+  std::vector<std::string> out;
+  for (const std::string& d : o.devices) {
+    if (d == "all") {
+      const int n = nets::torchCudaDevices();
+      if (n == 0) {
+        spdlog::info("--devices all: no CUDA device is visible; the networks run on the CPU");
+        out.push_back("cpu");
+      }
+      for (int i = 0; i < n; ++i) out.push_back("cuda:" + std::to_string(i));
+      continue;
+    }
+    const bool ok = d == "cpu" || d == "cuda" ||
+                    (d.rfind("cuda:", 0) == 0 && d.size() > 5 &&
+                     d.find_first_not_of("0123456789", 5) == std::string::npos && d.size() < 9);
+    if (!ok) throw std::invalid_argument("--devices: '" + d + "' is not cpu, cuda, cuda:N or all");
+    out.push_back(d);
+  }
+  if (out.empty()) throw std::invalid_argument("--devices: no device named");
+  return out;
+}
 
 EvalStack::EvalStack(const Config& cfg, const EvalOptions& o) {
   if (o.server != "on" && o.server != "off" && o.server != "auto")
@@ -16,20 +41,26 @@ EvalStack::EvalStack(const Config& cfg, const EvalOptions& o) {
   const bool net_g = o.gpn != "oracle", net_p = o.ppn != "constant";
   oracle_ = std::make_unique<nets::OracleEvaluator>(oracleConfig(cfg));
   const bool serve = o.server == "on" || (o.server == "auto" && (net_g || net_p));
+  const std::vector<std::string> devices = resolveDevices(o);
+  if (devices.size() > 1 && !serve)
+    throw std::invalid_argument("--devices: several devices need the batching server (--server on)");
   // With networks every server thread drives its own replica (a TorchEvaluator is not shared
-  // between threads); without a server there is one. The stateless oracle is shared.
-  const int replicas = (net_g || net_p) ? (serve ? o.server_threads : 1) : 0;
+  // between threads), server_threads of them per device; without a server there is one. The
+  // stateless oracle is shared.
+  const int threads = serve ? o.server_threads * static_cast<int>(devices.size()) : 1;
+  const int replicas = (net_g || net_p) ? threads : 0;
   std::shared_ptr<nets::Network> g, p;
   nets::TorchEvalConfig tc = torchEvalConfig(cfg);
   if (net_g || net_p) {
-    tc.device = o.device;
     tc.precision = o.precision;
     tc.eta = cfg.search.eta;
     if (net_g) g = std::make_shared<nets::Network>(nets::Network::load(o.gpn));
     if (net_p) p = std::make_shared<nets::Network>(nets::Network::load(o.ppn));
-  } else if (o.device != "cpu") {
-    throw std::invalid_argument("--device " + o.device +
-                                ": the stand-in evaluators run on the CPU (give --gpn/--ppn checkpoints)");
+  } else {
+    for (const std::string& d : devices)
+      if (d != "cpu")
+        throw std::invalid_argument("--device " + d +
+                                    ": the stand-in evaluators run on the CPU (give --gpn/--ppn checkpoints)");
   }
   for (int r = 0; r < std::max(1, replicas); ++r) {
     nets::Evaluator* grasps = oracle_.get();
@@ -38,9 +69,13 @@ EvalStack::EvalStack(const Config& cfg, const EvalOptions& o) {
       // Each replica holds its own copy of the weights on the device (loaded again).
       auto gr = g && r > 0 ? std::make_shared<nets::Network>(nets::Network::load(o.gpn)) : g;
       auto pr = p && r > 0 ? std::make_shared<nets::Network>(nets::Network::load(o.ppn)) : p;
+      // Server thread r drives replica r, on device r mod D: each device gets server_threads
+      // replicas, taken in turn.
+      tc.device = devices[r % devices.size()];
+      replica_devices_.push_back(tc.device);
       torch_.push_back(std::make_unique<nets::TorchEvaluator>(gr, pr, tc));
       nets::TorchEvaluator& t = *torch_.back();
-      if (o.device != "cpu") {
+      if (tc.device != "cpu") {
         // cudnn's benchmark mode tunes each new pass shape once; do it before anything is timed.
         const auto t0 = std::chrono::steady_clock::now();
         t.warmup(serve ? cfg.server.max_batch : 1);
@@ -54,7 +89,7 @@ EvalStack::EvalStack(const Config& cfg, const EvalOptions& o) {
   }
   if (serve) {
     std::vector<nets::Evaluator*> backends;
-    for (int i = 0; i < o.server_threads; ++i) backends.push_back(split_[std::min<size_t>(i, split_.size() - 1)].get());
+    for (int i = 0; i < threads; ++i) backends.push_back(split_[std::min<size_t>(i, split_.size() - 1)].get());
     server_ = std::make_unique<nets::BatchingServer>(backends, cfg.server);
     gpn_ = ppn_ = server_.get();
     if (net_g != net_p) {
@@ -78,6 +113,9 @@ void addEvalOptions(cxxopts::Options& opts) {
       ("ppn", "push evaluator: 'constant' (stand-in prior) or a PPN checkpoint",
        cxxopts::value<std::string>()->default_value("constant"))
       ("device", "cpu | cuda | cuda:N (networks)", cxxopts::value<std::string>()->default_value("cpu"))
+      ("devices", "several devices for the networks, one replica and server thread each (times "
+       "--server-threads), sharing one queue: e.g. cuda:0,cuda:1, or all (every visible GPU, else the "
+       "CPU); overrides --device", cxxopts::value<std::vector<std::string>>())
       ("precision", "fp32 | fp16 | bf16 (networks on CUDA)",
        cxxopts::value<std::string>()->default_value("fp32"))
       ("server", "batching server: on | off | auto (on with a network)",
@@ -94,6 +132,7 @@ EvalOptions evalOptions(const cxxopts::ParseResult& a) {
   o.precision = a["precision"].as<std::string>();
   o.server = a["server"].as<std::string>();
   o.server_threads = a["server-threads"].as<int>();
+  if (a.count("devices")) o.devices = a["devices"].as<std::vector<std::string>>();
   return o;
 }
 

@@ -22,8 +22,16 @@ struct EvalOptions {
   std::string device = "cpu";    ///< cpu | cuda | cuda:N
   std::string precision = "fp32";  ///< fp32 | fp16 | bf16
   std::string server = "auto";   ///< on | off | auto (on with a network, off for the stand-ins)
-  int server_threads = 1;        ///< server threads; with networks each has its own replica on the device
+  int server_threads = 1;        ///< server threads per device; with networks each has its own replica
+  /// Devices for the networks' replicas (--devices): empty uses `device`; "all" is every
+  /// visible CUDA device, or the CPU where there is none. The same device may be named twice
+  /// (two logical devices, e.g. for tests on one GPU or the CPU).
+  std::vector<std::string> devices;
 };
+
+/// The devices a run places its replicas on: opts.devices resolved ("all" expanded), or
+/// {opts.device}. Each is cpu, cuda or cuda:N; anything else is an error naming it.
+std::vector<std::string> resolveDevices(const EvalOptions& opts);
 
 class EvalStack {
  public:
@@ -39,6 +47,8 @@ class EvalStack {
     return out;
   }
   std::string describe() const;
+  /// The device of each replica, in server-thread order.
+  const std::vector<std::string>& replicaDevices() const { return replica_devices_; }
 
  private:
   std::unique_ptr<nets::OracleEvaluator> oracle_;
@@ -49,11 +59,12 @@ class EvalStack {
   // Beside a served network, the stand-in of the other side is answered on the caller's
   // thread: it is cheap CPU work and would only queue behind the network's batches.
   std::unique_ptr<nets::DirectEvaluator> stand_in_;
+  std::vector<std::string> replica_devices_;
   nets::AsyncEvaluator* gpn_ = nullptr;
   nets::AsyncEvaluator* ppn_ = nullptr;
 };
 
-/// Adds --gpn, --ppn, --device, --precision, --server and --server-threads.
+/// Adds --gpn, --ppn, --device, --devices, --precision, --server and --server-threads.
 void addEvalOptions(cxxopts::Options& opts);
 EvalOptions evalOptions(const cxxopts::ParseResult& args);
 

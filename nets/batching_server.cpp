@@ -12,7 +12,8 @@ BatchingServer::BatchingServer(std::vector<Evaluator*> backends, const ServerCon
     throw std::invalid_argument("batching server: max_batch must be in [1, 4096]");
   if (cfg_.max_wait_ms < 0 || cfg_.max_wait_ms > 1000)
     throw std::invalid_argument("batching server: max_wait_ms must be in [0, 1000]");
-  for (Evaluator* b : backends_) threads_.emplace_back([this, b] { serve(b); });
+  stats_.backend_batches.assign(backends_.size(), 0);
+  for (size_t i = 0; i < backends_.size(); ++i) threads_.emplace_back([this, i] { serve(i); });
 }
 
 BatchingServer::~BatchingServer() {
@@ -53,7 +54,8 @@ std::future<std::vector<float>> BatchingServer::submitPushes(PushQuery q) {
   return f;
 }
 
-void BatchingServer::serve(Evaluator* backend) {
+void BatchingServer::serve(size_t index) {
+  Evaluator* backend = backends_[index];
   const auto max_wait = std::chrono::duration_cast<Clock::duration>(
       std::chrono::duration<double, std::milli>(cfg_.max_wait_ms));
   const size_t max_batch = static_cast<size_t>(cfg_.max_batch);
@@ -119,6 +121,7 @@ void BatchingServer::serve(Evaluator* backend) {
       // The statistics first, so that a caller holding its result sees its batch counted.
       std::lock_guard<std::mutex> lock(mutex_);
       ++stats_.batches;
+      ++stats_.backend_batches[index];
       stats_.grasp_states += gj.size();
       stats_.push_states += pj.size();
       stats_.pushes += pushes;
@@ -159,6 +162,7 @@ ServerStats BatchingServer::stats() const {
 void BatchingServer::resetStats() {
   std::lock_guard<std::mutex> lock(mutex_);
   stats_ = {};
+  stats_.backend_batches.assign(backends_.size(), 0);
 }
 
 }  // namespace nets

@@ -29,6 +29,7 @@ struct ServerStats {
   uint64_t max_batch_seen = 0;
   double queue_wait_s = 0;      ///< summed over queries: submit to the start of their batch
   double forward_s = 0;         ///< summed over batches: time inside the backend
+  std::vector<uint64_t> backend_batches;  ///< batches run by each backend (server thread)
   double meanBatch() const {
     return batches ? static_cast<double>(grasp_states + push_states) / batches : 0.0;
   }
@@ -40,7 +41,9 @@ struct ServerStats {
 
 class BatchingServer : public AsyncEvaluator, public Evaluator {
  public:
-  /// One server thread per backend; each backend is called from its own thread only.
+  /// One server thread per backend; each backend is called from its own thread only. The
+  /// threads share one queue: whichever is free takes the next batch, so backends on several
+  /// devices share the load by how fast each turns its batches around.
   BatchingServer(std::vector<Evaluator*> backends, const ServerConfig& cfg);
   ~BatchingServer() override;
   BatchingServer(const BatchingServer&) = delete;
@@ -70,7 +73,7 @@ class BatchingServer : public AsyncEvaluator, public Evaluator {
     std::promise<std::vector<float>> p;
     Clock::time_point t;
   };
-  void serve(Evaluator* backend);
+  void serve(size_t backend);
 
   ServerConfig cfg_;
   std::vector<Evaluator*> backends_;

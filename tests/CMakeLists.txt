@@ -10,6 +10,7 @@ add_executable(moretree_tests
   engine/transition_cache_test.cpp
   experiments/cli_test.cpp
   experiments/config_test.cpp
+  experiments/eval_setup_test.cpp
   experiments/png_io_test.cpp
   nets/batching_server_test.cpp
   robot/robotiq_protocol_test.cpp
