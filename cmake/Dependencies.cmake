@@ -32,6 +32,7 @@ add_library(more_opencv_calib3d INTERFACE)
 target_link_libraries(more_opencv_calib3d INTERFACE ${MORE_OPENCV_CALIB3D} more_opencv)
 
 find_package(PNG REQUIRED)
+find_package(SQLite3 REQUIRED)  # study databases (libsqlite3-dev)
 
 # LibTorch: Debian's 1.13 (CPU) here, the host's 2.11 (CUDA) on the CUDA host.
 find_package(Torch REQUIRED)

@@ -6,6 +6,7 @@ add_library(more_experiments STATIC
   cmd_collect.cpp
   cmd_config.cpp
   cmd_demo.cpp
+  cmd_eval.cpp
   cmd_info.cpp
   cmd_nets.cpp
   cmd_sim.cpp
@@ -19,12 +20,14 @@ add_library(more_experiments STATIC
   eval_setup.cpp
   png_io.cpp
   reports.cpp
-  solver.cpp)
+  solver.cpp
+  study.cpp
+  tables.cpp)
 target_include_directories(more_experiments PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(more_experiments
   PUBLIC more_sim more_engine more_robot more_nets more_kernels more_notebooks_export
          nlohmann_json::nlohmann_json cxxopts::cxxopts spdlog::spdlog
-  PRIVATE more_opencv PNG::PNG)
+  PRIVATE more_opencv PNG::PNG SQLite::SQLite3)
 target_compile_definitions(more_experiments PRIVATE MORE_VERSION="${PROJECT_VERSION}"
                            MORE_GIT_COMMIT="${MORE_GIT_COMMIT}")
 

@@ -184,8 +184,6 @@ int runTrain(int argc, char** argv) {
   return dispatchVerbs("train", {{"gpn", "train a GPN on grasp shards", trainGpn}}, argc, argv);
 }
 
-int runEval(int argc, char** argv) {
-  return dispatchVerbs("eval", {{"gpn", "a GPN against the physics and the hard cases", evalGpn}}, argc, argv);
-}
+int evalGpnCommand(int argc, char** argv) { return evalGpn(argc, argv); }
 
 }  // namespace experiments

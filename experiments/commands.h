@@ -22,7 +22,9 @@ int runBench(int argc, char** argv);  // cmd_bench.cpp
 int runCollect(int argc, char** argv); // cmd_collect.cpp
 int runNets(int argc, char** argv);    // cmd_nets.cpp
 int runTrain(int argc, char** argv);   // cmd_train.cpp
-int runEval(int argc, char** argv);    // cmd_train.cpp
+int runEval(int argc, char** argv);    // cmd_eval.cpp (the grid; `eval gpn` below)
+int evalGpnCommand(int argc, char** argv);  // cmd_train.cpp
+int runTables(int argc, char** argv);  // cmd_eval.cpp
 int runRobot(int argc, char** argv);   // cmd_robot.cpp
 
 /// Every subcommand, in the order `moretree --help` lists them.

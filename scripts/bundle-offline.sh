@@ -15,7 +15,7 @@ PACKAGES=(
   libopencv-flann-dev libopencv-flann406
   libtbb12 libblas3 liblapack3 libgfortran5 libglx0 libglvnd0 libx11-6 libxcb1 libxau6
   libxdmcp6 libbsd0 libmd0
-  libpng-dev libpng16-16 zlib1g-dev
+  libpng-dev libpng16-16 zlib1g-dev libsqlite3-dev libsqlite3-0
   libgtest-dev googletest
 )
 apt-get download "${PACKAGES[@]}"

@@ -12,6 +12,7 @@ PACKAGES=(
   libopencv-core-dev libopencv-imgproc-dev   # image processing
   libopencv-calib3d-dev    # checkerboard corners (camera calibration)
   libpng-dev               # PNG files
+  libsqlite3-dev           # study databases
   libcxxopts-dev           # command line
   nlohmann-json3-dev       # configuration and result files
   libspdlog-dev            # logging

@@ -11,6 +11,7 @@ add_executable(moretree_tests
   experiments/cli_test.cpp
   experiments/config_test.cpp
   experiments/eval_setup_test.cpp
+  experiments/study_test.cpp
   experiments/png_io_test.cpp
   nets/batching_server_test.cpp
   robot/robotiq_protocol_test.cpp
@@ -37,13 +38,15 @@ add_executable(moretree_tests
   sim/state_test.cpp
   sim/workspace_test.cpp
   sim/world_test.cpp)
-target_link_libraries(moretree_tests PRIVATE more_experiments GTest::gtest GTest::gtest_main)
+target_link_libraries(moretree_tests PRIVATE more_experiments GTest::gtest GTest::gtest_main SQLite::SQLite3)
 target_include_directories(moretree_tests PRIVATE ${PROJECT_SOURCE_DIR})
 # The published cases are external data beside the checkout (never committed).
 set(MORE_SHARED_CASES "${PROJECT_SOURCE_DIR}/../shared/cases" CACHE PATH "published benchmark cases")
 target_compile_definitions(moretree_tests PRIVATE
   MORE_SHARED_CASES="${MORE_SHARED_CASES}"
-  MORE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+  MORE_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+  MORE_BINARY="$<TARGET_FILE:moretree>")
+add_dependencies(moretree_tests moretree)  # the kill-and-resume test runs the program
 gtest_discover_tests(moretree_tests DISCOVERY_TIMEOUT 60 PROPERTIES LABELS unit)
 
 # The program itself, end to end.

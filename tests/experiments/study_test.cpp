@@ -1,0 +1,268 @@
+#include "experiments/study.h"
+
+#include <fcntl.h>
+#include <gtest/gtest.h>
+#include <signal.h>
+#include <sqlite3.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <thread>
+
+#include "experiments/tables.h"
+#include "tests/test_paths.h"
+
+namespace experiments {
+namespace {
+
+namespace fs = std::filesystem;
+
+std::string tempDb(const std::string& name) {
+  const fs::path p = fs::temp_directory_path() / ("moretree_study_" + name + ".db");
+  for (const char* ext : {"", "-wal", "-shm"}) fs::remove(p.string() + ext);
+  return p.string();
+}
+
+EpisodeRow episode(const std::string& c, const std::string& m, int budget, int trial, int actions, bool success,
+                   int grasps, double plan_s, double exec_s) {
+  EpisodeRow e;
+  e.key = {c, m, budget, "", 1, trial};
+  e.actions = actions;
+  e.pushes = actions - grasps;
+  e.grasps = grasps;
+  e.success = success;
+  e.end = success ? "retrieved" : "grasp-failed";
+  e.planning_s = plan_s;
+  e.execution_s = exec_s;
+  e.steps = {{1, "push", plan_s, 10, 12, 1.5}};
+  return e;
+}
+
+TEST(Study, EpisodesAreWrittenOnceAndReadBack) {
+  const std::string path = tempDb("roundtrip");
+  {
+    StudyDb db(path);
+    RunInfo r;
+    r.config_json = "{}";
+    r.command = "test";
+    const int64_t run = db.beginRun(r);
+    EpisodeRow e = episode("hard/test01.txt", "more", 50, 0, 3, true, 1, 0.5, 1.0);
+    e.run_id = run;
+    EXPECT_TRUE(db.addEpisode(e));
+    EXPECT_FALSE(db.addEpisode(e));  // the same key again: nothing written
+    db.endRun(run);
+  }
+  StudyDb db(path);
+  const auto eps = db.episodes(true);
+  ASSERT_EQ(eps.size(), 1u);
+  EXPECT_EQ(eps[0].key, (EpisodeKey{"hard/test01.txt", "more", 50, "", 1, 0}));
+  EXPECT_EQ(eps[0].actions, 3);
+  ASSERT_EQ(eps[0].steps.size(), 1u);
+  EXPECT_EQ(eps[0].steps[0].evaluations, 12);
+  EXPECT_DOUBLE_EQ(eps[0].steps[0].mean_batch, 1.5);
+  EXPECT_EQ(db.countRuns(), 1);
+
+  // Merging a shard adds only what is new, with its run.
+  const std::string shard = tempDb("shard");
+  {
+    StudyDb s(shard);
+    const int64_t run = s.beginRun(RunInfo{});
+    for (int t = 0; t < 2; ++t) {
+      EpisodeRow e = episode("hard/test01.txt", "more", 50, t, 4, true, 1, 0.5, 1.0);
+      e.run_id = run;
+      s.addEpisode(e);
+    }
+  }
+  EXPECT_EQ(db.merge(shard), 1);  // trial 0 was here already
+  EXPECT_EQ(db.episodes().size(), 2u);
+  EXPECT_EQ(db.countRuns(), 2);
+}
+
+TEST(Study, AnotherSchemaOrNotAStudyIsAClearErrorAndTheFileIsLeftAlone) {
+  const std::string path = tempDb("version");
+  {
+    StudyDb db(path);
+  }
+  {
+    sqlite3* h = nullptr;
+    ASSERT_EQ(sqlite3_open(path.c_str(), &h), SQLITE_OK);
+    ASSERT_EQ(sqlite3_exec(h, "UPDATE meta SET value='99' WHERE key='schema_version'", nullptr, nullptr, nullptr), SQLITE_OK);
+    sqlite3_close(h);
+  }
+  auto bytes = [](const std::string& p) {
+    std::ifstream f(p, std::ios::binary);
+    return std::string(std::istreambuf_iterator<char>(f), {});
+  };
+  const std::string before = bytes(path);
+  try {
+    StudyDb db(path);
+    FAIL();
+  } catch (const std::runtime_error& e) {
+    EXPECT_NE(std::string(e.what()).find(path + ": study schema version 99, this build reads version 1"),
+              std::string::npos) << e.what();
+  }
+  EXPECT_EQ(bytes(path), before);
+
+  const std::string other = tempDb("other");
+  {
+    sqlite3* h = nullptr;
+    ASSERT_EQ(sqlite3_open(other.c_str(), &h), SQLITE_OK);
+    ASSERT_EQ(sqlite3_exec(h, "CREATE TABLE t (x INTEGER)", nullptr, nullptr, nullptr), SQLITE_OK);
+    sqlite3_close(h);
+  }
+  EXPECT_THROW(StudyDb{other}, std::runtime_error);
+  const std::string text = tempDb("text");
+  std::ofstream(text) << "not a database at all, just some text that is long enough to be a header\n";
+  try {
+    StudyDb db(text);
+    FAIL();
+  } catch (const std::runtime_error& e) {
+    EXPECT_NE(std::string(e.what()).find(text), std::string::npos) << e.what();
+  }
+}
+
+// The metrics of method.md per trial, then mean and 95% interval over trials, by hand.
+TEST(Tables, MetricsMatchHandComputedValues) {
+  std::vector<EpisodeRow> eps = {
+      // trial 0: 3 + 5 actions, 1 retrieval -> 8 actions per case; grasps 1 + 2, 1 held -> 1/3
+      episode("simple/a.txt", "more", 10, 0, 3, true, 1, 1.0, 2.0),
+      episode("simple/b.txt", "more", 10, 0, 5, false, 2, 3.0, 2.0),
+      // trial 1: 2 + 4 actions, 2 retrievals -> 3; grasps 1 + 1 -> 1
+      episode("simple/a.txt", "more", 10, 1, 2, true, 1, 1.0, 1.0),
+      episode("simple/b.txt", "more", 10, 1, 4, true, 1, 1.0, 1.0),
+  };
+  const auto g = summarize(eps, {"method", "budget"});
+  ASSERT_EQ(g.size(), 1u);
+  EXPECT_EQ(g[0].episodes, 4);
+  EXPECT_EQ(g[0].cases, 2);
+  EXPECT_EQ(g[0].trials, 2);
+  EXPECT_DOUBLE_EQ(g[0].actions.mean, 5.5);                 // (8 + 3) / 2
+  EXPECT_NEAR(g[0].actions.half, 12.706 * 2.5, 1e-9);  // t(1) * sd / sqrt(2), sd = 5 / sqrt(2)
+  EXPECT_DOUBLE_EQ(g[0].completion.mean, 0.75);             // (1/2 + 1) / 2
+  EXPECT_NEAR(g[0].grasp_success.mean, (1.0 / 3 + 1.0) / 2, 1e-12);
+  EXPECT_DOUBLE_EQ(g[0].time_s.mean, (4.0 + 2.0) / 2);      // (3 + 5) / 2 and (2 + 2) / 2
+  EXPECT_DOUBLE_EQ(g[0].planning_s.mean, 1.5);
+  // A trial without a retrieval has no actions-per-case; the interval uses the others.
+  const Interval one = interval95(std::vector<double>{2.0, std::nan("")});
+  EXPECT_EQ(one.n, 1);
+  EXPECT_DOUBLE_EQ(one.mean, 2.0);
+  EXPECT_DOUBLE_EQ(one.half, 0.0);
+}
+
+TEST(Tables, OutputMatchesTheGoldenTables) {
+  std::vector<EpisodeRow> eps;
+  for (int t = 0; t < 2; ++t)
+    for (int c = 1; c <= 22; ++c) {
+      char name[32];
+      std::snprintf(name, sizeof name, "hard/test%02d.txt", c);
+      eps.push_back(episode(name, "more", 50, t, 2 + (c + t) % 2, true, 1, 0.25, 0.75));
+    }
+  eps.push_back(episode("cases/case000.txt", "mcts", 10, 0, 4, false, 2, 1.0, 1.0));
+  const std::vector<std::string> group = {"method", "budget"};
+  const auto g = summarize(eps, group);
+  EXPECT_EQ(formatTable(g, group, "md"),
+            "| method | budget | episodes | actions | time (s) | planning (s) | completion | grasp success |\n"
+            "| --- | --- | ---: | ---: | ---: | ---: | ---: | ---: |\n"
+            "| mcts | 10 | 1 | - | 2.000 | 1.000 | 0.0% | 0.0% |\n"
+            "| more | 50 | 44 | 2.50 ± 0.00 | 1.000 ± 0.000 | 0.250 ± 0.000 | 100.0 ± 0.0% | 100.0 ± 0.0% |\n"
+            "| paper, MORE-50 (Table I) |  |  | 2.61 | 82 |  | 100.0% | 99.2% |\n");
+  EXPECT_EQ(formatTable(g, group, "csv", false),
+            "method,budget,source,episodes,cases,trials,actions,actions_ci95,time_s,time_s_ci95,planning_s,"
+            "planning_s_ci95,completion,completion_ci95,grasp_success,grasp_success_ci95\n"
+            "mcts,10,moretree,1,1,1,,,2.000000,,1.000000,,0.000000,,0.000000,\n"
+            "more,50,moretree,44,22,2,2.500000,0.000000,1.000000,0.000000,0.250000,0.000000,1.000000,0.000000,"
+            "1.000000,0.000000\n");
+  const std::string tex = formatTable(g, group, "latex");
+  EXPECT_NE(tex.find("\\begin{tabular}{llrrrrrr}"), std::string::npos);
+  EXPECT_NE(tex.find("2.50 $\\pm$ 0.00"), std::string::npos);
+  EXPECT_NE(tex.find("100.0 $\\pm$ 0.0\\%"), std::string::npos);
+  EXPECT_THROW(formatTable(g, group, "html"), std::invalid_argument);
+  EXPECT_THROW(parseGroup("method,colour"), std::invalid_argument);
+}
+
+#ifdef MORE_BINARY
+pid_t spawn(const std::vector<std::string>& args) {
+  const pid_t pid = fork();
+  if (pid == 0) {
+    std::vector<char*> argv;
+    for (const std::string& a : args) argv.push_back(const_cast<char*>(a.c_str()));
+    argv.push_back(nullptr);
+    const int null = ::open("/dev/null", O_WRONLY);
+    dup2(null, 1);
+    dup2(null, 2);
+    execv(argv[0], argv.data());
+    _exit(127);
+  }
+  return pid;
+}
+
+int waitFor(pid_t pid) {
+  int status = 0;
+  waitpid(pid, &status, 0);
+  return status;
+}
+
+// A real `moretree eval` process killed midway (SIGINT, SIGTERM, SIGKILL) loses at most the
+// episode in flight; the same command again runs only the rest, never duplicates one, and
+// ends with the episodes of a run straight through.
+TEST(Study, AKilledEvalResumesWithoutDuplicates) {
+  auto command = [](const std::string& db) {
+    return std::vector<std::string>{MORE_BINARY, "eval", "--cases", testing_paths::sourceDir() + "/data/cases",
+                                    "--limit", "3", "--methods", "mcts,ppn", "--budgets", "5", "--trials", "2",
+                                    "--db", db};
+  };
+  const std::string straight = tempDb("straight");
+  ASSERT_EQ(waitFor(spawn(command(straight))), 0);
+  std::map<EpisodeKey, EpisodeRow> want;
+  for (const EpisodeRow& e : StudyDb(straight).episodes()) want[e.key] = e;
+  ASSERT_EQ(want.size(), 12u);
+
+  for (int sig : {SIGINT, SIGTERM, SIGKILL}) {
+    SCOPED_TRACE(sig);
+    const std::string path = tempDb("killed" + std::to_string(sig));
+    const pid_t pid = spawn(command(path));
+    size_t before = 0;
+    const auto t0 = std::chrono::steady_clock::now();
+    while (std::chrono::steady_clock::now() - t0 < std::chrono::seconds(120)) {
+      std::this_thread::sleep_for(std::chrono::milliseconds(100));
+      if (!fs::exists(path)) continue;
+      try {
+        before = StudyDb(path).finished().size();
+      } catch (const std::exception&) {
+        continue;  // the writer is creating it
+      }
+      if (before >= 2) break;
+    }
+    ASSERT_GE(before, 2u);
+    kill(pid, sig);
+    const int status = waitFor(pid);
+    EXPECT_TRUE(WIFSIGNALED(status)) << status;
+    std::map<EpisodeKey, EpisodeRow> first;
+    for (const EpisodeRow& e : StudyDb(path).episodes()) first[e.key] = e;
+    EXPECT_GE(first.size(), before);  // nothing written was lost
+    EXPECT_LT(first.size(), 12u);     // it was stopped midway
+
+    ASSERT_EQ(waitFor(spawn(command(path))), 0);
+    const std::vector<EpisodeRow> all = StudyDb(path).episodes();
+    EXPECT_EQ(all.size(), 12u);  // no duplicates (and nothing missing)
+    for (const EpisodeRow& e : all) {
+      ASSERT_TRUE(want.count(e.key));
+      const EpisodeRow& w = want[e.key];
+      EXPECT_EQ(e.actions, w.actions);  // the same episode as straight through (fixed seeds)
+      EXPECT_EQ(e.success, w.success);
+      EXPECT_EQ(e.end, w.end);
+      if (first.count(e.key)) {
+        EXPECT_EQ(e.planning_s, first[e.key].planning_s);  // kept, not run again
+      }
+    }
+  }
+}
+#endif
+
+}  // namespace
+}  // namespace experiments
