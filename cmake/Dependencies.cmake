@@ -33,6 +33,8 @@ target_link_libraries(more_opencv_calib3d INTERFACE ${MORE_OPENCV_CALIB3D} more_
 
 find_package(PNG REQUIRED)
 find_package(SQLite3 REQUIRED)  # study databases (libsqlite3-dev)
+# Distributed sweeps (libopenmpi-dev): optional; without it `moretree sweep` runs in one process.
+find_package(MPI QUIET COMPONENTS C)
 
 # LibTorch: Debian's 1.13 (CPU) here, the host's 2.11 (CUDA) on the CUDA host.
 find_package(Torch REQUIRED)

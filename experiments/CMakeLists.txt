@@ -7,6 +7,8 @@ add_library(more_experiments STATIC
   cmd_config.cpp
   cmd_demo.cpp
   cmd_eval.cpp
+  cmd_sweep.cpp
+  grid.cpp
   cmd_info.cpp
   cmd_nets.cpp
   cmd_sim.cpp
@@ -30,6 +32,10 @@ target_link_libraries(more_experiments
   PRIVATE more_opencv PNG::PNG SQLite::SQLite3)
 target_compile_definitions(more_experiments PRIVATE MORE_VERSION="${PROJECT_VERSION}"
                            MORE_GIT_COMMIT="${MORE_GIT_COMMIT}")
+if(MPI_C_FOUND)
+  target_link_libraries(more_experiments PRIVATE MPI::MPI_C)
+  target_compile_definitions(more_experiments PRIVATE MORE_HAVE_MPI)
+endif()
 
 add_executable(moretree main.cpp)
 target_link_libraries(moretree PRIVATE more_experiments)

@@ -25,6 +25,7 @@ int runTrain(int argc, char** argv);   // cmd_train.cpp
 int runEval(int argc, char** argv);    // cmd_eval.cpp (the grid; `eval gpn` below)
 int evalGpnCommand(int argc, char** argv);  // cmd_train.cpp
 int runTables(int argc, char** argv);  // cmd_eval.cpp
+int runSweep(int argc, char** argv);   // cmd_sweep.cpp
 int runRobot(int argc, char** argv);   // cmd_robot.cpp
 
 /// Every subcommand, in the order `moretree --help` lists them.

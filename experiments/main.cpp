@@ -20,6 +20,7 @@ const std::vector<Command>& commands() {
       {"collect", "training data: mcts | grasps", runCollect},
       {"train", "training: gpn", runTrain},
       {"eval", "the grid of cases x methods x budgets x trials into a study; eval gpn: the GPN check", runEval},
+      {"sweep", "a spec's full product of axes into a study, resumable, over MPI ranks", runSweep},
       {"tables", "the paper-style tables of a study", runTables},
       {"nets", "networks: info | init", runNets},
       {"bench", "benchmarks: search | nets", runBench},

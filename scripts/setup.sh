@@ -13,6 +13,7 @@ PACKAGES=(
   libopencv-calib3d-dev    # checkerboard corners (camera calibration)
   libpng-dev               # PNG files
   libsqlite3-dev           # study databases
+  libopenmpi-dev openmpi-bin   # distributed sweeps (mpirun)
   libcxxopts-dev           # command line
   nlohmann-json3-dev       # configuration and result files
   libspdlog-dev            # logging

@@ -46,6 +46,9 @@ target_compile_definitions(moretree_tests PRIVATE
   MORE_SHARED_CASES="${MORE_SHARED_CASES}"
   MORE_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
   MORE_BINARY="$<TARGET_FILE:moretree>")
+if(MPI_C_FOUND AND MPIEXEC_EXECUTABLE)
+  target_compile_definitions(moretree_tests PRIVATE MORE_MPIEXEC="${MPIEXEC_EXECUTABLE}")
+endif()
 add_dependencies(moretree_tests moretree)  # the kill-and-resume test runs the program
 gtest_discover_tests(moretree_tests DISCOVERY_TIMEOUT 60 PROPERTIES LABELS unit)
 

@@ -262,6 +262,63 @@ TEST(Study, AKilledEvalResumesWithoutDuplicates) {
     }
   }
 }
+
+std::string runCapture(const std::string& cmd, int& rc) {
+  std::string out;
+  FILE* p = popen((cmd + " 2>&1").c_str(), "r");
+  char buf[4096];
+  size_t n;
+  while ((n = fread(buf, 1, sizeof buf, p)) > 0) out.append(buf, n);
+  rc = pclose(p);
+  return out;
+}
+
+TEST(Sweep, BadSpecsAreClearErrorsAndWriteNothing) {
+  const std::string data = testing_paths::sourceDir() + "/tests/experiments/data/";
+  const std::string db = tempDb("sweep_bad");
+  int rc = 0;
+  std::string out = runCapture(std::string(MORE_BINARY) + " sweep --spec " + data + "sweep_bad_axis.json --db " + db, rc);
+  EXPECT_NE(rc, 0);
+  EXPECT_NE(out.find("sweep_bad_axis.json: unknown axis or setting 'colour'"), std::string::npos) << out;
+  out = runCapture(std::string(MORE_BINARY) + " sweep --spec " + data + "sweep_missing_ppn.json --db " + db, rc);
+  EXPECT_NE(rc, 0);
+  EXPECT_NE(out.find("sweep_missing_ppn.json: ppn: checkpoint"), std::string::npos) << out;
+  EXPECT_NE(out.find("no_such_ppn.pt: no such file"), std::string::npos) << out;
+  EXPECT_FALSE(fs::exists(db));
+}
+
+#ifdef MORE_MPIEXEC
+// `mpirun -np 2 moretree sweep` (each rank its share, merged by rank 0) gives the same episode
+// set as one process.
+TEST(Sweep, TwoMpiRanksGiveTheEpisodesOfOne) {
+  const std::string spec = testing_paths::sourceDir() + "/tests/experiments/data/sweep_small.json";
+  const std::string one = tempDb("sweep_one"), two = tempDb("sweep_two");
+  int rc = 0;
+  std::string out = runCapture(std::string(MORE_BINARY) + " sweep --spec " + spec + " --db " + one, rc);
+  ASSERT_EQ(rc, 0) << out;
+  out = runCapture(std::string(MORE_MPIEXEC) + " -np 2 --oversubscribe --allow-run-as-root " + MORE_BINARY +
+                       " sweep --spec " + spec + " --db " + two, rc);
+  ASSERT_EQ(rc, 0) << out;
+  EXPECT_NE(out.find("merged 8 episodes from 2 shards"), std::string::npos) << out;
+  EXPECT_FALSE(fs::exists(two + ".rank1"));
+  std::map<EpisodeKey, EpisodeRow> a;
+  for (const EpisodeRow& e : StudyDb(one).episodes()) a[e.key] = e;
+  const std::vector<EpisodeRow> b = StudyDb(two).episodes();
+  ASSERT_EQ(a.size(), 8u);  // mcts-5 and ppn, 2 cases x 2 trials
+  ASSERT_EQ(b.size(), 8u);
+  for (const EpisodeRow& e : b) {
+    ASSERT_TRUE(a.count(e.key)) << e.key.case_name;
+    EXPECT_EQ(e.actions, a[e.key].actions);
+    EXPECT_EQ(e.success, a[e.key].success);
+    EXPECT_EQ(e.end, a[e.key].end);
+  }
+  // Run again: everything is there, nothing runs twice.
+  out = runCapture(std::string(MORE_MPIEXEC) + " -np 2 --oversubscribe --allow-run-as-root " + MORE_BINARY +
+                       " sweep --spec " + spec + " --db " + two, rc);
+  ASSERT_EQ(rc, 0) << out;
+  EXPECT_EQ(StudyDb(two).episodes().size(), 8u);
+}
+#endif
 #endif
 
 }  // namespace

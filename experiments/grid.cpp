@@ -1,0 +1,194 @@
+#include "experiments/grid.h"
+
+#include <spdlog/spdlog.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <cstdio>
+#include <filesystem>
+#include <stdexcept>
+
+#include "experiments/solver.h"
+
+#ifndef MORE_GIT_COMMIT
+#define MORE_GIT_COMMIT "unknown"
+#endif
+
+namespace experiments {
+
+namespace {
+
+/// done/total, the ETA and the current item on stderr: one line redrawn on a terminal, plain
+/// lines when piped.
+class Progress {
+ public:
+  Progress(int total, int done) : total_(total), done_(done), skipped_(done), tty_(isatty(fileno(stderr)) != 0) {}
+  void show(const std::string& item) {
+    const double el = std::chrono::duration<double>(Clock::now() - t0_).count();
+    const int ran = done_ - skipped_;
+    std::string eta = "?";
+    if (ran > 0) eta = duration(el / ran * (total_ - done_));
+    char line[256];
+    const int width = 30;
+    const int fill = total_ ? width * done_ / total_ : width;
+    if (tty_) {
+      std::snprintf(line, sizeof line, "\r[%s%s] %d/%d  ETA %s  %s\033[K", std::string(fill, '#').c_str(),
+                    std::string(width - fill, '.').c_str(), done_, total_, eta.c_str(), item.c_str());
+    } else {
+      std::snprintf(line, sizeof line, "%d/%d episodes done, ETA %s, next %s\n", done_, total_, eta.c_str(), item.c_str());
+    }
+    std::fputs(line, stderr);
+    std::fflush(stderr);
+  }
+  void step() { ++done_; }
+  void finish() {
+    if (tty_) std::fputs("\n", stderr);
+  }
+
+ private:
+  using Clock = std::chrono::steady_clock;
+  static std::string duration(double s) {
+    char b[32];
+    if (s >= 3600) std::snprintf(b, sizeof b, "%dh%02dm", int(s / 3600), int(s / 60) % 60);
+    else if (s >= 60) std::snprintf(b, sizeof b, "%dm%02ds", int(s / 60), int(s) % 60);
+    else std::snprintf(b, sizeof b, "%.0fs", s);
+    return b;
+  }
+  int total_, done_, skipped_;
+  bool tty_;
+  Clock::time_point t0_ = Clock::now();
+};
+
+std::string hostName() {
+  char b[256] = {0};
+  if (gethostname(b, sizeof b - 1) != 0) return "unknown";
+  return b;
+}
+
+}  // namespace
+
+std::vector<GridCase> loadGridCases(const std::vector<std::string>& folders, int limit, const Config& cfg) {
+  std::vector<GridCase> cases;
+  for (const std::string& folder : folders) {
+    std::vector<std::string> files = sim::listCaseFiles(folder);
+    if (files.empty()) throw std::invalid_argument("cases: no case files in " + folder);
+    if (limit > 0 && static_cast<int>(files.size()) > limit) files.resize(limit);
+    // Named by folder and file (hard/test04.txt): the tables know the published sets by it.
+    std::string dir = folder;
+    while (dir.size() > 1 && dir.back() == '/') dir.pop_back();
+    const std::string set = std::filesystem::path(dir).filename().string();
+    for (const std::string& f : files)
+      cases.push_back({set + "/" + std::filesystem::path(f).filename().string(), caseOrGenerated(f, cfg)});
+  }
+  return cases;
+}
+
+std::vector<GridItem> makeGrid(const GridAxes& a, const std::vector<GridCase>& cases) {
+  for (const std::string& m : a.methods) engine::parseMethod(m);
+  for (int b : a.budgets)
+    if (b < 1 || b > 100000) throw std::invalid_argument("budgets: expected 1..100000, got " + std::to_string(b));
+  for (int t : a.threads)
+    if (t < 1 || t > 256) throw std::invalid_argument("threads: expected 1..256, got " + std::to_string(t));
+  if (a.trials < 1 || a.trials > 1000) throw std::invalid_argument("trials: expected 1..1000");
+  if (a.methods.empty() || a.ppn.empty() || a.threads.empty()) throw std::invalid_argument("the grid is empty");
+  for (const PpnChoice& p : a.ppn)
+    if (p.file != "constant" && !std::filesystem::exists(p.file))
+      throw std::invalid_argument("ppn checkpoint " + p.file + ": no such file");
+  std::vector<GridItem> grid;
+  for (const std::string& m : a.methods)
+    for (int b : (m == "ppn" ? std::vector<int>{0} : a.budgets)) {
+      for (const PpnChoice& p : a.ppn)
+        for (int t : a.threads)
+          for (const GridCase& c : cases)
+            for (int trial = 0; trial < a.trials; ++trial) grid.push_back({{c.name, m, b, p.label, t, trial}, &c, p.file});
+    }
+  return grid;
+}
+
+int runGrid(const std::vector<GridItem>& items, const std::set<EpisodeKey>& skip, const Config& base,
+            const EvalOptions& eo_base, StudyDb& db, const std::string& command) {
+  int already = 0;
+  for (const GridItem& it : items) already += skip.count(it.key) ? 1 : 0;
+  if (already == static_cast<int>(items.size())) return 0;
+  RunInfo info;
+  info.config_json = configToJson(base);
+  info.git_commit = MORE_GIT_COMMIT;
+  info.host = hostName();
+  for (const std::string& d : resolveDevices(eo_base)) info.device += (info.device.empty() ? "" : ",") + d;
+  info.threads = items.front().key.threads;
+  info.seed = base.seed;
+  info.command = command;
+  const int64_t run = db.beginRun(info);
+
+  Progress progress(static_cast<int>(items.size()), already);
+  std::unique_ptr<EvalStack> evals;
+  std::unique_ptr<Solver> solver;
+  std::string current;  // the set-up the solver was made for
+  int ran = 0;
+  for (const GridItem& it : items) {
+    if (skip.count(it.key)) continue;
+    const std::string conf = it.key.method + (it.key.method == "ppn" ? "" : "-" + std::to_string(it.key.budget)) +
+                             (it.key.data_size.empty() ? "" : " " + it.key.data_size) + " x" +
+                             std::to_string(it.key.threads);
+    progress.show(it.key.case_name + " " + conf + " trial " + std::to_string(it.key.trial));
+    if (conf != current) {
+      solver.reset();
+      evals.reset();
+      Config cfg = base;
+      cfg.search.method = it.key.method;
+      if (it.key.budget > 0) cfg.search.budget = it.key.budget;
+      cfg.search.threads = it.key.threads;
+      EvalOptions eo = eo_base;
+      eo.ppn = it.ppn_file;
+      evals = std::make_unique<EvalStack>(cfg, eo);
+      solver = std::make_unique<Solver>(cfg, *evals);
+      current = conf;
+    }
+    EpisodeRow row;
+    row.key = it.key;
+    row.run_id = run;
+    row.seed = base.seed + static_cast<uint64_t>(it.key.trial);
+    nets::ServerStats last = evals->server() ? evals->server()->stats() : nets::ServerStats{};
+    uint64_t states_all = 0, batches_all = 0;
+    const engine::EpisodeResult ep = solver->solve(it.c->scene, row.seed,
+        [&](const engine::StepRecord& r, const robot::Observed&, const engine::Planner&) {
+          StepRow s;
+          s.step = r.step;
+          s.action = r.plan.stuck ? "none" : r.plan.action.kind == robot::Action::Kind::Push ? "push" : "grasp";
+          s.planning_s = r.plan_seconds;
+          s.iterations = r.plan.stats.search.iterations;
+          s.evaluations = r.plan.stats.grasp_evals + r.plan.stats.push_evals;
+          s.mean_batch = 1.0;
+          if (evals->server()) {
+            const nets::ServerStats now = evals->server()->stats();
+            const uint64_t states = now.grasp_states + now.push_states - last.grasp_states - last.push_states;
+            const uint64_t batches = now.batches - last.batches;
+            s.mean_batch = batches ? static_cast<double>(states) / batches : 0.0;
+            states_all += states, batches_all += batches;
+            last = now;
+          }
+          row.steps.push_back(s);
+        });
+    row.actions = ep.actions;
+    row.pushes = ep.pushes;
+    row.grasps = ep.grasps;
+    row.success = ep.success;
+    row.end = ep.end;
+    row.planning_s = ep.planning_seconds;
+    row.execution_s = ep.execution_seconds;
+    row.iterations = ep.iterations;
+    row.simulated = ep.simulated;
+    row.grasp_evals = ep.grasp_evals;
+    row.push_evals = ep.push_evals;
+    row.mean_batch = evals->server() ? (batches_all ? static_cast<double>(states_all) / batches_all : 0.0) : 1.0;
+    db.addEpisode(row);  // one transaction: a kill loses at most this episode
+    progress.step();
+    ++ran;
+  }
+  progress.show("done");
+  progress.finish();
+  db.endRun(run);
+  return ran;
+}
+
+}  // namespace experiments
