@@ -7,8 +7,16 @@
 #include <chrono>
 #include <cstdio>
 
+#include <unistd.h>
+
+#include <fstream>
+#include <sstream>
+#include <thread>
+
 #include "experiments/cli.h"
 #include "experiments/commands.h"
+#include "kernels/device_info.h"
+#include "nets/torch_info.h"
 #include "experiments/solver.h"
 #include "nets/torch_evaluator.h"
 #include "sim/renderer.h"
@@ -257,12 +265,123 @@ int benchNets(int argc, char** argv) {
   return 0;
 }
 
+std::string readFirstLine(const std::string& path, const std::string& prefix) {
+  std::ifstream f(path);
+  std::string line;
+  while (std::getline(f, line))
+    if (line.rfind(prefix, 0) == 0) {
+      const size_t c = line.find(':');
+      return c == std::string::npos ? line : line.substr(line.find_first_not_of(" \t", c + 1));
+    }
+  return "";
+}
+
+/// The sim, nets and search benchmarks in one folder, with the host, CPU, GPU and build in one
+/// JSON and a Markdown summary: the throughput profile of a machine.
+int benchAll(int argc, char** argv) {
+  cxxopts::Options opts("moretree bench all",
+                        "The sim, nets and search benchmarks, with host, CPU, GPU and build "
+                        "information, into one JSON (all.json) and a Markdown summary (summary.md)");
+  opts.add_options()("out", "output folder", cxxopts::value<std::string>()->default_value("runs/bench_all"))
+      ("device", "cpu | cuda (networks)", cxxopts::value<std::string>()->default_value("cpu"))
+      ("cases", "case folder for the sim and search benchmarks", cxxopts::value<std::string>()->default_value("data/cases"))
+      ("gpn", "the search benchmark's grasp evaluator: oracle or a GPN checkpoint", cxxopts::value<std::string>()->default_value("oracle"))
+      ("quick", "small settings (minutes on 2 CPU cores): a few cases, width 0.25 networks, budget 10");
+  addCommonOptions(opts);
+  cxxopts::ParseResult args;
+  if (!parseOrHelp(opts, argc, argv, args)) return 0;
+  const std::string out = args["out"].as<std::string>();
+  makeOutputDir(out);
+  const bool quick = args.count("quick") > 0;
+  const std::string device = args["device"].as<std::string>(), cases = args["cases"].as<std::string>();
+  const bool cuda = device != "cpu";
+  const unsigned hw = std::max(1u, std::thread::hardware_concurrency());
+  // The common flags (--config, --set, --seed) go to every benchmark.
+  std::vector<std::string> common;
+  if (args.count("config")) common.insert(common.end(), {"--config", args["config"].as<std::string>()});
+  if (args.count("set"))
+    for (const std::string& s : args["set"].as<std::vector<std::string>>()) common.insert(common.end(), {"--set", s});
+  if (args.count("seed")) common.insert(common.end(), {"--seed", std::to_string(args["seed"].as<uint64_t>())});
+  auto call = [&](int (*fn)(int, char**), std::vector<std::string> a) {
+    a.insert(a.end(), common.begin(), common.end());
+    std::vector<char*> v;
+    for (std::string& s : a) v.push_back(s.data());
+    v.push_back(nullptr);
+    std::printf("== moretree");
+    for (size_t i = 0; i + 1 < v.size(); ++i) std::printf(" %s", v[i]);
+    std::printf("\n");
+    std::fflush(stdout);
+    const int rc = fn(static_cast<int>(a.size()), v.data());
+    if (rc != 0) throw std::runtime_error("bench all: " + a[0] + " failed (" + std::to_string(rc) + ")");
+  };
+  const std::string threads = "1," + std::to_string(hw);
+  call(simBenchCommand, {"bench", "--cases", cases, "--threads", threads, "--pushes", quick ? "4" : "40",
+                         "--renders", quick ? "20" : "400", "--out", out + "/sim.json"});
+  call(benchNets, {"nets", "--device", device, "--batch", quick ? "1,4" : cuda ? "1,4,16,64,256" : "1,4,16",
+                   "--precision", cuda ? "fp32,fp16,bf16" : "fp32", "--width", quick ? "0.25" : "1.0",
+                   "--iterations", quick ? "2" : "5", "--out", out + "/nets.json"});
+  std::vector<std::string> search = {"search", "--cases", cases, "--method", "mcts,more", "--budget",
+                                     quick ? "10" : "10,50", "--threads", threads, "--limit", quick ? "2" : "0",
+                                     "--gpn", args["gpn"].as<std::string>(), "--out", out + "/search.json"};
+  if (args["gpn"].as<std::string>() != "oracle") search.insert(search.end(), {"--device", device, "--precision", cuda ? "fp16" : "fp32"});
+  call(benchSearch, search);
+
+  auto load = [&](const std::string& f) {
+    std::ifstream in(out + "/" + f);
+    return json::parse(in);
+  };
+  std::vector<std::string> gpus = kernels::cudaDevices();
+  json doc;
+  doc["host"] = {{"name", [] { char b[256] = {0}; gethostname(b, sizeof b - 1); return std::string(b); }()},
+                 {"cpu", readFirstLine("/proc/cpuinfo", "model name")},
+                 {"hardware_threads", hw},
+                 {"memory", readFirstLine("/proc/meminfo", "MemTotal")}};
+  doc["gpu"] = {{"torch_cuda_devices", nets::torchCudaDevices()}, {"devices", gpus}};
+  doc["build"] = {{"version", MORE_VERSION}, {"commit", MORE_GIT_COMMIT}, {"libtorch", nets::torchVersion()},
+                  {"cuda_kernels_compiled", kernels::cudaCompiled()}, {"compiler", __VERSION__},
+                  {"command", commandLine("bench all", argc, argv)}};
+  doc["sim"] = load("sim.json");
+  doc["nets"] = load("nets.json");
+  doc["search"] = load("search.json");
+  // Issue 5's kernels are not built yet: say so instead of leaving a gap that looks measured.
+  doc["kernels"] = {{"status", "not built (the CUDA image kernels of issue 5)"}};
+  writeText(out + "/all.json", doc.dump(2) + "\n");
+
+  std::ostringstream md;
+  md << "# moretree throughput profile\n\n"
+     << "- host: " << doc["host"]["name"].get<std::string>() << ", " << doc["host"]["cpu"].get<std::string>() << ", "
+     << hw << " hardware threads, " << doc["host"]["memory"].get<std::string>() << "\n"
+     << "- GPUs: " << (gpus.empty() ? std::string("none") : "") ;
+  for (size_t i = 0; i < gpus.size(); ++i) md << (i ? "; " : "") << gpus[i];
+  md << "\n- build: moretree " << MORE_VERSION << " (commit " << MORE_GIT_COMMIT << "), LibTorch "
+     << nets::torchVersion() << ", CUDA kernels " << (kernels::cudaCompiled() ? "compiled" : "not compiled") << "\n\n";
+  md << "## Simulator\n\n| threads | pushes/s | renders/s |\n| ---: | ---: | ---: |\n";
+  if (doc["sim"].contains("results"))
+    for (const json& r : doc["sim"]["results"])
+      md << "| " << r.value("threads", 0) << " | " << r.value("pushes_per_s", 0.0) << " | " << r.value("renders_per_s", 0.0) << " |\n";
+  md << "\n## Networks (" << device << ")\n\n| precision | batch | GPN states/s | PPN pushes/s |\n| --- | ---: | ---: | ---: |\n";
+  for (const json& r : doc["nets"]["rows"])
+    md << "| " << r["precision"].get<std::string>() << " | " << r["batch"].get<int>() << " | "
+       << r["gpn_states_per_s"].get<double>() << " | " << r["ppn_pushes_per_s"].get<double>() << " |\n";
+  md << "\n## Search\n\n| method | budget | threads | plan s/decision | iterations/s | mean batch | actions |\n"
+        "| --- | ---: | ---: | ---: | ---: | ---: | ---: |\n";
+  for (const json& r : doc["search"]["rows"])
+    md << "| " << r.value("method", std::string()) << " | " << r.value("budget", 0) << " | " << r.value("threads", 0)
+       << " | " << r.value("planning_seconds_per_decision", 0.0) << " | " << r.value("iterations_per_s", 0.0) << " | "
+       << r.value("mean_batch", 0.0) << " | " << r.value("actions_per_case", 0.0) << " |\n";
+  md << "\n## Kernels\n\nNot built yet (issue 5).\n";
+  writeText(out + "/summary.md", md.str());
+  std::printf("bench all: %s/all.json and %s/summary.md\n", out.c_str(), out.c_str());
+  return 0;
+}
+
 }  // namespace
 
 int runBench(int argc, char** argv) {
   return dispatchVerbs("bench",
                        {{"search", "planners: throughput and quality over cases", benchSearch},
-                        {"nets", "GPN and PPN throughput over batch sizes and precisions", benchNets}},
+                        {"nets", "GPN and PPN throughput over batch sizes and precisions", benchNets},
+                        {"all", "sim, nets and search with host, GPU and build information", benchAll}},
                        argc, argv);
 }
 

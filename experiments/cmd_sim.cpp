@@ -216,6 +216,8 @@ int simBench(int argc, char** argv) {
 
 }  // namespace
 
+int simBenchCommand(int argc, char** argv) { return simBench(argc, argv); }
+
 int runSim(int argc, char** argv) {
   return dispatchVerbs("sim",
                        {{"render", "render a case (color, height, mask, scene.json)", simRender},

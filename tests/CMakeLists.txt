@@ -83,6 +83,11 @@ add_test(NAME cli.solve_bad_method COMMAND ${MT} solve --method greedy --out ${R
 set_tests_properties(cli.solve_bad_method PROPERTIES PASS_REGULAR_EXPRESSION "expected mcts, more or ppn, got 'greedy'")
 add_test(NAME cli.bench_search COMMAND ${MT} bench search --cases ${PROJECT_SOURCE_DIR}/data/cases --limit 2 --budget 5 --threads 1,2 --server on --out ${RUNS}/bench_search.json)
 set_tests_properties(cli.bench_search PROPERTIES PASS_REGULAR_EXPRESSION "iter/s.*more +5 +2")
+add_test(NAME cli.bench_all COMMAND ${MT} bench all --quick --cases ${PROJECT_SOURCE_DIR}/data/cases --out ${RUNS}/bench_all)
+set_tests_properties(cli.bench_all PROPERTIES PASS_REGULAR_EXPRESSION "bench all: .*all.json and .*summary.md")
+add_test(NAME cli.bench_all_files COMMAND ${CMAKE_COMMAND} -E cat ${RUNS}/bench_all/summary.md ${RUNS}/bench_all/all.json)
+set_tests_properties(cli.bench_all_files PROPERTIES DEPENDS cli.bench_all
+                     PASS_REGULAR_EXPRESSION "## Simulator.*## Networks.*## Search.*\"host\".*\"build\".*\"kernels\"")
 add_test(NAME cli.collect_clean COMMAND ${CMAKE_COMMAND} -E remove_directory ${RUNS}/collect)
 add_test(NAME cli.collect_mcts COMMAND ${MT} collect mcts --scenes 2 --budget 20 --targets 2 --out ${RUNS}/collect)
 set_tests_properties(cli.collect_mcts PROPERTIES DEPENDS cli.collect_clean PASS_REGULAR_EXPRESSION "2 scenes \\(0 already there\\)")
