@@ -7,6 +7,7 @@ add_library(more_experiments STATIC
   cmd_config.cpp
   cmd_demo.cpp
   cmd_eval.cpp
+  cmd_export.cpp
   cmd_sweep.cpp
   grid.cpp
   cmd_info.cpp

@@ -26,6 +26,7 @@ int runEval(int argc, char** argv);    // cmd_eval.cpp (the grid; `eval gpn` bel
 int evalGpnCommand(int argc, char** argv);  // cmd_train.cpp
 int runTables(int argc, char** argv);  // cmd_eval.cpp
 int runSweep(int argc, char** argv);   // cmd_sweep.cpp
+int runExport(int argc, char** argv);  // cmd_export.cpp
 int simBenchCommand(int argc, char** argv);  // cmd_sim.cpp (`sim bench`, also run by `bench all`)
 int runRobot(int argc, char** argv);   // cmd_robot.cpp
 

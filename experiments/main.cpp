@@ -22,6 +22,7 @@ const std::vector<Command>& commands() {
       {"eval", "the grid of cases x methods x budgets x trials into a study; eval gpn: the GPN check", runEval},
       {"sweep", "a spec's full product of axes into a study, resumable, over MPI ranks", runSweep},
       {"tables", "the paper-style tables of a study", runTables},
+      {"export", "a study as a notebook or figures: notebook | figures", runExport},
       {"nets", "networks: info | init", runNets},
       {"bench", "benchmarks: search | nets", runBench},
       {"robot", "the robot: emulate | check", runRobot},

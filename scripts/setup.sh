@@ -14,6 +14,7 @@ PACKAGES=(
   libpng-dev               # PNG files
   libsqlite3-dev           # study databases
   libopenmpi-dev openmpi-bin   # distributed sweeps (mpirun)
+  gnuplot-nox              # figures (moretree export)
   libcxxopts-dev           # command line
   nlohmann-json3-dev       # configuration and result files
   libspdlog-dev            # logging

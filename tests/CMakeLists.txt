@@ -87,7 +87,37 @@ add_test(NAME cli.bench_all COMMAND ${MT} bench all --quick --cases ${PROJECT_SO
 set_tests_properties(cli.bench_all PROPERTIES PASS_REGULAR_EXPRESSION "bench all: .*all.json and .*summary.md")
 add_test(NAME cli.bench_all_files COMMAND ${CMAKE_COMMAND} -E cat ${RUNS}/bench_all/summary.md ${RUNS}/bench_all/all.json)
 set_tests_properties(cli.bench_all_files PROPERTIES DEPENDS cli.bench_all
-                     PASS_REGULAR_EXPRESSION "## Simulator.*## Networks.*## Search.*\"host\".*\"build\".*\"kernels\"")
+                     PASS_REGULAR_EXPRESSION "## Simulator.*## Networks.*## Search.*\"build\".*\"host\".*\"kernels\"")
+# A study, its tables, figures and notebook; the notebook is validated and executed.
+add_test(NAME cli.study_clean COMMAND ${CMAKE_COMMAND} -E rm -rf ${RUNS}/study)
+set_tests_properties(cli.study_clean PROPERTIES FIXTURES_SETUP study_fresh)
+add_test(NAME cli.study_eval COMMAND ${MT} eval --cases ${PROJECT_SOURCE_DIR}/data/cases --limit 2 --methods mcts,ppn
+         --budgets 5,10 --trials 2 --db ${RUNS}/study/study.db)
+set_tests_properties(cli.study_eval PROPERTIES FIXTURES_REQUIRED study_fresh FIXTURES_SETUP study
+                     PASS_REGULAR_EXPRESSION "\\| mcts \\| 5 \\|.*\\| ppn \\| - \\|.*12 episodes in the grid \\(0 were already there\\)")
+add_test(NAME cli.study_eval_again COMMAND ${MT} eval --cases ${PROJECT_SOURCE_DIR}/data/cases --limit 2 --methods mcts,ppn
+         --budgets 5,10 --trials 2 --db ${RUNS}/study/study.db)
+set_tests_properties(cli.study_eval_again PROPERTIES FIXTURES_REQUIRED study DEPENDS cli.study_eval
+                     PASS_REGULAR_EXPRESSION "12 episodes in the grid \\(12 were already there\\)")
+add_test(NAME cli.study_tables_latex COMMAND ${MT} tables --db ${RUNS}/study/study.db --format latex --group method,budget,case)
+set_tests_properties(cli.study_tables_latex PROPERTIES FIXTURES_REQUIRED study PASS_REGULAR_EXPRESSION "begin\\{tabular\\}.*cases/case000.txt")
+add_test(NAME cli.study_tables_missing COMMAND ${MT} tables --db ${RUNS}/study/none.db)
+set_tests_properties(cli.study_tables_missing PROPERTIES PASS_REGULAR_EXPRESSION "none.db: no such file")
+add_test(NAME cli.study_figures COMMAND ${MT} export figures --db ${RUNS}/study/study.db --out ${RUNS}/study/figures)
+set_tests_properties(cli.study_figures PROPERTIES FIXTURES_REQUIRED study
+                     PASS_REGULAR_EXPRESSION "fig6_actions_per_case.png.*fig8_actions_vs_budget.png.*throughput_batch_vs_threads.png")
+add_test(NAME cli.study_notebook COMMAND ${MT} export notebook --db ${RUNS}/study/study.db --out ${RUNS}/study/report.ipynb)
+set_tests_properties(cli.study_notebook PROPERTIES FIXTURES_REQUIRED study FIXTURES_SETUP notebook
+                     PASS_REGULAR_EXPRESSION "report.ipynb \\(5 figures")
+find_program(MORE_JUPYTER jupyter PATHS /usr/bin NO_DEFAULT_PATH)
+if(MORE_JUPYTER)
+  add_test(NAME cli.study_notebook_valid COMMAND /usr/bin/python3 -c
+           "import nbformat; nb = nbformat.read('${RUNS}/study/report.ipynb', as_version=4); nbformat.validate(nb); print('valid', len(nb.cells))")
+  set_tests_properties(cli.study_notebook_valid PROPERTIES FIXTURES_REQUIRED notebook PASS_REGULAR_EXPRESSION "valid [0-9]+")
+  add_test(NAME cli.study_notebook_executes COMMAND ${MORE_JUPYTER} nbconvert --to notebook --execute
+           ${RUNS}/study/report.ipynb --output executed.ipynb)
+  set_tests_properties(cli.study_notebook_executes PROPERTIES FIXTURES_REQUIRED notebook)
+endif()
 add_test(NAME cli.collect_clean COMMAND ${CMAKE_COMMAND} -E remove_directory ${RUNS}/collect)
 add_test(NAME cli.collect_mcts COMMAND ${MT} collect mcts --scenes 2 --budget 20 --targets 2 --out ${RUNS}/collect)
 set_tests_properties(cli.collect_mcts PROPERTIES DEPENDS cli.collect_clean PASS_REGULAR_EXPRESSION "2 scenes \\(0 already there\\)")
