@@ -28,6 +28,8 @@ int evalGrid(int argc, char** argv) {
       ("budgets", "budgets, comma-separated (the PPN policy has none)", cxxopts::value<std::string>()->default_value("10,20,50"))
       ("trials", "episodes per case, seeds seed .. seed + trials - 1", cxxopts::value<int>()->default_value("5"))
       ("threads", "tree threads", cxxopts::value<int>()->default_value("1"))
+      ("workers", "episodes run side by side, each worker with its own evaluators (on device w mod D of "
+       "--devices)", cxxopts::value<int>()->default_value("1"))
       ("limit", "use at most this many cases per folder (0: all)", cxxopts::value<int>()->default_value("0"))
       ("data-label", "the PPN checkpoint's data-size label (default: its file name; '-' with the constant prior)",
        cxxopts::value<std::string>()->default_value(""))
@@ -57,7 +59,7 @@ int evalGrid(int argc, char** argv) {
   int already = 0;
   for (const GridItem& it : grid) already += done.count(it.key) ? 1 : 0;
   spdlog::info("eval: {} episodes in the grid, {} already in {}", grid.size(), already, db_path);
-  runGrid(grid, done, base, eo, db, commandLine("eval", argc, argv));
+  runGrid(grid, done, base, eo, db, commandLine("eval", argc, argv), args["workers"].as<int>());
   const std::vector<std::string> group = {"method", "budget", "data"};
   std::cout << formatTable(summarize(db.episodes(), group), group, "md");
   std::printf("eval: %zu episodes in the grid (%d were already there); study %s\n", grid.size(), already,

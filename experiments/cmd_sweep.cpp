@@ -75,6 +75,7 @@ struct Spec {
   GridAxes axes;
   EvalOptions eval;
   json set = json::object();
+  int workers = 1;
 };
 
 /// Reads a spec; every error names the file and the key. Paths in it are relative to its folder.
@@ -122,7 +123,8 @@ Spec readSpec(const std::string& path) {
     return doc[key].get<int>();
   };
   static const std::vector<std::string> known = {"cases", "limit", "methods", "budgets", "ppn", "threads", "trials",
-                                                 "gpn", "device", "devices", "precision", "server", "server_threads", "set"};
+                                                 "gpn", "device", "devices", "precision", "server", "server_threads", "workers",
+                                                 "set"};
   for (auto it = doc.begin(); it != doc.end(); ++it)
     if (std::find(known.begin(), known.end(), it.key()) == known.end()) {
       std::string list;
@@ -161,6 +163,7 @@ Spec readSpec(const std::string& path) {
   if (doc.contains("precision")) s.eval.precision = str("precision");
   if (doc.contains("server")) s.eval.server = str("server");
   if (doc.contains("server_threads")) s.eval.server_threads = integer("server_threads");
+  if (doc.contains("workers")) s.workers = integer("workers");
   if (doc.contains("set")) {
     if (!doc["set"].is_object()) throw bad("set", "expected an object of configuration keys (\"search.early_stop\": true)");
     // Dotted keys become the nested layout of configs/paper.json.
@@ -183,7 +186,7 @@ int sweep(int argc, char** argv) {
                         "Run or resume the full product of a spec's axes into a study database; "
                         "under mpirun each rank runs its share into a shard that rank 0 merges");
   opts.add_options()("spec", "the sweep spec (JSON: cases, methods, budgets, ppn, threads, trials, limit, "
-                             "gpn, device, devices, precision, server, server_threads, set)",
+                             "gpn, device, devices, precision, server, server_threads, workers, set)",
                      cxxopts::value<std::string>())
       ("db", "the study database (SQLite)", cxxopts::value<std::string>()->default_value("runs/sweep.db"));
   addCommonOptions(opts);
@@ -215,7 +218,7 @@ int sweep(int argc, char** argv) {
       for (const GridItem& it : mine) already += done.count(it.key) ? 1 : 0;
       spdlog::info("sweep: rank {} of {}: {} of the grid's {} episodes, {} already done", mpi.rank(), mpi.size(),
                    mine.size(), grid.size(), already);
-      runGrid(mine, done, base, spec.eval, db, command);
+      runGrid(mine, done, base, spec.eval, db, command, spec.workers);
     }
     mpi.barrier();
     if (mpi.rank() == 0) {

@@ -6,7 +6,10 @@
 #include <chrono>
 #include <cstdio>
 #include <filesystem>
+#include <atomic>
+#include <mutex>
 #include <stdexcept>
+#include <thread>
 
 #include "experiments/solver.h"
 
@@ -105,86 +108,125 @@ std::vector<GridItem> makeGrid(const GridAxes& a, const std::vector<GridCase>& c
   return grid;
 }
 
+namespace {
+
+EpisodeRow runEpisode(const GridItem& it, EvalStack& evals, Solver& solver, uint64_t seed) {
+  EpisodeRow row;
+  row.key = it.key;
+  row.seed = seed + static_cast<uint64_t>(it.key.trial);
+  nets::ServerStats last = evals.server() ? evals.server()->stats() : nets::ServerStats{};
+  uint64_t states_all = 0, batches_all = 0;
+  const engine::EpisodeResult ep = solver.solve(it.c->scene, row.seed,
+      [&](const engine::StepRecord& r, const robot::Observed&, const engine::Planner&) {
+        StepRow s;
+        s.step = r.step;
+        s.action = r.plan.stuck ? "none" : r.plan.action.kind == robot::Action::Kind::Push ? "push" : "grasp";
+        s.planning_s = r.plan_seconds;
+        s.iterations = r.plan.stats.search.iterations;
+        s.evaluations = r.plan.stats.grasp_evals + r.plan.stats.push_evals;
+        s.mean_batch = 1.0;
+        if (evals.server()) {
+          const nets::ServerStats now = evals.server()->stats();
+          const uint64_t states = now.grasp_states + now.push_states - last.grasp_states - last.push_states;
+          const uint64_t batches = now.batches - last.batches;
+          s.mean_batch = batches ? static_cast<double>(states) / batches : 0.0;
+          states_all += states, batches_all += batches;
+          last = now;
+        }
+        row.steps.push_back(s);
+      });
+  row.actions = ep.actions;
+  row.pushes = ep.pushes;
+  row.grasps = ep.grasps;
+  row.success = ep.success;
+  row.end = ep.end;
+  row.planning_s = ep.planning_seconds;
+  row.execution_s = ep.execution_seconds;
+  row.iterations = ep.iterations;
+  row.simulated = ep.simulated;
+  row.grasp_evals = ep.grasp_evals;
+  row.push_evals = ep.push_evals;
+  row.mean_batch = evals.server() ? (batches_all ? static_cast<double>(states_all) / batches_all : 0.0) : 1.0;
+  return row;
+}
+
+}  // namespace
+
 int runGrid(const std::vector<GridItem>& items, const std::set<EpisodeKey>& skip, const Config& base,
-            const EvalOptions& eo_base, StudyDb& db, const std::string& command) {
-  int already = 0;
-  for (const GridItem& it : items) already += skip.count(it.key) ? 1 : 0;
-  if (already == static_cast<int>(items.size())) return 0;
+            const EvalOptions& eo_base, StudyDb& db, const std::string& command, int workers) {
+  std::vector<const GridItem*> todo;
+  for (const GridItem& it : items)
+    if (!skip.count(it.key)) todo.push_back(&it);
+  if (todo.empty()) return 0;
+  if (workers < 1 || workers > 256) throw std::invalid_argument("workers: expected 1..256");
+  // Whole episodes go to the workers; worker w's networks sit on device w mod D.
+  const std::vector<std::string> devices = resolveDevices(eo_base);
   RunInfo info;
   info.config_json = configToJson(base);
   info.git_commit = MORE_GIT_COMMIT;
   info.host = hostName();
-  for (const std::string& d : resolveDevices(eo_base)) info.device += (info.device.empty() ? "" : ",") + d;
+  for (const std::string& d : devices) info.device += (info.device.empty() ? "" : ",") + d;
   info.threads = items.front().key.threads;
   info.seed = base.seed;
   info.command = command;
   const int64_t run = db.beginRun(info);
 
-  Progress progress(static_cast<int>(items.size()), already);
-  std::unique_ptr<EvalStack> evals;
-  std::unique_ptr<Solver> solver;
-  std::string current;  // the set-up the solver was made for
+  Progress progress(static_cast<int>(items.size()), static_cast<int>(items.size() - todo.size()));
+  std::mutex mutex;  // the database, the progress bar, the first error
+  std::atomic<size_t> next{0};
+  std::atomic<bool> failed{false};
+  std::exception_ptr error;
   int ran = 0;
-  for (const GridItem& it : items) {
-    if (skip.count(it.key)) continue;
-    const std::string conf = it.key.method + (it.key.method == "ppn" ? "" : "-" + std::to_string(it.key.budget)) +
-                             (it.key.data_size.empty() ? "" : " " + it.key.data_size) + " x" +
-                             std::to_string(it.key.threads);
-    progress.show(it.key.case_name + " " + conf + " trial " + std::to_string(it.key.trial));
-    if (conf != current) {
-      solver.reset();
-      evals.reset();
-      Config cfg = base;
-      cfg.search.method = it.key.method;
-      if (it.key.budget > 0) cfg.search.budget = it.key.budget;
-      cfg.search.threads = it.key.threads;
+  auto work = [&](int w) {
+    try {
       EvalOptions eo = eo_base;
-      eo.ppn = it.ppn_file;
-      evals = std::make_unique<EvalStack>(cfg, eo);
-      solver = std::make_unique<Solver>(cfg, *evals);
-      current = conf;
+      // One device per worker when there are several workers; one worker keeps them all.
+      if (workers > 1) eo.devices = {devices[static_cast<size_t>(w) % devices.size()]};
+      std::unique_ptr<EvalStack> evals;
+      std::unique_ptr<Solver> solver;
+      std::string current;  // the set-up the solver was made for
+      for (size_t i; !failed && (i = next++) < todo.size();) {
+        const GridItem& it = *todo[i];
+        const std::string conf = it.key.method + (it.key.method == "ppn" ? "" : "-" + std::to_string(it.key.budget)) +
+                                 (it.key.data_size.empty() ? "" : " " + it.key.data_size) + " x" +
+                                 std::to_string(it.key.threads);
+        {
+          std::lock_guard<std::mutex> lock(mutex);
+          progress.show(it.key.case_name + " " + conf + " trial " + std::to_string(it.key.trial));
+        }
+        if (conf != current) {
+          solver.reset();
+          evals.reset();
+          Config cfg = base;
+          cfg.search.method = it.key.method;
+          if (it.key.budget > 0) cfg.search.budget = it.key.budget;
+          cfg.search.threads = it.key.threads;
+          eo.ppn = it.ppn_file;
+          evals = std::make_unique<EvalStack>(cfg, eo);
+          solver = std::make_unique<Solver>(cfg, *evals);
+          current = conf;
+        }
+        EpisodeRow row = runEpisode(it, *evals, *solver, base.seed);
+        row.run_id = run;
+        std::lock_guard<std::mutex> lock(mutex);
+        db.addEpisode(row);  // one transaction: a kill loses at most the episodes in flight
+        progress.step();
+        ++ran;
+      }
+    } catch (...) {
+      std::lock_guard<std::mutex> lock(mutex);
+      if (!error) error = std::current_exception();
+      failed = true;
     }
-    EpisodeRow row;
-    row.key = it.key;
-    row.run_id = run;
-    row.seed = base.seed + static_cast<uint64_t>(it.key.trial);
-    nets::ServerStats last = evals->server() ? evals->server()->stats() : nets::ServerStats{};
-    uint64_t states_all = 0, batches_all = 0;
-    const engine::EpisodeResult ep = solver->solve(it.c->scene, row.seed,
-        [&](const engine::StepRecord& r, const robot::Observed&, const engine::Planner&) {
-          StepRow s;
-          s.step = r.step;
-          s.action = r.plan.stuck ? "none" : r.plan.action.kind == robot::Action::Kind::Push ? "push" : "grasp";
-          s.planning_s = r.plan_seconds;
-          s.iterations = r.plan.stats.search.iterations;
-          s.evaluations = r.plan.stats.grasp_evals + r.plan.stats.push_evals;
-          s.mean_batch = 1.0;
-          if (evals->server()) {
-            const nets::ServerStats now = evals->server()->stats();
-            const uint64_t states = now.grasp_states + now.push_states - last.grasp_states - last.push_states;
-            const uint64_t batches = now.batches - last.batches;
-            s.mean_batch = batches ? static_cast<double>(states) / batches : 0.0;
-            states_all += states, batches_all += batches;
-            last = now;
-          }
-          row.steps.push_back(s);
-        });
-    row.actions = ep.actions;
-    row.pushes = ep.pushes;
-    row.grasps = ep.grasps;
-    row.success = ep.success;
-    row.end = ep.end;
-    row.planning_s = ep.planning_seconds;
-    row.execution_s = ep.execution_seconds;
-    row.iterations = ep.iterations;
-    row.simulated = ep.simulated;
-    row.grasp_evals = ep.grasp_evals;
-    row.push_evals = ep.push_evals;
-    row.mean_batch = evals->server() ? (batches_all ? static_cast<double>(states_all) / batches_all : 0.0) : 1.0;
-    db.addEpisode(row);  // one transaction: a kill loses at most this episode
-    progress.step();
-    ++ran;
+  };
+  if (workers == 1) {
+    work(0);
+  } else {
+    std::vector<std::thread> threads;
+    for (int w = 0; w < workers; ++w) threads.emplace_back(work, w);
+    for (std::thread& t : threads) t.join();
   }
+  if (error) std::rethrow_exception(error);
   progress.show("done");
   progress.finish();
   db.endRun(run);

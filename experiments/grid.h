@@ -48,8 +48,10 @@ struct GridItem {
 std::vector<GridItem> makeGrid(const GridAxes& axes, const std::vector<GridCase>& cases);
 
 /// Runs the items not in `skip` into `db` (one transaction each), with a progress bar on
-/// stderr; returns how many ran.
+/// stderr; returns how many ran. With several workers, whole episodes run side by side, each
+/// worker with its own evaluators on device w mod D of eo's devices (one worker uses them all
+/// through one batching server).
 int runGrid(const std::vector<GridItem>& items, const std::set<EpisodeKey>& skip, const Config& base,
-            const EvalOptions& eo, StudyDb& db, const std::string& command);
+            const EvalOptions& eo, StudyDb& db, const std::string& command, int workers = 1);
 
 }  // namespace experiments

@@ -263,6 +263,30 @@ TEST(Study, AKilledEvalResumesWithoutDuplicates) {
   }
 }
 
+// Whole episodes on two workers (two logical devices, both the CPU) give the episodes of one.
+TEST(Study, TwoWorkersGiveTheEpisodesOfOne) {
+  auto command = [](const std::string& db, const std::vector<std::string>& extra) {
+    std::vector<std::string> c = {MORE_BINARY, "eval", "--cases", testing_paths::sourceDir() + "/data/cases",
+                                  "--limit", "3", "--methods", "more,ppn", "--budgets", "5", "--trials", "2",
+                                  "--db", db};
+    c.insert(c.end(), extra.begin(), extra.end());
+    return c;
+  };
+  const std::string one = tempDb("workers1"), two = tempDb("workers2");
+  ASSERT_EQ(waitFor(spawn(command(one, {}))), 0);
+  ASSERT_EQ(waitFor(spawn(command(two, {"--workers", "2", "--devices", "cpu,cpu"}))), 0);
+  std::map<EpisodeKey, EpisodeRow> a;
+  for (const EpisodeRow& e : StudyDb(one).episodes()) a[e.key] = e;
+  const std::vector<EpisodeRow> b = StudyDb(two).episodes();
+  ASSERT_EQ(a.size(), 12u);
+  ASSERT_EQ(b.size(), 12u);
+  for (const EpisodeRow& e : b) {
+    ASSERT_TRUE(a.count(e.key)) << e.key.case_name;
+    EXPECT_EQ(e.actions, a[e.key].actions);
+    EXPECT_EQ(e.success, a[e.key].success);
+  }
+}
+
 std::string runCapture(const std::string& cmd, int& rc) {
   std::string out;
   FILE* p = popen((cmd + " 2>&1").c_str(), "r");
