@@ -1,24 +1,24 @@
 // `moretree bench search`: the planners' throughput and solution quality over a set of cases,
 // for each method x budget x thread count: iterations/s, simulated pushes/s, evaluations/s,
 // mean batch size, planning time per decision and actions per case, as a table and JSON.
+// `moretree bench nets`: GPN and PPN throughput (also over several devices at once).
+// `moretree bench all`: sim, nets and search with host, GPU and build information.
 #include <spdlog/spdlog.h>
+#include <unistd.h>
 
 #include <algorithm>
 #include <chrono>
 #include <cstdio>
-
-#include <unistd.h>
-
 #include <fstream>
 #include <sstream>
 #include <thread>
 
 #include "experiments/cli.h"
 #include "experiments/commands.h"
-#include "kernels/device_info.h"
-#include "nets/torch_info.h"
 #include "experiments/solver.h"
+#include "kernels/device_info.h"
 #include "nets/torch_evaluator.h"
+#include "nets/torch_info.h"
 #include "sim/renderer.h"
 
 namespace experiments {
@@ -192,6 +192,8 @@ int benchNets(int argc, char** argv) {
       ("width", "network width (1.0: the paper's)", cxxopts::value<double>()->default_value("1.0"))
       ("iterations", "timed calls per point", cxxopts::value<int>()->default_value("5"))
       ("profile", "also time each phase of a grasp call (upload, rotate, forward, gating, reduce)")
+      ("devices", "also GPN states/s over several devices at once (one replica and caller thread each): "
+       "e.g. cuda:0,cuda:1, all, or cpu,cpu (two logical devices)", cxxopts::value<std::vector<std::string>>())
       ("out", "JSON results", cxxopts::value<std::string>()->default_value("runs/bench_nets.json"));
   addCommonOptions(opts);
   cxxopts::ParseResult args;
@@ -259,8 +261,43 @@ int benchNets(int argc, char** argv) {
       std::fflush(stdout);
     }
   }
+  // Several devices at once: each with its own replica and caller thread, the same batches.
+  json multi = json::array();
+  if (args.count("devices")) {
+    EvalOptions eo;
+    eo.devices = args["devices"].as<std::vector<std::string>>();
+    const std::vector<std::string> devices = resolveDevices(eo);
+    std::printf("%-9s %6s %8s %14s %14s\n", "precision", "batch", "devices", "GPN states/s", "per device");
+    for (const std::string& prec : precisions) {
+      std::vector<std::unique_ptr<nets::TorchEvaluator>> evs;
+      for (const std::string& d : devices) {
+        nets::TorchEvalConfig tc = torchEvalConfig(cfg);
+        tc.device = d;
+        tc.precision = prec;
+        evs.push_back(std::make_unique<nets::TorchEvaluator>(
+            std::make_shared<nets::Network>(nets::gpnSpec(width), cfg.seed), nullptr, tc));
+        if (d != "cpu") evs.back()->warmup(*std::max_element(batches.begin(), batches.end()));
+      }
+      for (int b : batches) {
+        const std::vector<nets::GraspQuery> gq(b, nets::GraspQuery{obs, false});
+        for (auto& e : evs) e->evaluateGrasps(gq);  // warm-up
+        const auto t0 = std::chrono::steady_clock::now();
+        std::vector<std::thread> callers;
+        for (auto& e : evs)
+          callers.emplace_back([&, ev = e.get()] {
+            for (int i = 0; i < iters; ++i) ev->evaluateGrasps(gq);
+          });
+        for (std::thread& t : callers) t.join();
+        const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+        const double rate = static_cast<double>(devices.size()) * b * iters / wall;
+        std::printf("%-9s %6d %8zu %14.1f %14.1f\n", prec.c_str(), b, devices.size(), rate, rate / devices.size());
+        multi.push_back({{"precision", prec}, {"batch", b}, {"devices", devices}, {"gpn_states_per_s", rate},
+                         {"gpn_states_per_s_per_device", rate / devices.size()}});
+      }
+    }
+  }
   const std::string out = args["out"].as<std::string>();
-  writeText(out, json({{"benchmark", "nets"}, {"rows", rows}}).dump(2) + "\n");
+  writeText(out, json({{"benchmark", "nets"}, {"rows", rows}, {"multi_device", multi}}).dump(2) + "\n");
   std::printf("results in %s\n", out.c_str());
   return 0;
 }
