@@ -83,6 +83,8 @@ add_test(NAME cli.solve_bad_method COMMAND ${MT} solve --method greedy --out ${R
 set_tests_properties(cli.solve_bad_method PROPERTIES PASS_REGULAR_EXPRESSION "expected mcts, more or ppn, got 'greedy'")
 add_test(NAME cli.bench_search COMMAND ${MT} bench search --cases ${PROJECT_SOURCE_DIR}/data/cases --limit 2 --budget 5 --threads 1,2 --server on --out ${RUNS}/bench_search.json)
 set_tests_properties(cli.bench_search PROPERTIES PASS_REGULAR_EXPRESSION "iter/s.*more +5 +2")
+add_test(NAME cli.bench_nets_devices COMMAND ${MT} bench nets --width 0.25 --batch 1 --iterations 1 --devices cpu,cpu --out ${RUNS}/bench_nets_devices.json)
+set_tests_properties(cli.bench_nets_devices PROPERTIES PASS_REGULAR_EXPRESSION "devices +GPN states/s +per device[^0-9]+fp32 +1 +2 +[0-9.]+")
 add_test(NAME cli.bench_all COMMAND ${MT} bench all --quick --cases ${PROJECT_SOURCE_DIR}/data/cases --out ${RUNS}/bench_all)
 set_tests_properties(cli.bench_all PROPERTIES PASS_REGULAR_EXPRESSION "bench all: .*all.json and .*summary.md")
 add_test(NAME cli.bench_all_files COMMAND ${CMAKE_COMMAND} -E cat ${RUNS}/bench_all/summary.md ${RUNS}/bench_all/all.json)
