@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # Installs the Debian 12 packages the build needs (idempotent: apt runs only when one is
 # missing), then configures and builds moretree in Release into ./build.
-#   scripts/setup.sh [--no-build] [extra cmake -D flags...]
+#   [EXTRA_PACKAGES="p q"] scripts/setup.sh [--no-build] [extra cmake -D flags...]
 set -euo pipefail
 cd "$(dirname "$0")/.."
 
@@ -22,6 +22,9 @@ PACKAGES=(
   libgtest-dev             # tests
 )
 
+# EXTRA_PACKAGES (space-separated): more to install the same way (scripts/test.sh's).
+read -r -a extra <<< "${EXTRA_PACKAGES:-}"
+PACKAGES+=("${extra[@]}")
 missing=()
 for p in "${PACKAGES[@]}"; do
   dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")

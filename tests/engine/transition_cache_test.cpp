@@ -38,16 +38,19 @@ TEST(TransitionCache, SimulatesEachPushOnceAndGivesTheSameResult) {
   EXPECT_EQ(cache.size(), 0u);
 }
 
+// Case 003 loaded through one of the pool's worlds, with push candidates of its state.
+void loadCase003(sim::SimPool& pool, sim::State& s, std::vector<PushCandidate>& candidates) {
+  auto lease = pool.acquire();
+  s = lease->load(std::make_shared<const sim::Scene>(
+      sim::loadScene(testing_paths::sourceDir() + "/data/cases/case003.txt")));
+  candidates = samplePushes(sim::Renderer().render(s), sim::Workspace{}, 2);
+}
+
 TEST(TransitionCache, ConcurrentRequestsSimulateOnce) {
   sim::SimPool pool(4, sim::SimConfig{});
   sim::State s;
   std::vector<PushCandidate> candidates;
-  {
-    auto lease = pool.acquire();
-    s = lease->load(std::make_shared<const sim::Scene>(
-        sim::loadScene(testing_paths::sourceDir() + "/data/cases/case003.txt")));
-    candidates = samplePushes(sim::Renderer().render(s), sim::Workspace{}, 2);
-  }
+  loadCase003(pool, s, candidates);
   ASSERT_GE(candidates.size(), 2u);
   TransitionCache cache(4);
   std::vector<std::shared_ptr<const Transition>> results(8);
@@ -67,12 +70,7 @@ TEST(TransitionCache, ACancelledPushIsNotCachedAndAWaiterSimulatesItItself) {
   sim::SimPool pool(2, sim::SimConfig{});
   sim::State s;
   std::vector<PushCandidate> candidates;
-  {
-    auto lease = pool.acquire();
-    s = lease->load(std::make_shared<const sim::Scene>(
-        sim::loadScene(testing_paths::sourceDir() + "/data/cases/case003.txt")));
-    candidates = samplePushes(sim::Renderer().render(s), sim::Workspace{}, 2);
-  }
+  loadCase003(pool, s, candidates);
   ASSERT_GE(candidates.size(), 1u);
   const sim::Push push = candidates[0].push;
   sim::World fresh;
