@@ -416,9 +416,11 @@ void TreeSearch::worker(int thread, uint64_t seed) {
     for (const PushCandidate& c : cands) pts.push_back({c.start.row, c.start.col, c.angle});
     return pts;
   };
-  // MORE values the pushes of a state below the depth limit as its grasp value is asked for,
-  // not after it comes back: the two queries then wait together. If the state turns out to
-  // be graspable, the push values are not needed and their future is dropped.
+  // With several threads (or pending leaves) MORE values the pushes of a state below the depth
+  // limit as its grasp value is asked for, not after it comes back: the two queries then wait
+  // together. If the state turns out to be graspable, the push values are not needed and their
+  // future is dropped. One thread answered directly gains nothing from it, so it asks after.
+  const bool early_priors = cfg_.threads > 1 || cfg_.pending > 1;
   auto submitPriors = [&](Iteration& it) {
     if (it.cands.empty()) it.cands = candidatesOf(it);
     if (it.cands.empty() || it.priors.valid()) return;
@@ -483,7 +485,7 @@ void TreeSearch::worker(int thread, uint64_t seed) {
       it.state = t->next;
       it.obs = renderOf(it.state);
       submitGrasp(it);
-      if (rules_->usesPriors() && it.depth < max_depth) submitPriors(it);
+      if (early_priors && rules_->usesPriors() && it.depth < max_depth) submitPriors(it);
       ++st.expansions;
     }
     for (Iteration& it : wave) {
@@ -493,6 +495,7 @@ void TreeSearch::worker(int thread, uint64_t seed) {
       const bool graspable = it.value > thr;
       it.terminal = graspable || it.depth >= max_depth;
       if (it.terminal) dropPriors(it);
+      else if (rules_->usesPriors()) submitPriors(it);  // (asked for already with early_priors)
       else if (it.cands.empty()) it.cands = candidatesOf(it);
     }
     for (Iteration& it : wave) {
@@ -618,7 +621,7 @@ void TreeSearch::worker(int thread, uint64_t seed) {
         it.depth++;
         it.obs = renderOf(it.state);
         submitGrasp(it);
-        if (rules_->greedyRollout() && it.depth < max_depth) submitPriors(it);
+        if (early_priors && rules_->greedyRollout() && it.depth < max_depth) submitPriors(it);
         any = true;
       }
       if (!any) break;
