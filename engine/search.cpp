@@ -180,10 +180,10 @@ TreeSearch::TreeSearch(const SearchConfig& cfg, const SearchContext& ctx)
     throw std::invalid_argument("search: incomplete context");
   if (ctx.pool->size() < cfg.threads)
     throw std::invalid_argument("search: the pool has fewer worlds than threads");
-  if (cfg.budget_counts != "started" && cfg.budget_counts != "finished")
-    throw std::invalid_argument("search.budget_counts: expected started or finished, got '" +
+  if (cfg.budget_counts != "started" && cfg.budget_counts != "finished" && cfg.budget_counts != "auto")
+    throw std::invalid_argument("search.budget_counts: expected auto, started or finished, got '" +
                                 cfg.budget_counts + "'");
-  count_finished_ = cfg.budget_counts == "finished";
+  count_finished_ = cfg.budget_counts == "finished" || (cfg.budget_counts == "auto" && method_ == Method::More);
 }
 
 bool TreeSearch::budgetStarted() const {

@@ -134,7 +134,7 @@ class TreeSearch {
   std::mutex mutex_;          // guards tree_ and the counters below
   int started_ = 0;           // iterations selected
   int done_iterations_ = 0;   // iterations backed up
-  bool count_finished_ = true;  // search.budget_counts == "finished"
+  bool count_finished_ = true;  // search.budget_counts: finished (or auto, for MORE)
   bool stop_ = false;
   bool early_stop_ = false;
   // Set with early_stop_, or when a budget of finished iterations is met: the iterations still

@@ -64,8 +64,14 @@ struct SearchConfig {
   /// every decision. "finished": threads go on starting iterations until N_max are backed up;
   /// those still in flight then are dropped (their virtual loss taken back, as after an early
   /// stop). Either way the tree gets N_max backups (fewer after an early stop); with one thread
-  /// and one pending leaf the two are the same search.
-  std::string budget_counts = "finished";
+  /// and one pending leaf the two are the same search. The backed-up set then leans to the
+  /// iterations that come back first, the short ones.
+  /// "auto" (the default): finished for MORE, started for plain MCTS. On the H100 host (22 hard
+  /// cases, budget 50, 16 threads, one run): MORE 0.068 s per case finished against 0.115
+  /// started, 2.89 and 3.06 actions (1 thread: 3.06); plain MCTS 0.277 against 0.270, but 3.50
+  /// actions finished against 2.89 started (1 thread: 2.94): its random rollouts differ most
+  /// in length, so the lean to short ones costs it quality.
+  std::string budget_counts = "auto";
 
   PushSamplerConfig sampler;        ///< push candidates
 };

@@ -109,8 +109,8 @@ std::vector<Field> fields(Config& c) {
   i("search.rollout_ahead", e.rollout_ahead, 0, 2,
     "random rollouts simulated whole before waiting on their grasp values: 0 never, 1 with several threads, 2 always");
   f.push_back({"search.budget_counts", Field::String, &e.budget_counts, 0, 0, false,
-               {"started", "finished"},
-               "the budget counts iterations started, or finished (those in flight at the end are dropped)"});
+               {"auto", "started", "finished"},
+               "the budget counts iterations started, or finished (those in flight at the end are dropped); auto: finished for MORE, started for MCTS"});
   engine::PushSamplerConfig& ps = e.sampler;
   i("search.sampler.min_object_pixels", ps.min_object_pixels, 0, 50176, "skip smaller contours, px");
   d("search.sampler.min_angle_gap", ps.min_angle_gap, 0, 3.15, true, "contour directions differ this much, rad");
