@@ -662,10 +662,14 @@ void TorchEvaluator::warmup(int max_states) {
       if (std::find(done.begin(), done.end(), size) != done.end()) continue;
       done.push_back(size);
       for (const int64_t frame : gpn_frames)
-        // With a window the whole frame is the rare fallback: its large passes run eagerly
-        // rather than hold graphs of up to 32 x 16 images of 320 x 320 (the device's memory).
+        // With a window the whole frame is the fallback: its large passes run eagerly rather
+        // than hold graphs of up to 32 x 16 images of 320 x 320 (the device's memory). They are
+        // still run once here, so that cudnn's benchmark mode tunes their shapes now and not
+        // in the middle of a search.
         if (frame == m.cfg.window || gpn_frames.size() == 1 || size <= kWholeFrameGraphStates)
           m.captureGrasps(size, frame);
+        else
+          m.forward(*m.gpn, torch::zeros({size * kGraspAngles, m.gpn->spec().channels, frame, frame}, o));
     }
   } else {
     run(m.gpn.get(), kGraspAngles, static_cast<int64_t>(max_states) * kGraspAngles, gpn_frames);
