@@ -2,6 +2,7 @@
 #include "experiments/png_io.h"
 
 #include <spdlog/spdlog.h>
+#include <unistd.h>
 
 #include <filesystem>
 #include <fstream>
@@ -141,6 +142,19 @@ void writeText(const std::string& path, const std::string& text) {
   if (!f) throw std::runtime_error(path + ": cannot write");
   f << text;
   if (!f) throw std::runtime_error(path + ": write failed");
+}
+
+std::string hostName() {
+  char b[256] = {0};
+  if (gethostname(b, sizeof b - 1) != 0) return "unknown";
+  return b;
+}
+
+std::string requireExistingFile(const cxxopts::ParseResult& args, const std::string& flag) {
+  if (!args.count(flag)) throw std::invalid_argument("--" + flag + " is required");
+  const std::string path = args[flag].as<std::string>();
+  if (!std::filesystem::exists(path)) throw std::invalid_argument("--" + flag + " " + path + ": no such file");
+  return path;
 }
 
 std::string commandLine(const std::string& command, int argc, char** argv) {

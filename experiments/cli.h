@@ -61,4 +61,11 @@ std::string commandLine(const std::string& command, int argc, char** argv);
 /// Writes text to a file (creating its folder); throws naming the path on failure.
 void writeText(const std::string& path, const std::string& text);
 
+/// The machine's host name ("unknown" if it cannot be read), for the records.
+std::string hostName();
+
+/// The value of the required flag --`flag`, which must name an existing file; otherwise an
+/// error naming the flag (and the path).
+std::string requireExistingFile(const cxxopts::ParseResult& args, const std::string& flag);
+
 }  // namespace experiments

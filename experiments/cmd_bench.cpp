@@ -4,7 +4,6 @@
 // `moretree bench nets`: GPN and PPN throughput (also over several devices at once).
 // `moretree bench all`: sim, nets and search with host, GPU and build information.
 #include <spdlog/spdlog.h>
-#include <unistd.h>
 
 #include <algorithm>
 #include <chrono>
@@ -369,7 +368,7 @@ int benchAll(int argc, char** argv) {
   };
   std::vector<std::string> gpus = kernels::cudaDevices();
   json doc;
-  doc["host"] = {{"name", [] { char b[256] = {0}; gethostname(b, sizeof b - 1); return std::string(b); }()},
+  doc["host"] = {{"name", hostName()},
                  {"cpu", readFirstLine("/proc/cpuinfo", "model name")},
                  {"hardware_threads", hw},
                  {"memory", readFirstLine("/proc/meminfo", "MemTotal")}};

@@ -79,9 +79,7 @@ int tablesCommand(int argc, char** argv) {
       ("no-reference", "leave the paper's rows out");
   cxxopts::ParseResult args;
   if (!parseOrHelp(opts, argc, argv, args)) return 0;
-  if (!args.count("db")) throw std::invalid_argument("--db is required");
-  const std::string path = args["db"].as<std::string>();
-  if (!std::filesystem::exists(path)) throw std::invalid_argument("--db " + path + ": no such file");
+  const std::string path = requireExistingFile(args, "db");
   const std::vector<std::string> group = parseGroup(args["group"].as<std::string>());
   const std::string format = args["format"].as<std::string>();
   StudyDb db(path);

@@ -111,9 +111,7 @@ std::vector<nbexport::Figure> studyFigures(const std::vector<EpisodeRow>& eps) {
 }
 
 std::vector<EpisodeRow> openStudy(const cxxopts::ParseResult& args) {
-  if (!args.count("db")) throw std::invalid_argument("--db is required");
-  const std::string path = args["db"].as<std::string>();
-  if (!fs::exists(path)) throw std::invalid_argument("--db " + path + ": no such file");
+  const std::string path = requireExistingFile(args, "db");
   std::vector<EpisodeRow> eps = StudyDb(path).episodes();
   if (eps.empty()) throw std::invalid_argument("--db " + path + ": the study holds no episodes");
   return eps;

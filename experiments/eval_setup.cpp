@@ -23,10 +23,7 @@ std::vector<std::string> resolveDevices(const EvalOptions& o) {
       for (int i = 0; i < n; ++i) out.push_back("cuda:" + std::to_string(i));
       continue;
     }
-    const bool ok = d == "cpu" || d == "cuda" ||
-                    (d.rfind("cuda:", 0) == 0 && d.size() > 5 &&
-                     d.find_first_not_of("0123456789", 5) == std::string::npos && d.size() < 9);
-    if (!ok) throw std::invalid_argument("--devices: '" + d + "' is not cpu, cuda, cuda:N or all");
+    if (!nets::isDeviceName(d)) throw std::invalid_argument("--devices: '" + d + "' is not cpu, cuda, cuda:N or all");
     out.push_back(d);
   }
   if (out.empty()) throw std::invalid_argument("--devices: no device named");

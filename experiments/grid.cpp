@@ -1,16 +1,16 @@
 #include "experiments/grid.h"
 
-#include <spdlog/spdlog.h>
 #include <unistd.h>
 
+#include <atomic>
 #include <chrono>
 #include <cstdio>
 #include <filesystem>
-#include <atomic>
 #include <mutex>
 #include <stdexcept>
 #include <thread>
 
+#include "experiments/cli.h"
 #include "experiments/solver.h"
 
 #ifndef MORE_GIT_COMMIT
@@ -62,11 +62,6 @@ class Progress {
   Clock::time_point t0_ = Clock::now();
 };
 
-std::string hostName() {
-  char b[256] = {0};
-  if (gethostname(b, sizeof b - 1) != 0) return "unknown";
-  return b;
-}
 
 }  // namespace
 

@@ -13,23 +13,20 @@ std::string torchVersion() {
 
 int torchCudaDevices() { return torch::cuda::is_available() ? int(torch::cuda::device_count()) : 0; }
 
+bool isDeviceName(const std::string& spec) {
+  if (spec == "cpu" || spec == "cuda") return true;
+  return spec.rfind("cuda:", 0) == 0 && spec.size() > 5 && spec.size() <= 8 &&
+         spec.find_first_not_of("0123456789", 5) == std::string::npos;
+}
+
 std::string resolveDevice(const std::string& spec) {
+  if (!isDeviceName(spec)) throw std::invalid_argument("device '" + spec + "': expected cpu, cuda or cuda:N");
   if (spec == "cpu") return spec;
-  int index = 0;
-  if (spec.rfind("cuda", 0) == 0) {
-    if (spec.size() > 4) {
-      if (spec[4] != ':' || spec.size() == 5 ||
-          spec.find_first_not_of("0123456789", 5) != std::string::npos)
-        throw std::invalid_argument("device '" + spec + "': expected cpu, cuda or cuda:N");
-      index = std::stoi(spec.substr(5));
-    }
-    const int n = torchCudaDevices();
-    if (index >= n)
-      throw std::invalid_argument("device '" + spec + "': " + std::to_string(n) +
-                                  " CUDA device(s) visible");
-    return "cuda:" + std::to_string(index);
-  }
-  throw std::invalid_argument("device '" + spec + "': expected cpu, cuda or cuda:N");
+  const int index = spec == "cuda" ? 0 : std::stoi(spec.substr(5));
+  const int n = torchCudaDevices();
+  if (index >= n)
+    throw std::invalid_argument("device '" + spec + "': " + std::to_string(n) + " CUDA device(s) visible");
+  return "cuda:" + std::to_string(index);
 }
 
 std::string errorMessage(const std::exception& e) {

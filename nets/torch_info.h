@@ -12,6 +12,10 @@ std::string torchVersion();
 /// Number of CUDA devices LibTorch can use (0 on a CPU build or without a GPU).
 int torchCudaDevices();
 
+/// True when `spec` is spelled "cpu", "cuda" or "cuda:N" (N of at most 3 digits); says nothing
+/// of whether that device is there.
+bool isDeviceName(const std::string& spec);
+
 /// Throws std::invalid_argument naming `spec` unless it is "cpu", "cuda" or "cuda:N" with a
 /// usable device N; returns the canonical form ("cpu" or "cuda:N").
 std::string resolveDevice(const std::string& spec);
