@@ -204,8 +204,9 @@ int sweep(int argc, char** argv) {
   MpiJob mpi;
   const std::string command = commandLine("sweep", argc, argv);
   try {
+    // What the study already holds (with one process the study is the shard, read below).
     std::set<EpisodeKey> done;
-    if (mpi.size() == 1 || fs::exists(db_path)) done = StudyDb(db_path).finished();
+    if (mpi.size() > 1 && fs::exists(db_path)) done = StudyDb(db_path).finished();
     // This rank's share: every size-th item.
     std::vector<GridItem> mine;
     for (size_t i = static_cast<size_t>(mpi.rank()); i < grid.size(); i += static_cast<size_t>(mpi.size()))
