@@ -205,8 +205,17 @@ int sweep(int argc, char** argv) {
   const std::string command = commandLine("sweep", argc, argv);
   try {
     // What the study already holds (with one process the study is the shard, read below).
+    // The ranks read it in turns, never two connections at once: the database is only read
+    // here, but opening a study writes its schema, and SQLite can refuse a second writer
+    // ("database is locked") while the first one closes its write-ahead log.
     std::set<EpisodeKey> done;
-    if (mpi.size() > 1 && fs::exists(db_path)) done = StudyDb(db_path).finished();
+    if (mpi.size() > 1) {
+      const bool exists = fs::exists(db_path);
+      for (int turn = 0; turn < mpi.size(); ++turn) {
+        if (turn == mpi.rank() && exists) done = StudyDb(db_path).finished();
+        mpi.barrier();
+      }
+    }
     // This rank's share: every size-th item.
     std::vector<GridItem> mine;
     for (size_t i = static_cast<size_t>(mpi.rank()); i < grid.size(); i += static_cast<size_t>(mpi.size()))

@@ -164,7 +164,10 @@ StudyDb::StudyDb(const std::string& path) : impl_(std::make_unique<Impl>()), pat
     impl_->exec("PRAGMA journal_mode=WAL");
     impl_->exec("PRAGMA synchronous=NORMAL");
     impl_->exec("PRAGMA foreign_keys=ON");
-    impl_->exec("BEGIN");
+    // IMMEDIATE: the write lock is taken (waiting through the busy timeout) before the schema
+    // is read, never upgraded from a read lock, which SQLite refuses at once when another
+    // connection wrote in between.
+    impl_->exec("BEGIN IMMEDIATE");
     impl_->exec(kSchema);
     Impl::Stmt m(*impl_, "INSERT OR IGNORE INTO meta (key, value) VALUES ('schema_version', ?)");
     m.bind(1, std::to_string(kStudySchemaVersion)).step();
