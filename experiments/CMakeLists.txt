@@ -2,6 +2,7 @@
 add_library(more_experiments STATIC
   cli.cpp
   cmd_bench.cpp
+  kernel_inputs.cpp
   cmd_cases.cpp
   cmd_collect.cpp
   cmd_config.cpp
@@ -28,9 +29,9 @@ add_library(more_experiments STATIC
   tables.cpp)
 target_include_directories(more_experiments PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(more_experiments
-  PUBLIC more_sim more_engine more_robot more_nets more_kernels more_notebooks_export
+  PUBLIC more_sim more_engine more_robot more_nets more_kernels more_image_ops more_notebooks_export
          nlohmann_json::nlohmann_json cxxopts::cxxopts spdlog::spdlog
-  PRIVATE more_opencv PNG::PNG SQLite::SQLite3)
+  PRIVATE more_opencv PNG::PNG SQLite::SQLite3 ${TORCH_LIBRARIES})
 target_compile_definitions(more_experiments PRIVATE MORE_VERSION="${PROJECT_VERSION}"
                            MORE_GIT_COMMIT="${MORE_GIT_COMMIT}")
 if(MPI_C_FOUND)

@@ -13,6 +13,7 @@ add_executable(moretree_tests
   experiments/eval_setup_test.cpp
   experiments/study_test.cpp
   experiments/png_io_test.cpp
+  kernels/image_ops_test.cpp
   nets/batching_server_test.cpp
   robot/robotiq_protocol_test.cpp
   robot/rtde_protocol_test.cpp
@@ -38,7 +39,7 @@ add_executable(moretree_tests
   sim/state_test.cpp
   sim/workspace_test.cpp
   sim/world_test.cpp)
-target_link_libraries(moretree_tests PRIVATE more_experiments GTest::gtest GTest::gtest_main SQLite::SQLite3)
+target_link_libraries(moretree_tests PRIVATE more_experiments GTest::gtest GTest::gtest_main SQLite::SQLite3 ${TORCH_LIBRARIES})
 target_include_directories(moretree_tests PRIVATE ${PROJECT_SOURCE_DIR})
 # The published cases are external data beside the checkout (never committed).
 set(MORE_SHARED_CASES "${PROJECT_SOURCE_DIR}/../shared/cases" CACHE PATH "published benchmark cases")
