@@ -2,7 +2,8 @@
 // for each method x budget x thread count: iterations/s, simulated pushes/s, evaluations/s,
 // mean batch size, planning time per decision and actions per case, as a table and JSON.
 // `moretree bench nets`: GPN and PPN throughput (also over several devices at once).
-// `moretree bench all`: sim, nets and search with host, GPU and build information.
+// `moretree bench kernels` is in cmd_bench_kernels.cpp.
+// `moretree bench all`: sim, nets, search and kernels with host, GPU and build information.
 #include <spdlog/spdlog.h>
 
 #include <algorithm>
@@ -316,7 +317,7 @@ std::string readFirstLine(const std::string& path, const std::string& prefix) {
 /// JSON and a Markdown summary: the throughput profile of a machine.
 int benchAll(int argc, char** argv) {
   cxxopts::Options opts("moretree bench all",
-                        "The sim, nets and search benchmarks, with host, CPU, GPU and build "
+                        "The sim, nets, search and kernels benchmarks, with host, CPU, GPU and build "
                         "information, into one JSON (all.json) and a Markdown summary (summary.md)");
   opts.add_options()("out", "output folder", cxxopts::value<std::string>()->default_value("runs/bench_all"))
       ("device", "cpu | cuda (networks)", cxxopts::value<std::string>()->default_value("cpu"))
@@ -361,6 +362,11 @@ int benchAll(int argc, char** argv) {
                                      "--gpn", args["gpn"].as<std::string>(), "--out", out + "/search.json"};
   if (args["gpn"].as<std::string>() != "oracle") search.insert(search.end(), {"--device", device, "--precision", cuda ? "fp16" : "fp32"});
   call(benchSearch, search);
+  // The image kernels: on CUDA the kernels against the composed torch ops; on the CPU the
+  // references (loops, small batches) against the composed ops.
+  call(benchKernels, {"kernels", "--device", device, "--batch", quick ? "1,4" : cuda ? "1,16,64,256" : "1,16",
+                      "--iterations", quick ? "1" : "5", "--cpu-max-batch", quick ? "4" : "16", "--states",
+                      quick ? "2" : "8", "--out", out + "/kernels.json"});
 
   auto load = [&](const std::string& f) {
     std::ifstream in(out + "/" + f);
@@ -379,8 +385,7 @@ int benchAll(int argc, char** argv) {
   doc["sim"] = load("sim.json");
   doc["nets"] = load("nets.json");
   doc["search"] = load("search.json");
-  // Issue 5's kernels are not built yet: say so instead of leaving a gap that looks measured.
-  doc["kernels"] = {{"status", "not built (the CUDA image kernels of issue 5)"}};
+  doc["kernels"] = load("kernels.json");
   writeText(out + "/all.json", doc.dump(2) + "\n");
 
   std::ostringstream md;
@@ -405,7 +410,21 @@ int benchAll(int argc, char** argv) {
     md << "| " << r.value("method", std::string()) << " | " << r.value("budget", 0) << " | " << r.value("threads", 0)
        << " | " << r.value("planning_seconds_per_decision", 0.0) << " | " << r.value("iterations_per_s", 0.0) << " | "
        << r.value("mean_batch", 0.0) << " | " << r.value("actions_per_case", 0.0) << " |\n";
-  md << "\n## Kernels\n\nNot built yet (issue 5).\n";
+  md << "\n## Image kernels (" << doc["kernels"].value("device", std::string()) << ", CUDA kernels "
+     << (doc["kernels"].value("cuda_kernels", false) ? "on" : "off") << ")\n\n"
+     << "| kernel | batch | kernel ms | CPU reference ms | composed torch ms | speed-up | states/s |\n"
+        "| --- | ---: | ---: | ---: | ---: | ---: | ---: |\n";
+  auto cell = [](const json& v) {
+    if (v.is_null()) return std::string("-");
+    std::ostringstream s;
+    s.precision(4);
+    s << v.get<double>();
+    return s.str();
+  };
+  for (const json& r : doc["kernels"]["rows"])
+    md << "| " << r["kernel"].get<std::string>() << " | " << r["batch"].get<int>() << " | " << cell(r["kernel_ms"])
+       << " | " << cell(r["reference_ms"]) << " | " << cell(r["composed_ms"]) << " | " << cell(r["speedup_vs_composed"])
+       << " | " << cell(r["states_per_s"]) << " |\n";
   writeText(out + "/summary.md", md.str());
   std::printf("bench all: %s/all.json and %s/summary.md\n", out.c_str(), out.c_str());
   return 0;
@@ -417,7 +436,9 @@ int runBench(int argc, char** argv) {
   return dispatchVerbs("bench",
                        {{"search", "planners: throughput and quality over cases", benchSearch},
                         {"nets", "GPN and PPN throughput over batch sizes and precisions", benchNets},
-                        {"all", "sim, nets and search with host, GPU and build information", benchAll}},
+                        {"kernels", "the image kernels against their CPU references and the composed torch ops",
+                         benchKernels},
+                        {"all", "sim, nets, search and kernels with host, GPU and build information", benchAll}},
                        argc, argv);
 }
 

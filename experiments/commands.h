@@ -29,6 +29,7 @@ int runSweep(int argc, char** argv);   // cmd_sweep.cpp
 int runExport(int argc, char** argv);  // cmd_export.cpp
 int simBenchCommand(int argc, char** argv);  // cmd_sim.cpp (`sim bench`, also run by `bench all`)
 int runRobot(int argc, char** argv);   // cmd_robot.cpp
+int benchKernels(int argc, char** argv);  // cmd_bench_kernels.cpp (`bench kernels`, also run by `bench all`)
 
 /// Every subcommand, in the order `moretree --help` lists them.
 const std::vector<Command>& commands();

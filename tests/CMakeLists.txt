@@ -90,7 +90,12 @@ add_test(NAME cli.bench_all COMMAND ${MT} bench all --quick --cases ${PROJECT_SO
 set_tests_properties(cli.bench_all PROPERTIES PASS_REGULAR_EXPRESSION "bench all: .*all.json and .*summary.md")
 add_test(NAME cli.bench_all_files COMMAND ${CMAKE_COMMAND} -E cat ${RUNS}/bench_all/summary.md ${RUNS}/bench_all/all.json)
 set_tests_properties(cli.bench_all_files PROPERTIES DEPENDS cli.bench_all
-                     PASS_REGULAR_EXPRESSION "## Simulator.*## Networks.*## Search.*\"build\".*\"host\".*\"kernels\"")
+                     PASS_REGULAR_EXPRESSION "## Simulator.*## Networks.*## Search.*## Image kernels.*\\| grasp_reduce \\| 4 \\|.*\"build\".*\"host\".*\"kernels\": {.*\"rows\"")
+add_test(NAME cli.bench_kernels COMMAND ${MT} bench kernels --batch 1,2 --iterations 1 --states 2 --out ${RUNS}/bench_kernels.json)
+set_tests_properties(cli.bench_kernels PROPERTIES
+                     PASS_REGULAR_EXPRESSION "rotate_pad\\+unrotate_crop +1 .*grasp_reduce +2 .*rasterize +2 .*results in")
+add_test(NAME cli.bench_kernels_bad_device COMMAND ${MT} bench kernels --device cuda --batch 1)
+set_tests_properties(cli.bench_kernels_bad_device PROPERTIES PASS_REGULAR_EXPRESSION "--device cuda: no CUDA device")
 # A study, its tables, figures and notebook; the notebook is validated and executed.
 add_test(NAME cli.study_clean COMMAND ${CMAKE_COMMAND} -E rm -rf ${RUNS}/study)
 set_tests_properties(cli.study_clean PROPERTIES FIXTURES_SETUP study_fresh)
