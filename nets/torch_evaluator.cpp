@@ -20,6 +20,7 @@
 #include <tuple>
 
 #include "nets/network_impl.h"
+#include "kernels/image_ops.h"
 #include "nets/rotation.h"
 #include "nets/rotation_impl.h"
 
@@ -68,6 +69,9 @@ struct TorchEvaluator::Impl {
   }
   torch::Tensor pushOutputs(const std::vector<PushQuery>& batch, std::vector<double>& phis, int64_t& n);
   std::vector<GraspResult> graspChunk(const std::vector<GraspQuery>& batch);
+  std::vector<GraspResult> graspChunkKernels(const std::vector<GraspQuery>& batch, const torch::Tensor& rgb_h,
+                                             const torch::Tensor& height_h, const torch::Tensor& mask_h,
+                                             bool any_map, const std::function<void(int)>& mark);
   std::pair<torch::Tensor, torch::Tensor> gatedMaps(const torch::Tensor& rgb_u8, const torch::Tensor& height,
                                                     const torch::Tensor& mask_u8, const torch::Tensor& off,
                                                     int64_t frame, bool direct, const std::function<void(int)>& mark);
@@ -230,6 +234,9 @@ TorchEvaluator::TorchEvaluator(std::shared_ptr<Network> gpn, std::shared_ptr<Net
     throw std::invalid_argument("finger_rows: expected an odd number in 1..41");
   if (cfg.finger_free_px < 0 || cfg.finger_free_px > 61)
     throw std::invalid_argument("finger_free_px: expected 0..61");
+  if (cfg.image_kernels && cfg.finger_check != "published")
+    throw std::invalid_argument("image_kernels: the kernels' gate has only finger_check published, got '" +
+                                cfg.finger_check + "'");
   const int big = 224 + 2 * cfg.pad;
   if (cfg.window != 0 && (cfg.window < 96 || cfg.window % 32 != 0 || (big - cfg.window) % 32 != 0))
     throw std::invalid_argument("window: expected 0 (the whole frame) or a multiple of 32 from 96 whose "
@@ -492,6 +499,7 @@ std::vector<GraspResult> TorchEvaluator::Impl::graspChunk(const std::vector<Gras
     }
     boxes.push_back(box);
   }
+  if (m.cfg.image_kernels) return m.graspChunkKernels(batch, rgb_h, height_h, mask_h, any_map, mark);
   // Rotation a turns the closing axis (cos theta, sin theta) of (row, col) onto +column. The
   // network sees each whole rotated frame (big x big), or with cfg.window only a window of it
   // around the target (windowCorners): the full frame's grid at (p0 + u, q0 + v) is its grid at
@@ -615,6 +623,53 @@ std::vector<GraspResult> TorchEvaluator::Impl::graspChunk(const std::vector<Gras
   return res;
 }
 
+// A grasp call through kernels/image_ops: rotate_pad, the GPN, unrotate_crop, grasp_reduce
+// (the gate after the rotation back, the truncation and the best grasp in one pass).
+std::vector<GraspResult> TorchEvaluator::Impl::graspChunkKernels(const std::vector<GraspQuery>& batch,
+                                                                 const torch::Tensor& rgb_h,
+                                                                 const torch::Tensor& height_h,
+                                                                 const torch::Tensor& mask_h, bool any_map,
+                                                                 const std::function<void(int)>& mark) {
+  Impl& m = *this;
+  const int64_t b = rgb_h.size(0), n = rgb_h.size(1), k = kGraspAngles;
+  const torch::TensorOptions on_dev = torch::TensorOptions().device(m.device);
+  const torch::Tensor rgb = rgb_h.to(on_dev, /*non_blocking=*/true).permute({0, 3, 1, 2}).to(torch::kFloat32) / 255.0;
+  const torch::Tensor height = height_h.to(on_dev, /*non_blocking=*/true);
+  const torch::Tensor ids = mask_h.to(on_dev, /*non_blocking=*/true).squeeze(1).contiguous();  // [B, n, n]
+  const torch::Tensor x = ((torch::cat({rgb, height}, 1) - m.gpn_mean) / m.gpn_stdev).contiguous();
+  mark(0);
+  const torch::Tensor xr = kernels::rotatePad(x, k, m.cfg.pad, 0);  // [B*16, 4, big, big]
+  mark(1);
+  const torch::Tensor out = torch::sigmoid(m.forward(*m.gpn, xr)).to(torch::kFloat32);  // [B*16, 1, big, big]
+  mark(2);
+  const torch::Tensor maps = kernels::unrotateCrop(out, k, m.cfg.pad).clamp(0.0, 1.0);  // [B, 16, n, n]
+  kernels::GateSpec spec;
+  spec.gating = m.cfg.gating;
+  spec.pad = m.cfg.pad;
+  spec.finger_rows = m.cfg.finger_rows;
+  spec.finger_free = m.cfg.finger_free_px;
+  torch::Tensor gated;
+  const torch::Tensor best = kernels::graspReduce(maps, ids, spec, any_map ? &gated : nullptr);
+  mark(3);
+  m.awaitDevice();
+  const torch::Tensor bc = best.to(torch::kCPU).contiguous();
+  const auto ba = bc.accessor<float, 2>();
+  std::vector<GraspResult> res(b);
+  for (int64_t i = 0; i < b; ++i) {
+    GraspResult& r = res[i];
+    r.value = ba[i][0];
+    r.row = static_cast<int>(ba[i][1]), r.col = static_cast<int>(ba[i][2]), r.angle = static_cast<int>(ba[i][3]);
+    if (r.value <= 0) r.angle = r.row = r.col = -1, r.value = 0;
+    if (batch[i].want_map) {
+      const torch::Tensor mp = gated[i].contiguous().to(torch::kCPU);
+      r.map.assign(mp.data_ptr<float>(), mp.data_ptr<float>() + mp.numel());
+    }
+  }
+  (void)n;
+  mark(4);
+  return res;
+}
+
 std::vector<std::pair<std::string, double>> TorchEvaluator::graspProfile() const {
   static const char* names[] = {"upload", "rotate", "forward", "gating", "reduce"};
   static_assert(sizeof(names) / sizeof(names[0]) == std::tuple_size<decltype(Impl::phase_s)>::value);
@@ -654,7 +709,7 @@ void TorchEvaluator::warmup(int max_states) {
   // graphs each grasp call's whole device part is captured, per (bucketed) number of states.
   std::vector<int64_t> gpn_frames{big};
   if (m.cfg.window > 0 && m.cfg.window < big) gpn_frames.push_back(m.cfg.window);
-  if (m.gpn && m.cfg.cuda_graphs) {
+  if (m.gpn && m.cfg.cuda_graphs && !m.cfg.image_kernels) {
     const int64_t most = std::min<int64_t>(std::max(1, max_states), m.chunkStates());
     std::vector<int64_t> done;
     for (int64_t states = 1; states <= most; ++states) {
@@ -707,9 +762,16 @@ torch::Tensor TorchEvaluator::Impl::pushOutputs(const std::vector<PushQuery>& ba
   const torch::Tensor ids = mask_h.to(torch::TensorOptions().device(device), /*non_blocking=*/true);
   const torch::Tensor dev = torch::stack({ids > 0, ids == 1}, 1).to(torch::kFloat32);  // all objects, target
   const torch::Tensor pick = torch::tensor(of_push, torch::kInt64).to(device);
-  torch::Tensor x = (dev.index_select(0, pick) - ppn_mean) / ppn_stdev;
-  x = F::pad(x, F::PadFuncOptions({pad, pad, pad, pad}));
-  const torch::Tensor xr = rotate(x, rotationGrid(torch::tensor(phis, torch::kFloat64), big, fo), true);
+  torch::Tensor xr;
+  if (cfg.image_kernels) {
+    // Each push's frame straight from its state's image (nearest: the channels are binary).
+    xr = kernels::rotateFrames(((dev - ppn_mean) / ppn_stdev).contiguous(), pick,
+                               torch::tensor(phis, torch::kFloat64), pad, 0b11);
+  } else {
+    torch::Tensor x = (dev.index_select(0, pick) - ppn_mean) / ppn_stdev;
+    x = F::pad(x, F::PadFuncOptions({pad, pad, pad, pad}));
+    xr = rotate(x, rotationGrid(torch::tensor(phis, torch::kFloat64), big, fo), true);
+  }
   torch::Tensor out = forward(*ppn, xr).squeeze(1);  // [P, big, big], rotated frame
   if (cfg.max_window) out = F::max_pool2d(out.unsqueeze(1), F::MaxPool2dFuncOptions(7).stride(1).padding(3)).squeeze(1);
   return cfg.clip_pushes ? out.clamp(0.0, cfg.eta) : out;

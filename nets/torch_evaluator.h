@@ -41,6 +41,12 @@ struct TorchEvalConfig {
   /// On CUDA, warmup() captures every pass size's forward pass as a CUDA graph, replayed by
   /// later passes of that size (one launch instead of one per layer).
   bool cuda_graphs = true;
+  /// The rotations, gating and reduction of both networks' passes through kernels/image_ops
+  /// (fused CUDA kernels on CUDA, their CPU references on the CPU) instead of composed torch
+  /// ops. The gate is then applied after the map is rotated back (at each pixel's nearest
+  /// location in the rotated frame), the whole frame is always seen (no window, no captured
+  /// grasp graphs; the networks' own graphs stay), and only finger_check "published" exists.
+  bool image_kernels = false;
 };
 
 /// The pass size a batch of n images is padded to: the next of 1, 2, 3, 4, 6, 8, 12, ...,

@@ -199,9 +199,12 @@ TEST(TorchEvaluator, TheTargetRegionGivesTheBestGraspOfTheWholeMap) {
 
 // The finger-window gating against a direct count, pixel by pixel: the gated map over the
 // ungated one is the gate (the network's sigmoid output is never 0).
-TEST(TorchEvaluator, GatingMatchesADirectCountOfTheWindows) {
+class GatingPaths : public ::testing::TestWithParam<bool> {};  // the composed ops, the image kernels
+
+TEST_P(GatingPaths, GatingMatchesADirectCountOfTheWindows) {
   TorchEvalConfig on, off;
   on.pad = off.pad = 16;
+  on.image_kernels = off.image_kernels = GetParam();
   off.gating = false;
   TorchEvaluator gated = tiny(on), plain = tiny(off);
   const int n = 64;
@@ -250,6 +253,52 @@ TEST(TorchEvaluator, GatingMatchesADirectCountOfTheWindows) {
   EXPECT_GT(zeros, 0);
   EXPECT_GT(halves, 0);
   EXPECT_LT(zeros, checked);
+}
+
+INSTANTIATE_TEST_SUITE_P(TorchEvaluator, GatingPaths, ::testing::Values(false, true),
+                         [](const auto& info) { return info.param ? "ImageKernels" : "ComposedOps"; });
+
+// nets.image_kernels: the same network outputs through kernels/image_ops. Ungated maps and push
+// values agree with the composed path; gated, the best grasps agree where the gate does.
+TEST(TorchEvaluator, TheImageKernelsGiveTheComposedPathsResults) {
+  TorchEvalConfig a, b;
+  a.pad = b.pad = 16;
+  b.image_kernels = true;
+  const auto full = clutter();
+  const auto o1 = crop(*full), o2 = crop(*full, 64, 6, -4);
+  for (bool gating : {false, true}) {
+    a.gating = b.gating = gating;
+    TorchEvaluator ea = tiny(a), eb = tiny(b);
+    const auto ra = ea.evaluateGrasps({{o1, true}, {o2, true}}), rb = eb.evaluateGrasps({{o1, true}, {o2, false}});
+    ASSERT_EQ(rb[0].map.size(), ra[0].map.size());
+    if (!gating) {
+      double worst = 0;
+      for (size_t i = 0; i < ra[0].map.size(); ++i) worst = std::max(worst, double(std::abs(ra[0].map[i] - rb[0].map[i])));
+      EXPECT_LT(worst, 1e-4);
+      for (int i = 0; i < 2; ++i) {
+        EXPECT_NEAR(ra[i].value, rb[i].value, 1e-4);
+        EXPECT_EQ(ra[i].angle, rb[i].angle);
+        EXPECT_EQ(ra[i].row, rb[i].row);
+        EXPECT_EQ(ra[i].col, rb[i].col);
+      }
+    } else {
+      // The gate is applied before (composed) or after (kernels) the bilinear rotation back:
+      // the maps differ only near the gate's edges.
+      size_t same = 0, on = 0;
+      for (size_t i = 0; i < ra[0].map.size(); ++i) {
+        if (o1->mask[i % (64 * 64)] != 1) continue;
+        ++on;
+        same += std::abs(ra[0].map[i] - rb[0].map[i]) < 1e-3;
+      }
+      EXPECT_GT(static_cast<double>(same) / on, 0.9) << same << " of " << on;
+    }
+    const PushQuery q{o1, {{10, 12, 0.0}, {40, 30, 1.0}, {50, 20, -2.0}, {33, 33, 2.5}}};
+    const auto pa = ea.evaluatePushes({q}), pb = eb.evaluatePushes({q});
+    for (size_t i = 0; i < 4; ++i) EXPECT_NEAR(pa[0][i], pb[0][i], 1e-5);
+  }
+  TorchEvalConfig bad = b;
+  bad.finger_check = "heightmap";
+  EXPECT_THROW(tiny(bad), std::invalid_argument);
 }
 
 TEST(TorchEvaluator, EightCallersThroughTheServerGetTheirUnbatchedResults) {
