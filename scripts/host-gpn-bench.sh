@@ -13,7 +13,11 @@
 # forward passes as CUDA graphs (nets.cuda_graphs); t16w0 / t1w0: t16 / t1 with the whole frame
 # and eager passes (nets.window=0, nets.cuda_graphs=false); t16ppn: MORE-50 with a PPN
 # checkpoint (tests/nets/data/host_ppn.pt), whose passes are captured too; t16mw25 / t16mw0: t16
-# with the server waiting at most 0.25 ms / not at all for a fuller batch.
+# with the server waiting at most 0.25 ms / not at all for a fuller batch. The image kernels
+# (issue 5): kgtest: their tests on the device (every CUDA kernel against its CPU reference, and
+# the evaluator's kernel path); ksan: compute-sanitizer memcheck and racecheck over the CUDA
+# test; kbench: bench kernels at batches 1, 16, 64, 256; t16k / t1k: t16 / t1 with
+# nets.image_kernels=true (the end-to-end effect).
 # Needs offline/ (carry it). SET="--set k=v ..." goes to every search step.
 #   SHA=<commit> [LIMIT=cases] [TMO=seconds per step] OUT=dir scripts/host-gpn-bench.sh t1 t16 nets25 nets1
 set -uo pipefail
@@ -52,6 +56,12 @@ for spec in "${@}"; do
     prof25) for cl in 0 1; do timeout 100 $B bench nets --device cuda --width 0.25 --batch 1,8,32 --precision fp16 --profile --set nets.channels_last=$cl --out $OUT/prof25_cl$cl.json 2>&1 | tail -8; done ;;
     nets1cl) timeout 150 $B bench nets --device cuda --width 1.0 --batch 16,64,256 --precision fp16 --set nets.channels_last=1 --out $OUT/nets1cl.json 2>&1 | tail -8 ;;
     nets25) timeout 120 $B bench nets --device cuda --width 0.25 --batch 1,4,16,64 --precision fp16 --out $OUT/nets25.json 2>&1 | tail -8 ;;
+    kgtest) timeout 200 build-cuda/tests/moretree_tests --gtest_filter='ImageOps*:*GatingPaths*:*ImageKernels*' 2>&1 | tee $OUT/kgtest.txt | tail -25 ;;
+    ksan) CS=$(command -v compute-sanitizer || echo /usr/local/cuda/bin/compute-sanitizer)
+          for tool in memcheck racecheck; do timeout 250 $CS --tool $tool --error-exitcode 9 build-cuda/tests/moretree_tests --gtest_filter='ImageOpsCuda*' > $OUT/ksan_$tool.txt 2>&1; echo "compute-sanitizer $tool: rc=$?"; tail -4 $OUT/ksan_$tool.txt; done ;;
+    kbench) timeout 200 $B bench kernels --device cuda --batch 1,16,64,256 --out $OUT/kbench.json 2>&1 | tee $OUT/kbench.txt ;;
+    t16k) timeout ${TMO:-200} $B bench search "${G[@]}" --set nets.image_kernels=true --method mcts,more --threads 16 --server on --out $OUT/gpn_t16k.json -v 2>&1 | tee $OUT/gpn_t16k.txt | grep -v " trial " ;;
+    t1k) timeout ${TMO:-200} $B bench search "${G[@]}" --set nets.image_kernels=true --method mcts,more --threads 1 --server off --out $OUT/gpn_t1k.json -v 2>&1 | grep -v " trial " | tee $OUT/gpn_t1k.txt ;;
     nets1) timeout 150 $B bench nets --device cuda --width 1.0 --batch 1,4,16,64,256 --precision fp16,bf16 --out $OUT/nets1.json 2>&1 | tail -14 ;;
   esac
   echo "== $spec done at $(( $(date +%s) - T0 )) s"

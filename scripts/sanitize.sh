@@ -6,6 +6,8 @@
 #                                     batching server, transition cache, pool, recording); CI
 #                                     runs `tsan engine` after the tests
 #   scripts/sanitize.sh KIND robot    the controller emulator and its clients (threads, sockets)
+#   scripts/sanitize.sh KIND kernels  the image kernels' CPU references and the evaluator's
+#                                     kernel path (pointer arithmetic); CI runs `asan kernels`
 # A clean build takes about 6 minutes on 2 cores.
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -25,6 +27,9 @@ if [ "$scope" = engine ]; then
   cmake --build "build-$kind" --parallel "$(nproc)" --target moretree_tests
   "build-$kind/tests/moretree_tests" \
     --gtest_filter='Search*:BatchingServer*:TransitionCache*:SimPool*:Recording*:Formulas*:Tree*'
+elif [ "$scope" = kernels ]; then
+  cmake --build "build-$kind" --parallel "$(nproc)" --target moretree_tests
+  "build-$kind/tests/moretree_tests" --gtest_filter='ImageOps*:*GatingPaths*:*ImageKernels*'
 elif [ "$scope" = robot ]; then
   cmake --build "build-$kind" --parallel "$(nproc)" --target moretree_tests
   "build-$kind/tests/moretree_tests" --gtest_filter='Emulator*:UrArm*:Clients*:Calibration*'
