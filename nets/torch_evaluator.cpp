@@ -19,8 +19,8 @@
 #include <stdexcept>
 #include <tuple>
 
-#include "nets/network_impl.h"
 #include "kernels/image_ops.h"
+#include "nets/network_impl.h"
 #include "nets/rotation.h"
 #include "nets/rotation_impl.h"
 
@@ -631,7 +631,7 @@ std::vector<GraspResult> TorchEvaluator::Impl::graspChunkKernels(const std::vect
                                                                  const torch::Tensor& mask_h, bool any_map,
                                                                  const std::function<void(int)>& mark) {
   Impl& m = *this;
-  const int64_t b = rgb_h.size(0), n = rgb_h.size(1), k = kGraspAngles;
+  const int64_t b = rgb_h.size(0), k = kGraspAngles;
   const torch::TensorOptions on_dev = torch::TensorOptions().device(m.device);
   const torch::Tensor rgb = rgb_h.to(on_dev, /*non_blocking=*/true).permute({0, 3, 1, 2}).to(torch::kFloat32) / 255.0;
   const torch::Tensor height = height_h.to(on_dev, /*non_blocking=*/true);
@@ -665,7 +665,6 @@ std::vector<GraspResult> TorchEvaluator::Impl::graspChunkKernels(const std::vect
       r.map.assign(mp.data_ptr<float>(), mp.data_ptr<float>() + mp.numel());
     }
   }
-  (void)n;
   mark(4);
   return res;
 }
@@ -761,13 +760,14 @@ torch::Tensor TorchEvaluator::Impl::pushOutputs(const std::vector<PushQuery>& ba
   const torch::TensorOptions fo = torch::TensorOptions().device(device).dtype(torch::kFloat32);
   const torch::Tensor ids = mask_h.to(torch::TensorOptions().device(device), /*non_blocking=*/true);
   const torch::Tensor dev = torch::stack({ids > 0, ids == 1}, 1).to(torch::kFloat32);  // all objects, target
-  const torch::Tensor pick = torch::tensor(of_push, torch::kInt64).to(device);
   torch::Tensor xr;
   if (cfg.image_kernels) {
-    // Each push's frame straight from its state's image (nearest: the channels are binary).
-    xr = kernels::rotateFrames(((dev - ppn_mean) / ppn_stdev).contiguous(), pick,
+    // Each push's frame straight from its state's image (nearest: the channels are binary);
+    // the frames' sources and angles go as host tensors (the kernel's launcher uploads them).
+    xr = kernels::rotateFrames(((dev - ppn_mean) / ppn_stdev).contiguous(), torch::tensor(of_push, torch::kInt64),
                                torch::tensor(phis, torch::kFloat64), pad, 0b11);
   } else {
+    const torch::Tensor pick = torch::tensor(of_push, torch::kInt64).to(device);
     torch::Tensor x = (dev.index_select(0, pick) - ppn_mean) / ppn_stdev;
     x = F::pad(x, F::PadFuncOptions({pad, pad, pad, pad}));
     xr = rotate(x, rotationGrid(torch::tensor(phis, torch::kFloat64), big, fo), true);
