@@ -140,7 +140,7 @@ std::vector<Field> fields(Config& c) {
   i("nets.window", n.window, 0, 4096, "GPN: only a window of this size around the target in each rotated frame (0: all; a multiple of 32)");
   f.push_back({"nets.image_kernels", Field::Bool, &n.image_kernels, 0, 1, false, {},
                "rotations, gating and reduction through the image kernels (CUDA kernels on CUDA, the CPU "
-               "references on the CPU); the gate follows the rotation back, the whole frame is seen"});
+               "references on the CPU); the gate follows the rotation back"});
   f.push_back({"nets.cuda_graphs", Field::Bool, &n.cuda_graphs, 0, 1, false, {},
                "CUDA: capture each pass size's forward pass as a CUDA graph at the warm-up"});
   f.push_back({"nets.blocking_sync", Field::Bool, &n.blocking_sync, 0, 1, false, {},

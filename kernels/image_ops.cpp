@@ -104,8 +104,28 @@ bool kernelsOnCuda() {
 
 // ---------------------------------------------------------------- rotations
 
+namespace {
+
+// Window corners [M, 2] (int64, on the host), or empty without windows; checked against the
+// frame sizes.
+Tensor checkCorners(const Tensor* corners, int64_t M, int64_t big, int64_t frame, const std::string& op) {
+  if (!corners) {
+    require(frame == big, op, "a frame smaller than the rotated image needs window corners");
+    return {};
+  }
+  requireTensor(*corners, op, "corners", 2, torch::kInt64, "[M, 2]");
+  require(corners->size(0) == M && corners->size(1) == 2, op, "corners must hold one (row, col) per frame");
+  require(frame >= 1 && frame <= big, op, "the window must lie within the rotated frame");
+  const Tensor c = corners->to(torch::kCPU).contiguous();
+  require(M == 0 || (c.min().item<int64_t>() >= 0 && c.max().item<int64_t>() <= big - frame), op,
+          "window corners must keep the window inside the rotated frame");
+  return c;
+}
+
+}  // namespace
+
 Tensor rotateFrames(const Tensor& x_in, const Tensor& src_in, const Tensor& phis_in, int64_t pad,
-                    uint64_t nearest_channels) {
+                    uint64_t nearest_channels, const Tensor* corners_in, int64_t frame_in) {
   const std::string op = "rotate_pad";
   checkFrames(x_in, pad, op);
   requireTensor(src_in, op, "src", 1, torch::kInt64, "[M]");
@@ -113,18 +133,23 @@ Tensor rotateFrames(const Tensor& x_in, const Tensor& src_in, const Tensor& phis
   require(src_in.size(0) == phis_in.size(0), op, "src and phis must have one entry per frame");
   const Tensor x = x_in.contiguous();
   const int64_t B = x.size(0), C = x.size(1), n = x.size(2), big = n + 2 * pad, M = src_in.size(0);
+  const int64_t frame = frame_in > 0 ? frame_in : big;
+  const Tensor corners = checkCorners(corners_in, M, big, frame, op);
+  const int64_t* cp = corners.defined() ? corners.data_ptr<int64_t>() : nullptr;
   const Tensor src = src_in.to(torch::kCPU).contiguous();
   const Tensor phis = phis_in.to(torch::kCPU).contiguous();
   const int64_t* sp = src.data_ptr<int64_t>();
   for (int64_t j = 0; j < M; ++j) require(sp[j] >= 0 && sp[j] < B, op, "src[" + std::to_string(j) + "] out of range");
   const std::vector<float> cs = cosSin(std::vector<double>(phis.data_ptr<double>(), phis.data_ptr<double>() + M));
-  Tensor out = torch::empty({M, C, big, big}, x.options());
+  Tensor out = torch::empty({M, C, frame, frame}, x.options());
   if (onCuda(x, op)) {
 #ifdef MORE_KERNELS_ON_CUDA
     const c10::cuda::CUDAGuard guard(x.device());
     const Tensor src_d = src.to(x.device()), cs_d = floatsOn(cs, x.device());
+    const Tensor corners_d = corners.defined() ? corners.to(x.device()) : Tensor();
     cuda::rotateFrames(x.data_ptr<float>(), C, n, src_d.data_ptr<int64_t>(), cs_d.data_ptr<float>(), M, pad,
-                       nearest_channels, out.data_ptr<float>(), streamOf(x));
+                       nearest_channels, corners_d.defined() ? corners_d.data_ptr<int64_t>() : nullptr, frame,
+                       out.data_ptr<float>(), streamOf(x));
 #endif
     return out;
   }
@@ -133,13 +158,14 @@ Tensor rotateFrames(const Tensor& x_in, const Tensor& src_in, const Tensor& phis
   at::parallel_for(0, M * C, 1, [&](int64_t begin, int64_t end) {
     for (int64_t f = begin; f < end; ++f) {
       const int64_t j = f / C, ch = f % C;
+      const int64_t r0 = cp ? cp[2 * j] : 0, c0 = cp ? cp[2 * j + 1] : 0;
       const float* img = xp + (sp[j] * C + ch) * n * n;
-      float* o = op_ + f * big * big;
+      float* o = op_ + f * frame * frame;
       const bool nearest = (nearest_channels >> ch) & 1u;
-      for (int64_t r = 0; r < big; ++r)
-        for (int64_t c = 0; c < big; ++c) {
+      for (int64_t r = 0; r < frame; ++r)
+        for (int64_t c = 0; c < frame; ++c) {
           float sr, sc;
-          math::sourceOf(r, c, big, cs[2 * j], cs[2 * j + 1], sr, sc);
+          math::sourceOf(r + r0, c + c0, big, cs[2 * j], cs[2 * j + 1], sr, sc);
           float v;
           if (nearest) {
             const int64_t at = math::nearestIndex(n, pad, sr, sc);
@@ -147,14 +173,15 @@ Tensor rotateFrames(const Tensor& x_in, const Tensor& src_in, const Tensor& phis
           } else {
             v = math::bilinear(img, n, pad, sr, sc);
           }
-          o[r * big + c] = v;
+          o[r * frame + c] = v;
         }
     }
   });
   return out;
 }
 
-Tensor rotatePad(const Tensor& x, int64_t k, int64_t pad, uint64_t nearest_channels) {
+Tensor rotatePad(const Tensor& x, int64_t k, int64_t pad, uint64_t nearest_channels, const Tensor* corners,
+                 int64_t frame) {
   checkFrames(x, pad, "rotate_pad");
   require(k >= 1, "rotate_pad", "k must be >= 1");
   const int64_t B = x.size(0);
@@ -166,17 +193,19 @@ Tensor rotatePad(const Tensor& x, int64_t k, int64_t pad, uint64_t nearest_chann
       phis.push_back(graspAngle(a, k));
     }
   return rotateFrames(x, torch::tensor(src, torch::kInt64), torch::tensor(phis, torch::kFloat64), pad,
-                      nearest_channels);
+                      nearest_channels, corners, frame);
 }
 
-Tensor unrotateCrop(const Tensor& maps_in, int64_t k, int64_t pad) {
+Tensor unrotateCrop(const Tensor& maps_in, int64_t k, int64_t pad, const Tensor* corners_in, int64_t big_in) {
   const std::string op = "unrotate_crop";
   require(maps_in.defined(), op, "maps is undefined");
   const Tensor maps3 = maps_in.dim() == 4 && maps_in.size(1) == 1 ? maps_in.squeeze(1) : maps_in;
-  requireTensor(maps3, op, "maps", 3, torch::kFloat32, "[B*k, big, big]");
+  requireTensor(maps3, op, "maps", 3, torch::kFloat32, "[B*k, w, w]");
   require(k >= 1 && maps3.size(0) % k == 0, op, "maps must hold k frames per state, got " + shapeOf(maps_in));
-  const int64_t big = maps3.size(1);
-  require(maps3.size(2) == big && big > 2 * pad && pad >= 0, op, "frames must be square and larger than 2 pad");
+  const int64_t w = maps3.size(1), big = big_in > 0 ? big_in : w;
+  require(maps3.size(2) == w && big > 2 * pad && pad >= 0, op, "frames must be square and larger than 2 pad");
+  const Tensor corners = checkCorners(corners_in, maps3.size(0), big, w, op);
+  const int64_t* cp = corners.defined() ? corners.data_ptr<int64_t>() : nullptr;
   const Tensor maps = maps3.contiguous();
   const int64_t B = maps.size(0) / k, n = big - 2 * pad;
   const std::vector<float> cs = cosSin(graspPhis(k, -1.0));
@@ -185,8 +214,10 @@ Tensor unrotateCrop(const Tensor& maps_in, int64_t k, int64_t pad) {
 #ifdef MORE_KERNELS_ON_CUDA
     const c10::cuda::CUDAGuard guard(maps.device());
     const Tensor cs_d = floatsOn(cs, maps.device());
-    cuda::unrotateCrop(maps.data_ptr<float>(), B, k, big, pad, cs_d.data_ptr<float>(), out.data_ptr<float>(),
-                       streamOf(maps));
+    const Tensor corners_d = corners.defined() ? corners.to(maps.device()) : Tensor();
+    cuda::unrotateCrop(maps.data_ptr<float>(), B, k, big, w, pad,
+                       corners_d.defined() ? corners_d.data_ptr<int64_t>() : nullptr, cs_d.data_ptr<float>(),
+                       out.data_ptr<float>(), streamOf(maps));
 #endif
     return out;
   }
@@ -195,11 +226,12 @@ Tensor unrotateCrop(const Tensor& maps_in, int64_t k, int64_t pad) {
   at::parallel_for(0, B * k, 1, [&](int64_t begin, int64_t end) {
     for (int64_t f = begin; f < end; ++f) {
       const int64_t a = f % k;
+      const float r0 = cp ? static_cast<float>(cp[2 * f]) : 0.0f, c0 = cp ? static_cast<float>(cp[2 * f + 1]) : 0.0f;
       for (int64_t r = 0; r < n; ++r)
         for (int64_t c = 0; c < n; ++c) {
           float sr, sc;
           math::sourceOf(r + pad, c + pad, big, cs[2 * a], cs[2 * a + 1], sr, sc);
-          o[(f * n + r) * n + c] = math::bilinear(mp + f * big * big, big, 0, sr, sc);
+          o[(f * n + r) * n + c] = math::bilinear(mp + f * w * w, w, 0, sr - r0, sc - c0);
         }
     }
   });

@@ -24,13 +24,14 @@ unsigned blocksFor(int64_t n, unsigned threads) { return static_cast<unsigned>((
 // One thread per output pixel of every frame and channel.
 __global__ void rotateFramesKernel(const float* __restrict__ x, int64_t C, int64_t n, const int64_t* __restrict__ src,
                                    const float* __restrict__ cs, int64_t M, int64_t pad, uint64_t nearest,
-                                   float* __restrict__ out) {
-  const int64_t big = n + 2 * pad, per = big * big;
+                                   const int64_t* __restrict__ corners, int64_t frame, float* __restrict__ out) {
+  const int64_t big = n + 2 * pad, per = frame * frame;
   const int64_t idx = static_cast<int64_t>(blockIdx.x) * blockDim.x + threadIdx.x;
   if (idx >= M * C * per) return;
   const int64_t p = idx % per, ch = (idx / per) % C, j = idx / (per * C);
+  const int64_t r0 = corners ? corners[2 * j] : 0, c0 = corners ? corners[2 * j + 1] : 0;
   float sr, sc;
-  sourceOf(p / big, p % big, big, cs[2 * j], cs[2 * j + 1], sr, sc);
+  sourceOf(p / frame + r0, p % frame + c0, big, cs[2 * j], cs[2 * j + 1], sr, sc);
   const float* img = x + (src[j] * C + ch) * n * n;
   float v;
   if ((nearest >> ch) & 1u) {
@@ -42,15 +43,18 @@ __global__ void rotateFramesKernel(const float* __restrict__ x, int64_t C, int64
   out[idx] = v;
 }
 
-__global__ void unrotateCropKernel(const float* __restrict__ maps, int64_t B, int64_t k, int64_t big, int64_t pad,
-                                   const float* __restrict__ cs, float* __restrict__ out) {
+__global__ void unrotateCropKernel(const float* __restrict__ maps, int64_t B, int64_t k, int64_t big, int64_t w,
+                                   int64_t pad, const int64_t* __restrict__ corners, const float* __restrict__ cs,
+                                   float* __restrict__ out) {
   const int64_t n = big - 2 * pad, per = n * n;
   const int64_t idx = static_cast<int64_t>(blockIdx.x) * blockDim.x + threadIdx.x;
   if (idx >= B * k * per) return;
   const int64_t p = idx % per, a = (idx / per) % k, f = idx / per;  // f = b * k + a
+  const float r0 = corners ? static_cast<float>(corners[2 * f]) : 0.0f;
+  const float c0 = corners ? static_cast<float>(corners[2 * f + 1]) : 0.0f;
   float sr, sc;
   sourceOf(p / n + pad, p % n + pad, big, cs[2 * a], cs[2 * a + 1], sr, sc);
-  out[idx] = bilinear(maps + f * big * big, big, 0, sr, sc);
+  out[idx] = bilinear(maps + f * w * w, w, 0, sr - r0, sc - c0);
 }
 
 // One thread per pixel and orientation: the target's pixels are gated and folded into their
@@ -172,20 +176,20 @@ constexpr unsigned kThreads = 256;
 }  // namespace
 
 void rotateFrames(const float* x, int64_t C, int64_t n, const int64_t* src, const float* cs, int64_t M, int64_t pad,
-                  uint64_t nearest_channels, float* out, void* stream) {
-  const int64_t total = M * C * (n + 2 * pad) * (n + 2 * pad);
+                  uint64_t nearest_channels, const int64_t* corners, int64_t frame, float* out, void* stream) {
+  const int64_t total = M * C * frame * frame;
   if (total == 0) return;
   rotateFramesKernel<<<blocksFor(total, kThreads), kThreads, 0, static_cast<cudaStream_t>(stream)>>>(
-      x, C, n, src, cs, M, pad, nearest_channels, out);
+      x, C, n, src, cs, M, pad, nearest_channels, corners, frame, out);
   check("rotate_pad kernel");
 }
 
-void unrotateCrop(const float* maps, int64_t B, int64_t k, int64_t big, int64_t pad, const float* cs, float* out,
-                  void* stream) {
+void unrotateCrop(const float* maps, int64_t B, int64_t k, int64_t big, int64_t w, int64_t pad,
+                  const int64_t* corners, const float* cs, float* out, void* stream) {
   const int64_t total = B * k * (big - 2 * pad) * (big - 2 * pad);
   if (total == 0) return;
   unrotateCropKernel<<<blocksFor(total, kThreads), kThreads, 0, static_cast<cudaStream_t>(stream)>>>(
-      maps, B, k, big, pad, cs, out);
+      maps, B, k, big, w, pad, corners, cs, out);
   check("unrotate_crop kernel");
 }
 

@@ -26,17 +26,23 @@ double graspAngle(int64_t a, int64_t k);
 /// rotate_pad: x [B, C, n, n] (float) padded by `pad` on every side and rotated to the k
 /// orientations: [B*k, C, n + 2 pad, n + 2 pad], frame i*k + a of state i at orientation a.
 /// Channel c is sampled nearest when bit c of `nearest_channels` is set (masks), else
-/// bilinear (colour, height).
-at::Tensor rotatePad(const at::Tensor& x, int64_t k, int64_t pad, uint64_t nearest_channels);
+/// bilinear (colour, height). `corners` and `frame`: windows, as rotateFrames.
+at::Tensor rotatePad(const at::Tensor& x, int64_t k, int64_t pad, uint64_t nearest_channels,
+                     const at::Tensor* corners = nullptr, int64_t frame = 0);
 
 /// The same with explicit frames (PPN's one rotation per push): frame j is source src[j]
 /// (int64 [M]) rotated by phis[j] (float64 [M], radians): [M, C, n + 2 pad, n + 2 pad].
+/// With `corners` (int64 [M, 2], row and column) each frame is only the frame x frame window
+/// of its rotated n + 2 pad frame at that corner: [M, C, frame, frame] (the GPN's nets.window).
 at::Tensor rotateFrames(const at::Tensor& x, const at::Tensor& src, const at::Tensor& phis, int64_t pad,
-                        uint64_t nearest_channels);
+                        uint64_t nearest_channels, const at::Tensor* corners = nullptr, int64_t frame = 0);
 
 /// unrotate_crop: maps [B*k, big, big] (or [B*k, 1, big, big]) in the k rotated frames back to
-/// the unrotated image, bilinear, cropped by `pad`: [B, k, big - 2 pad, big - 2 pad].
-at::Tensor unrotateCrop(const at::Tensor& maps, int64_t k, int64_t pad);
+/// the unrotated image, bilinear, cropped by `pad`: [B, k, big - 2 pad, big - 2 pad]. With
+/// `corners` ([B*k, 2], as rotateFrames) the maps are windows [B*k, w, w] of rotated frames of
+/// size `big` (zeros beyond each window).
+at::Tensor unrotateCrop(const at::Tensor& maps, int64_t k, int64_t pad, const at::Tensor* corners = nullptr,
+                        int64_t big = 0);
 
 /// The published gating of the grasp map (method.md), in each orientation's rotated frame,
 /// where the fingers close along the columns.

@@ -7,13 +7,16 @@
 
 namespace kernels::cuda {
 
-/// out [M, C, big, big] from x [B, C, n, n]: frame j samples x[src[j]] under cs[2 j], cs[2 j + 1].
+/// out [M, C, frame, frame] from x [B, C, n, n]: frame j samples x[src[j]] under cs[2 j],
+/// cs[2 j + 1], at the rotated big frame's pixels from corners[2 j], corners[2 j + 1] (null: 0).
 void rotateFrames(const float* x, int64_t C, int64_t n, const int64_t* src, const float* cs, int64_t M,
-                  int64_t pad, uint64_t nearest_channels, float* out, void* stream);
-
-/// out [B, k, n, n] from maps [B*k, big, big]; cs [2 k] the frames' (cos, sin) of -phi_a.
-void unrotateCrop(const float* maps, int64_t B, int64_t k, int64_t big, int64_t pad, const float* cs, float* out,
+                  int64_t pad, uint64_t nearest_channels, const int64_t* corners, int64_t frame, float* out,
                   void* stream);
+
+/// out [B, k, n, n] from maps [B*k, w, w], windows at corners (null: 0) of frames of size big;
+/// cs [2 k] the frames' (cos, sin) of -phi_a.
+void unrotateCrop(const float* maps, int64_t B, int64_t k, int64_t big, int64_t w, int64_t pad,
+                  const int64_t* corners, const float* cs, float* out, void* stream);
 
 /// best [B, 4] from maps [B, k, n, n] and ids [B, n, n]; cs [4 k]: per orientation (cos, sin)
 /// of phi_a then of -phi_a. keys: B scratch words. gated [B, k, n, n] or null.

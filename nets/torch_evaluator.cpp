@@ -69,7 +69,8 @@ struct TorchEvaluator::Impl {
   }
   torch::Tensor pushOutputs(const std::vector<PushQuery>& batch, std::vector<double>& phis, int64_t& n);
   std::vector<GraspResult> graspChunk(const std::vector<GraspQuery>& batch);
-  std::vector<GraspResult> graspChunkKernels(const std::vector<GraspQuery>& batch, const torch::Tensor& rgb_h,
+  std::vector<GraspResult> graspChunkKernels(const std::vector<GraspQuery>& batch,
+                                             const std::vector<std::array<int64_t, 4>>& boxes, const torch::Tensor& rgb_h,
                                              const torch::Tensor& height_h, const torch::Tensor& mask_h,
                                              bool any_map, const std::function<void(int)>& mark);
   std::pair<torch::Tensor, torch::Tensor> gatedMaps(const torch::Tensor& rgb_u8, const torch::Tensor& height,
@@ -499,7 +500,7 @@ std::vector<GraspResult> TorchEvaluator::Impl::graspChunk(const std::vector<Gras
     }
     boxes.push_back(box);
   }
-  if (m.cfg.image_kernels) return m.graspChunkKernels(batch, rgb_h, height_h, mask_h, any_map, mark);
+  if (m.cfg.image_kernels) return m.graspChunkKernels(batch, boxes, rgb_h, height_h, mask_h, any_map, mark);
   // Rotation a turns the closing axis (cos theta, sin theta) of (row, col) onto +column. The
   // network sees each whole rotated frame (big x big), or with cfg.window only a window of it
   // around the target (windowCorners): the full frame's grid at (p0 + u, q0 + v) is its grid at
@@ -623,26 +624,40 @@ std::vector<GraspResult> TorchEvaluator::Impl::graspChunk(const std::vector<Gras
   return res;
 }
 
-// A grasp call through kernels/image_ops: rotate_pad, the GPN, unrotate_crop, grasp_reduce
-// (the gate after the rotation back, the truncation and the best grasp in one pass).
+// A grasp call through kernels/image_ops: rotate_pad (into each frame's window around the
+// target with cfg.window, as graspChunk places it), the GPN, unrotate_crop, grasp_reduce (the
+// gate after the rotation back, the truncation and the best grasp in one pass).
 std::vector<GraspResult> TorchEvaluator::Impl::graspChunkKernels(const std::vector<GraspQuery>& batch,
+                                                                 const std::vector<std::array<int64_t, 4>>& boxes,
                                                                  const torch::Tensor& rgb_h,
                                                                  const torch::Tensor& height_h,
                                                                  const torch::Tensor& mask_h, bool any_map,
                                                                  const std::function<void(int)>& mark) {
   Impl& m = *this;
-  const int64_t b = rgb_h.size(0), k = kGraspAngles;
+  const int64_t b = rgb_h.size(0), k = kGraspAngles, pad = m.cfg.pad, big = rgb_h.size(1) + 2 * pad;
+  std::vector<std::array<int64_t, 2>> corners;
+  const int64_t w = m.cfg.window;
+  const bool windowed = w > 0 && w < big &&
+                        windowCorners(boxes, pad, big, w, std::max<int64_t>(6, m.cfg.finger_rows / 2), corners);
+  m.windowed_states += windowed ? b : 0;
+  torch::Tensor corner_t;
+  if (windowed) {
+    corner_t = torch::empty({b * k, 2}, torch::kInt64);
+    int64_t* cp = corner_t.data_ptr<int64_t>();
+    for (int64_t j = 0; j < b * k; ++j) cp[2 * j] = corners[j][0], cp[2 * j + 1] = corners[j][1];
+  }
+  const torch::Tensor* cw = windowed ? &corner_t : nullptr;
   const torch::TensorOptions on_dev = torch::TensorOptions().device(m.device);
   const torch::Tensor rgb = rgb_h.to(on_dev, /*non_blocking=*/true).permute({0, 3, 1, 2}).to(torch::kFloat32) / 255.0;
   const torch::Tensor height = height_h.to(on_dev, /*non_blocking=*/true);
   const torch::Tensor ids = mask_h.to(on_dev, /*non_blocking=*/true).squeeze(1).contiguous();  // [B, n, n]
   const torch::Tensor x = ((torch::cat({rgb, height}, 1) - m.gpn_mean) / m.gpn_stdev).contiguous();
   mark(0);
-  const torch::Tensor xr = kernels::rotatePad(x, k, m.cfg.pad, 0);  // [B*16, 4, big, big]
+  const torch::Tensor xr = kernels::rotatePad(x, k, pad, 0, cw, windowed ? w : 0);  // [B*16, 4, frame, frame]
   mark(1);
-  const torch::Tensor out = torch::sigmoid(m.forward(*m.gpn, xr)).to(torch::kFloat32);  // [B*16, 1, big, big]
+  const torch::Tensor out = torch::sigmoid(m.forward(*m.gpn, xr)).to(torch::kFloat32);  // [B*16, 1, frame, frame]
   mark(2);
-  const torch::Tensor maps = kernels::unrotateCrop(out, k, m.cfg.pad).clamp(0.0, 1.0);  // [B, 16, n, n]
+  const torch::Tensor maps = kernels::unrotateCrop(out, k, pad, cw, big).clamp(0.0, 1.0);  // [B, 16, n, n]
   kernels::GateSpec spec;
   spec.gating = m.cfg.gating;
   spec.pad = m.cfg.pad;

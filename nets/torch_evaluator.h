@@ -44,8 +44,9 @@ struct TorchEvalConfig {
   /// The rotations, gating and reduction of both networks' passes through kernels/image_ops
   /// (fused CUDA kernels on CUDA, their CPU references on the CPU) instead of composed torch
   /// ops. The gate is then applied after the map is rotated back (at each pixel's nearest
-  /// location in the rotated frame), the whole frame is always seen (no window, no captured
-  /// grasp graphs; the networks' own graphs stay), and only finger_check "published" exists.
+  /// location in the rotated frame, from the whole frame's ids), the grasp call's own graph is
+  /// not captured (the networks' forward graphs stay), and only finger_check "published"
+  /// exists. The window (above) is placed as on the default path.
   bool image_kernels = false;
 };
 

@@ -67,6 +67,33 @@ TEST(ImageOps, ExplicitFramesAreTheGraspFramesAtTheirAngles) {
   }
 }
 
+// nets.window: each frame only a window of its rotated frame, and back from the windows.
+TEST(ImageOps, WindowsAreTheirPartOfTheWholeFrame) {
+  const int64_t n = 40, pad = 12, big = n + 2 * pad, k = 16, w = 32;
+  const Tensor x = torch::rand({2, 2, n, n});
+  const Tensor whole = kernels::rotatePad(x, k, pad, 0b10);
+  const Tensor corners = torch::randint(0, big - w + 1, {2 * k, 2}, torch::kInt64);
+  const Tensor win = kernels::rotatePad(x, k, pad, 0b10, &corners, w);
+  ASSERT_EQ(win.sizes(), (std::vector<int64_t>{2 * k, 2, w, w}));
+  for (int64_t j = 0; j < 2 * k; ++j) {
+    const int64_t r0 = corners[j][0].item<int64_t>(), c0 = corners[j][1].item<int64_t>();
+    EXPECT_EQ(maxAbs(win[j], whole[j].narrow(1, r0, w).narrow(2, c0, w)), 0.0) << "frame " << j;
+  }
+  // Maps that are zero outside the windows come back the same from the windows alone.
+  Tensor maps = torch::zeros({2 * k, big, big});
+  for (int64_t j = 0; j < 2 * k; ++j) {
+    const int64_t r0 = corners[j][0].item<int64_t>(), c0 = corners[j][1].item<int64_t>();
+    maps[j].narrow(0, r0, w).narrow(1, c0, w).copy_(torch::rand({w, w}));
+  }
+  Tensor wmaps = torch::empty({2 * k, w, w});
+  for (int64_t j = 0; j < 2 * k; ++j)
+    wmaps[j].copy_(maps[j].narrow(0, corners[j][0].item<int64_t>(), w).narrow(1, corners[j][1].item<int64_t>(), w));
+  EXPECT_EQ(maxAbs(kernels::unrotateCrop(wmaps, k, pad, &corners, big), kernels::unrotateCrop(maps, k, pad)), 0.0);
+  const Tensor outside = torch::full({2 * k, 2}, big - w + 1, torch::kInt64);
+  EXPECT_THROW(kernels::rotatePad(x, k, pad, 0, &outside, w), std::invalid_argument);
+  EXPECT_THROW(kernels::rotatePad(x, k, pad, 0, nullptr, w), std::invalid_argument);
+}
+
 TEST(ImageOps, UnrotateCropUndoesRotatePadAndMatchesTheComposedOps) {
   // A smooth image survives the round trip (two bilinear resamplings) nearly unchanged.
   const int64_t n = 48, pad = 16, k = 16;
@@ -268,6 +295,15 @@ TEST(ImageOpsCuda, EveryKernelMatchesItsReference) {
   const Tensor maps = torch::rand({6 * 16, 320, 320});
   const Tensor un = kernels::unrotateCrop(maps, 16, 48);
   EXPECT_LT(maxAbs(un, kernels::unrotateCrop(maps.to(dev), 16, 48).cpu()), 1e-5);
+  // The same through windows (nets.window = 160).
+  const Tensor corners = torch::randint(0, 5, {6 * 16, 2}, torch::kInt64) * 32;
+  EXPECT_LT(maxAbs(kernels::rotatePad(x, 16, 48, 0b1000, &corners, 160).narrow(1, 0, 3),
+                   kernels::rotatePad(x.to(dev), 16, 48, 0b1000, &corners, 160).cpu().narrow(1, 0, 3)),
+            1e-5);
+  const Tensor wm = torch::rand({6 * 16, 160, 160});
+  EXPECT_LT(maxAbs(kernels::unrotateCrop(wm, 16, 48, &corners, 320),
+                   kernels::unrotateCrop(wm.to(dev), 16, 48, &corners, 320).cpu()),
+            1e-5);
   // grasp_reduce, gated and not.
   for (bool gating : {true, false}) {
     kernels::GateSpec spec;

@@ -301,6 +301,28 @@ TEST(TorchEvaluator, TheImageKernelsGiveTheComposedPathsResults) {
   EXPECT_THROW(tiny(bad), std::invalid_argument);
 }
 
+// With the window (the whole 224 x 224 observation, nets.window 160 of 320): the kernel path
+// places it as the default path does and gets the same ungated maps.
+TEST(TorchEvaluator, TheImageKernelsSeeTheSameWindow) {
+  TorchEvalConfig a, b;
+  a.gating = b.gating = false;
+  b.image_kernels = true;
+  TorchEvaluator ea = tiny(a), eb = tiny(b);
+  const auto obs = clutter();
+  const auto ra = ea.evaluateGrasps({{obs, true}})[0], rb = eb.evaluateGrasps({{obs, true}})[0];
+  double worst = 0;
+  for (size_t i = 0; i < ra.map.size(); ++i) worst = std::max(worst, double(std::abs(ra.map[i] - rb.map[i])));
+  EXPECT_LT(worst, 1e-4);
+  EXPECT_NEAR(ra.value, rb.value, 1e-4);
+  EXPECT_EQ(ra.angle, rb.angle);
+  EXPECT_EQ(ra.row, rb.row);
+  EXPECT_EQ(ra.col, rb.col);
+  double windowed = 0;
+  for (const auto& [name, v] : eb.graspProfile())
+    if (name == "windowed") windowed = v;
+  EXPECT_EQ(windowed, 1.0);
+}
+
 TEST(TorchEvaluator, EightCallersThroughTheServerGetTheirUnbatchedResults) {
   TorchEvalConfig cfg;
   cfg.pad = 16;
