@@ -29,7 +29,11 @@ if [ "$scope" = engine ]; then
     --gtest_filter='Search*:BatchingServer*:TransitionCache*:SimPool*:Recording*:Formulas*:Tree*'
 elif [ "$scope" = kernels ]; then
   cmake --build "build-$kind" --parallel "$(nproc)" --target moretree_tests
-  "build-$kind/tests/moretree_tests" --gtest_filter='ImageOps*:*GatingPaths*:*ImageKernels*'
+  # Address errors only: these tests run LibTorch, whose process-lifetime allocations (thread
+  # pools, registries) the leak checker would report; the kernels allocate only tensors.
+  opts=${ASAN_OPTIONS:-}
+  ASAN_OPTIONS=${opts/detect_leaks=1/detect_leaks=0} \
+    "build-$kind/tests/moretree_tests" --gtest_filter='ImageOps*:*GatingPaths*:*ImageKernels*'
 elif [ "$scope" = robot ]; then
   cmake --build "build-$kind" --parallel "$(nproc)" --target moretree_tests
   "build-$kind/tests/moretree_tests" --gtest_filter='Emulator*:UrArm*:Clients*:Calibration*'
