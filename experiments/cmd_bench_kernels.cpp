@@ -13,6 +13,7 @@
 #include "experiments/commands.h"
 #include "experiments/kernel_inputs.h"
 #include "kernels/image_ops.h"
+#include "nets/torch_evaluator.h"
 #include "sim/case_generator.h"
 #include "sim/renderer.h"
 #include "sim/world.h"
@@ -97,11 +98,7 @@ int benchKernels(int argc, char** argv) {
   packMeshes(verts, tris, ranges);
   const int64_t n = heights.size(1), k = 16, pad = cfg.nets.pad;
   const kernels::RasterSpec rs = rasterSpec(cfg.sim.workspace);
-  kernels::GateSpec gs;  // the configured gate (nets.*)
-  gs.gating = cfg.nets.gating;
-  gs.pad = pad;
-  gs.finger_rows = cfg.nets.finger_rows;
-  gs.finger_free = cfg.nets.finger_free_px;
+  const kernels::GateSpec gs = nets::gateSpec(cfg.nets);  // the configured gate (nets.*)
   const sim::Renderer renderer(cfg.sim.workspace);
 
   json rows = json::array();

@@ -418,7 +418,6 @@ Tensor rasterize(const Tensor& vertices_in, const Tensor& triangles_in, const Te
     require(B * K == 0 || (sc.min().item<int64_t>() >= -1 && sc.max().item<int64_t>() < S), op,
             "shapes must be -1 (none) or a shape index below " + std::to_string(S));
   }
-  const auto dev = poses_in.device();
   Tensor height = torch::empty({B, n, n}, poses_in.options().dtype(torch::kFloat32));
   *mask = torch::empty({B, n, n}, poses_in.options().dtype(torch::kUInt8));
   *color = torch::empty({B, n, n, 3}, poses_in.options().dtype(torch::kUInt8));
@@ -428,6 +427,7 @@ Tensor rasterize(const Tensor& vertices_in, const Tensor& triangles_in, const Te
   const Tensor vertices = vertices_in.contiguous(), colors = colors_in.contiguous();
   if (onCuda(poses_in, op)) {
 #ifdef MORE_KERNELS_ON_CUDA
+    const auto dev = poses_in.device();
     const c10::cuda::CUDAGuard guard(dev);
     const Tensor tris_d = tris_c.to(dev), ranges_d = ranges_c.to(dev);
     Tensor keys = torch::empty({B, n, n}, poses_in.options().dtype(torch::kInt64));
@@ -438,7 +438,6 @@ Tensor rasterize(const Tensor& vertices_in, const Tensor& triangles_in, const Te
 #endif
     return height;
   }
-  (void)dev;
   height.zero_();
   mask->zero_();
   color->zero_();

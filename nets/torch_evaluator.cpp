@@ -204,6 +204,15 @@ struct TorchEvaluator::Impl {
   }
 };
 
+kernels::GateSpec gateSpec(const TorchEvalConfig& cfg) {
+  kernels::GateSpec g;
+  g.gating = cfg.gating;
+  g.pad = cfg.pad;
+  g.finger_rows = cfg.finger_rows;
+  g.finger_free = cfg.finger_free_px;
+  return g;
+}
+
 TorchEvaluator::TorchEvaluator(std::shared_ptr<Network> gpn, std::shared_ptr<Network> ppn,
                                const TorchEvalConfig& cfg)
     : impl_(std::make_unique<Impl>()) {
@@ -310,6 +319,16 @@ torch::Tensor boxSums(const torch::Tensor& integral, int64_t h, int64_t w, int64
 torch::Tensor integralImage(const torch::Tensor& x, int64_t pad) {
   const torch::Tensor p = F::pad(x, F::PadFuncOptions({pad + 1, pad, pad + 1, pad}));
   return p.cumsum(2).cumsum(3);
+}
+
+// A grasp result's best (value, pixel, orientation); none (-1s, value 0) when the value is not
+// positive.
+void setBest(GraspResult& r, float value, int64_t row, int64_t col, int64_t angle) {
+  if (value <= 0) {
+    r.value = 0, r.row = r.col = r.angle = -1;
+    return;
+  }
+  r.value = value, r.row = static_cast<int>(row), r.col = static_cast<int>(col), r.angle = static_cast<int>(angle);
 }
 
 // With TorchEvalConfig::window w (< big): the top-left corner (row, col) of the w x w window
@@ -572,12 +591,8 @@ std::vector<GraspResult> TorchEvaluator::Impl::graspChunk(const std::vector<Gras
     const torch::Tensor vals = std::get<0>(best).to(torch::kCPU), idx = std::get<1>(best).to(torch::kCPU);
     for (int64_t i = 0; i < b; ++i) {
       GraspResult& r = res[i];
-      r.value = vals[i].item<float>();
       const int64_t j = idx[i].item<int64_t>();
-      r.angle = static_cast<int>(j / (n * n));
-      r.row = static_cast<int>((j / n) % n);
-      r.col = static_cast<int>(j % n);
-      if (r.value <= 0) r.angle = r.row = r.col = -1, r.value = 0;
+      setBest(r, vals[i].item<float>(), (j / n) % n, j % n, j / (n * n));
       if (batch[i].want_map) {
         const torch::Tensor mp = out[i].contiguous().to(torch::kCPU);
         r.map.assign(mp.data_ptr<float>(), mp.data_ptr<float>() + mp.numel());
@@ -613,12 +628,8 @@ std::vector<GraspResult> TorchEvaluator::Impl::graspChunk(const std::vector<Gras
   const auto ia = idx.accessor<int64_t, 1>();
   for (int64_t i = 0; i < b; ++i) {
     GraspResult& r = res[i];
-    r.value = va[i];
     const int64_t j = ia[i];
-    r.angle = static_cast<int>(j / (s * s));
-    r.row = static_cast<int>(origin[i][0] + (j / s) % s);
-    r.col = static_cast<int>(origin[i][1] + j % s);
-    if (r.value <= 0) r.angle = r.row = r.col = -1, r.value = 0;
+    setBest(r, va[i], origin[i][0] + (j / s) % s, origin[i][1] + j % s, j / (s * s));
   }
   mark(4);
   return res;
@@ -658,13 +669,8 @@ std::vector<GraspResult> TorchEvaluator::Impl::graspChunkKernels(const std::vect
   const torch::Tensor out = torch::sigmoid(m.forward(*m.gpn, xr)).to(torch::kFloat32);  // [B*16, 1, frame, frame]
   mark(2);
   const torch::Tensor maps = kernels::unrotateCrop(out, k, pad, cw, big).clamp(0.0, 1.0);  // [B, 16, n, n]
-  kernels::GateSpec spec;
-  spec.gating = m.cfg.gating;
-  spec.pad = m.cfg.pad;
-  spec.finger_rows = m.cfg.finger_rows;
-  spec.finger_free = m.cfg.finger_free_px;
   torch::Tensor gated;
-  const torch::Tensor best = kernels::graspReduce(maps, ids, spec, any_map ? &gated : nullptr);
+  const torch::Tensor best = kernels::graspReduce(maps, ids, gateSpec(m.cfg), any_map ? &gated : nullptr);
   mark(3);
   m.awaitDevice();
   const torch::Tensor bc = best.to(torch::kCPU).contiguous();
@@ -672,9 +678,8 @@ std::vector<GraspResult> TorchEvaluator::Impl::graspChunkKernels(const std::vect
   std::vector<GraspResult> res(b);
   for (int64_t i = 0; i < b; ++i) {
     GraspResult& r = res[i];
-    r.value = ba[i][0];
-    r.row = static_cast<int>(ba[i][1]), r.col = static_cast<int>(ba[i][2]), r.angle = static_cast<int>(ba[i][3]);
-    if (r.value <= 0) r.angle = r.row = r.col = -1, r.value = 0;
+    setBest(r, ba[i][0], static_cast<int64_t>(ba[i][1]), static_cast<int64_t>(ba[i][2]),
+            static_cast<int64_t>(ba[i][3]));
     if (batch[i].want_map) {
       const torch::Tensor mp = gated[i].contiguous().to(torch::kCPU);
       r.map.assign(mp.data_ptr<float>(), mp.data_ptr<float>() + mp.numel());

@@ -8,6 +8,7 @@
 #include <utility>
 #include <vector>
 
+#include "kernels/image_ops.h"
 #include "nets/evaluator.h"
 #include "nets/network.h"
 
@@ -49,6 +50,9 @@ struct TorchEvalConfig {
   /// exists. The window (above) is placed as on the default path.
   bool image_kernels = false;
 };
+
+/// The image kernels' grasp gate (kernels::graspReduce) of these settings.
+kernels::GateSpec gateSpec(const TorchEvalConfig& cfg);
 
 /// The pass size a batch of n images is padded to: the next of 1, 2, 3, 4, 6, 8, 12, ...,
 /// at most cap (and at least n when n <= cap).
