@@ -184,6 +184,7 @@ TreeSearch::TreeSearch(const SearchConfig& cfg, const SearchContext& ctx)
     throw std::invalid_argument("search.budget_counts: expected auto, started or finished, got '" +
                                 cfg.budget_counts + "'");
   count_finished_ = cfg.budget_counts == "finished" || (cfg.budget_counts == "auto" && method_ == Method::More);
+  device_render_ = ctx.gpn->rendersStates();
 }
 
 bool TreeSearch::budgetStarted() const {
@@ -340,7 +341,9 @@ void TreeSearch::worker(int thread, uint64_t seed) {
   const int max_depth = rules_->maxDepth();
   const double thr = cfg_.grasp_threshold;
 
-  auto submit = [&](const sim::State& s, const std::shared_ptr<const sim::Observation>& obs) {
+  // Without an observation (the evaluator renders states: device_render_) the state itself
+  // goes, and the evaluator's drawing comes back with the result where want_obs.
+  auto submit = [&](const sim::State& s, const std::shared_ptr<const sim::Observation>& obs, bool want_obs) {
     GraspTicket g;
     g.key = s.hash();
     if (ctx_.grasps->find(g.key, g.result)) {
@@ -348,11 +351,18 @@ void TreeSearch::worker(int thread, uint64_t seed) {
       ++st.grasp_cache_hits;
       return g;
     }
-    g.future = ctx_.gpn->submitGrasp({obs, false});
+    nets::GraspQuery q;
+    q.obs = obs;
+    if (!obs) {
+      q.state = std::make_shared<const sim::State>(s);
+      q.want_obs = want_obs;
+      ++st.device_renders;
+    }
+    g.future = ctx_.gpn->submitGrasp(std::move(q));
     ++st.grasp_evals;
     return g;
   };
-  auto submitGrasp = [&](Iteration& it) { it.grasp = submit(it.state, it.obs); };
+  auto submitGrasp = [&](Iteration& it) { it.grasp = submit(it.state, it.obs, it.depth < max_depth); };
   using Clock = std::chrono::steady_clock;
   auto since = [](Clock::time_point t0) { return std::chrono::duration<double>(Clock::now() - t0).count(); };
   // Null: the push was cut short because what is in flight is being dropped (abandon_).
@@ -379,18 +389,36 @@ void TreeSearch::worker(int thread, uint64_t seed) {
       g.result = g.future.get();
       st.wait_s += since(t0);
       g.ready = true;
+      // (The cache keeps no observations: a state found there is rendered where needed.)
+      std::shared_ptr<const sim::Observation> drawn = std::move(g.result.obs);
       ctx_.grasps->insert(g.key, g.result);
+      g.result.obs = std::move(drawn);
     }
     return g.result;
   };
   auto awaitGrasp = [&](Iteration& it) -> const nets::GraspResult& { return await(it.grasp); };
+  // The observation of it.state, where its grasp query went without one: the evaluator's
+  // drawing (awaiting the query), else (a cached grasp value) rendered here.
+  auto observe = [&](Iteration& it) {
+    if (it.obs) return;
+    if (it.grasp.ready || it.grasp.future.valid()) it.obs = await(it.grasp).obs;
+    if (!it.obs) it.obs = renderOf(it.state);
+  };
+  // A state's observation is left to the evaluator where nothing needs it before its grasp
+  // value comes back.
+  auto leafObs = [&](Iteration& it, bool needed_now) {
+    it.obs = device_render_ && !needed_now ? nullptr : renderOf(it.state);
+  };
   auto rejected = [](const Transition& t) {
     return t.report.start_blocked || t.report.moved.empty() || !t.report.left_workspace.empty();
   };
   auto candidates = [&](const sim::Observation& obs, const sim::State& s) {
     return samplePushes(obs, ctx_.renderer->workspace(), seed_ ^ s.hash(), cfg_.sampler);
   };
-  auto candidatesOf = [&](const Iteration& it) { return candidates(*it.obs, it.state); };
+  auto candidatesOf = [&](Iteration& it) {
+    observe(it);
+    return candidates(*it.obs, it.state);
+  };
   // A uniformly random order of n candidates.
   auto shuffled = [&](size_t n) {
     std::vector<int> order(n);
@@ -424,6 +452,7 @@ void TreeSearch::worker(int thread, uint64_t seed) {
   auto submitPriors = [&](Iteration& it) {
     if (it.cands.empty()) it.cands = candidatesOf(it);
     if (it.cands.empty() || it.priors.valid()) return;
+    observe(it);
     it.priors = ctx_.ppn->submitPushes({it.obs, pushPoints(it.cands)});
     ++st.push_evals;
     st.pushes_valued += it.cands.size();
@@ -483,9 +512,10 @@ void TreeSearch::worker(int thread, uint64_t seed) {
         continue;
       }
       it.state = t->next;
-      it.obs = renderOf(it.state);
+      const bool priors_now = early_priors && rules_->usesPriors() && it.depth < max_depth;
+      leafObs(it, priors_now);
       submitGrasp(it);
-      if (early_priors && rules_->usesPriors() && it.depth < max_depth) submitPriors(it);
+      if (priors_now) submitPriors(it);
       ++st.expansions;
     }
     for (Iteration& it : wave) {
@@ -538,6 +568,7 @@ void TreeSearch::worker(int thread, uint64_t seed) {
         Iteration& it = wave[w];
         if (!it.rolling) continue;
         sim::State s = it.state;
+        if (it.cands.empty()) observe(it);
         std::shared_ptr<const sim::Observation> obs = it.obs;
         std::vector<PushCandidate> cands = std::move(it.cands);
         for (int depth = it.depth; depth < max_depth; ++depth) {
@@ -554,8 +585,10 @@ void TreeSearch::worker(int thread, uint64_t seed) {
           }
           ++st.rollout_steps;
           s = next->next;
-          obs = renderOf(s);
-          chains[w].push_back({depth + 1, submit(s, obs)});
+          // The chain's last state is only valued: the evaluator may draw it.
+          const bool last = depth + 1 >= max_depth;
+          obs = device_render_ && last ? nullptr : renderOf(s);
+          chains[w].push_back({depth + 1, submit(s, obs, !last)});
         }
       }
       for (size_t w = 0; w < wave.size(); ++w) {
@@ -619,9 +652,10 @@ void TreeSearch::worker(int thread, uint64_t seed) {
         ++st.rollout_steps;
         it.state = next->next;
         it.depth++;
-        it.obs = renderOf(it.state);
+        const bool priors_now = early_priors && rules_->greedyRollout() && it.depth < max_depth;
+        leafObs(it, priors_now);
         submitGrasp(it);
-        if (early_priors && rules_->greedyRollout() && it.depth < max_depth) submitPriors(it);
+        if (priors_now) submitPriors(it);
         any = true;
       }
       if (!any) break;
@@ -649,6 +683,7 @@ void TreeSearch::worker(int thread, uint64_t seed) {
   totals_.rollout_steps += st.rollout_steps;
   totals_.grasp_evals += st.grasp_evals;
   totals_.grasp_cache_hits += st.grasp_cache_hits;
+  totals_.device_renders += st.device_renders;
   totals_.push_evals += st.push_evals;
   totals_.pushes_valued += st.pushes_valued;
   totals_.stalls += st.stalls;

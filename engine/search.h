@@ -74,6 +74,7 @@ struct SearchStats {
   long long cache_hits = 0;  ///< transitions found in the cache
   int grasp_evals = 0;       ///< states sent to the GPN
   int grasp_cache_hits = 0;  ///< states whose grasp value was known
+  int device_renders = 0;    ///< of grasp_evals, states sent without an observation (the evaluator drew them)
   int push_evals = 0;        ///< states sent to the PPN
   long long pushes_valued = 0;
   int stalls = 0;            ///< selections that found every path pending
@@ -134,6 +135,7 @@ class TreeSearch {
   std::mutex mutex_;          // guards tree_ and the counters below
   int started_ = 0;           // iterations selected
   int done_iterations_ = 0;   // iterations backed up
+  bool device_render_ = false;  // the grasp evaluator draws states itself (nets.render_states)
   bool count_finished_ = true;  // search.budget_counts: finished (or auto, for MORE)
   bool stop_ = false;
   bool early_stop_ = false;

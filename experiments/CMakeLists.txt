@@ -3,7 +3,6 @@ add_library(more_experiments STATIC
   cli.cpp
   cmd_bench.cpp
   cmd_bench_kernels.cpp
-  kernel_inputs.cpp
   cmd_cases.cpp
   cmd_collect.cpp
   cmd_config.cpp

@@ -78,6 +78,7 @@ int benchSearch(int argc, char** argv) {
         double plan_s = 0;
         long long decisions = 0, iterations = 0, simulated = 0, evals_n = 0;
         int actions = 0, successes = 0, early_stops = 0, abandoned = 0;
+        long long drawn = 0, grasp_states = 0;  // grasp states sent, and of them drawn by the evaluator
         double search_s = 0;     // thread-seconds of the searches
         engine::SearchStats tt;  // and where they went
         json per_case = json::array();
@@ -97,6 +98,8 @@ int benchSearch(int argc, char** argv) {
               tt.addTimes(ss);
               early_stops += ss.early_stop;
               abandoned += ss.abandoned;
+              drawn += ss.device_renders;
+              grasp_states += ss.grasp_evals;
             }
             spdlog::debug("{} {} x{}: {} trial {}: {} actions, {}, {:.3f} s planning", method, budget, t,
                           scene->name, trial, ep.actions, ep.success ? "retrieved" : "not retrieved",
@@ -110,7 +113,8 @@ int benchSearch(int argc, char** argv) {
         // Where the tree threads' time went (the rest: push sampling, the root's set-up, the
         // threads' start).
         const json split = {{"thread_seconds", search_s}, {"sim_s", tt.sim_s}, {"render_s", tt.render_s},
-                            {"wait_s", tt.wait_s}, {"tree_s", tt.tree_s}, {"stall_s", tt.stall_s}, {"done_s", tt.done_s}};
+                            {"wait_s", tt.wait_s}, {"tree_s", tt.tree_s}, {"stall_s", tt.stall_s}, {"done_s", tt.done_s},
+                            {"grasp_states", grasp_states}, {"drawn_by_evaluator", drawn}};
         if (search_s > 0)
           spdlog::info("{} {} x{}: tree threads {:.1f} s: physics {:.0f}%, render {:.0f}%, waiting on evaluations {:.0f}%, "
                        "tree lock {:.0f}%, stalled {:.0f}%, done {:.0f}%",
@@ -130,6 +134,9 @@ int benchSearch(int argc, char** argv) {
         }
         spdlog::info("{} {} x{}: {} of {} searches stopped early, {} iterations in flight dropped", method,
                      budget, t, early_stops, decisions, abandoned);
+        if (drawn > 0)
+          spdlog::info("{} {} x{}: {} of {} grasp states drawn by the evaluator (nets.render_states)", method, budget,
+                       t, drawn, grasp_states);
         if (evals.server()) {
           const nets::ServerStats ss = evals.server()->stats();
           spdlog::debug("server: {} batches, mean {:.2f}, largest {}, forward {:.2f} s, queue wait {:.2f} s",

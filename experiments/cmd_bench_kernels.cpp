@@ -11,8 +11,8 @@
 
 #include "experiments/cli.h"
 #include "experiments/commands.h"
-#include "experiments/kernel_inputs.h"
 #include "kernels/image_ops.h"
+#include "nets/kernel_inputs.h"
 #include "nets/torch_evaluator.h"
 #include "sim/case_generator.h"
 #include "sim/renderer.h"
@@ -94,10 +94,10 @@ int benchKernels(int argc, char** argv) {
     }
   }
   Tensor heights, masks, verts, tris, ranges;
-  packObservations(obs, heights, masks);
-  packMeshes(verts, tris, ranges);
+  nets::packObservations(obs, heights, masks);
+  nets::packMeshes(verts, tris, ranges);
   const int64_t n = heights.size(1), k = 16, pad = cfg.nets.pad;
-  const kernels::RasterSpec rs = rasterSpec(cfg.sim.workspace);
+  const kernels::RasterSpec rs = nets::rasterSpec(cfg.sim.workspace);
   const kernels::GateSpec gs = nets::gateSpec(cfg.nets);  // the configured gate (nets.*)
   const sim::Renderer renderer(cfg.sim.workspace);
 
@@ -171,7 +171,7 @@ int benchKernels(int argc, char** argv) {
       std::vector<sim::State> batch;
       for (int i = 0; i < b; ++i) batch.push_back(states[i % distinct]);
       Tensor poses, shapes, colors, mask, color;
-      packStates(batch, poses, shapes, colors);
+      nets::packStates(batch, poses, shapes, colors);
       const Tensor vd = verts.to(dev), td = tris.to(dev), rd = ranges.to(dev), pd = poses.to(dev),
                    shd = shapes.to(dev), cd = colors.to(dev);
       std::optional<double> kz, rz, sz;

@@ -8,6 +8,8 @@
 #include <nlohmann/json.hpp>
 #include <sstream>
 
+#include "nets/kernel_inputs.h"
+
 namespace experiments {
 namespace {
 
@@ -141,6 +143,9 @@ std::vector<Field> fields(Config& c) {
   f.push_back({"nets.image_kernels", Field::Bool, &n.image_kernels, 0, 1, false, {},
                "rotations, gating and reduction through the image kernels (CUDA kernels on CUDA, the CPU "
                "references on the CPU); the gate follows the rotation back"});
+  f.push_back({"nets.render_states", Field::Bool, &n.render_states, 0, 1, false, {},
+               "with nets.image_kernels: the GPN's server draws the search's leaf states itself (one rasterize "
+               "kernel per batch on CUDA) instead of the tree threads rendering them on the CPU"});
   f.push_back({"nets.cuda_graphs", Field::Bool, &n.cuda_graphs, 0, 1, false, {},
                "CUDA: capture each pass size's forward pass as a CUDA graph at the warm-up"});
   f.push_back({"nets.blocking_sync", Field::Bool, &n.blocking_sync, 0, 1, false, {},
@@ -351,6 +356,7 @@ std::string configToJson(const Config& cfg) {
 nets::TorchEvalConfig torchEvalConfig(const Config& cfg) {
   nets::TorchEvalConfig t = cfg.nets;
   t.grasp_depth = cfg.sim.grasp_depth;
+  t.raster = nets::rasterSpec(cfg.sim.workspace);
   return t;
 }
 

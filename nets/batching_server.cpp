@@ -30,6 +30,12 @@ std::string BatchingServer::name() const {
          ", max " + std::to_string(cfg_.max_batch) + ")";
 }
 
+bool BatchingServer::rendersStates() const {
+  for (Evaluator* b : backends_)
+    if (!b->rendersStates()) return false;
+  return true;
+}
+
 std::future<GraspResult> BatchingServer::submitGrasp(GraspQuery q) {
   GraspJob job{std::move(q), {}, Clock::now()};
   std::future<GraspResult> f = job.p.get_future();

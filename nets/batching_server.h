@@ -56,6 +56,8 @@ class BatchingServer : public AsyncEvaluator, public Evaluator {
   std::vector<GraspResult> evaluateGrasps(const std::vector<GraspQuery>& batch) override;
   std::vector<std::vector<float>> evaluatePushes(const std::vector<PushQuery>& batch) override;
   std::string name() const override;
+  /// Every backend renders states (GraspQuery::state).
+  bool rendersStates() const override;
 
   ServerStats stats() const;
   void resetStats();

@@ -10,6 +10,10 @@
 
 #include "sim/observation.h"
 
+namespace sim {
+class State;
+}
+
 namespace nets {
 
 /// Grasp orientations of the GPN: angle index a means theta = 2 pi a / kGraspAngles.
@@ -19,6 +23,10 @@ constexpr int kGraspAngles = 16;
 struct GraspQuery {
   std::shared_ptr<const sim::Observation> obs;
   bool want_map = false;  ///< also return the full [16, H, W] map
+  /// Instead of obs, where the evaluator renders states itself (rendersStates()): the state,
+  /// drawn by the evaluator with the others of its batch (on the GPU, in one pass).
+  std::shared_ptr<const sim::State> state = nullptr;
+  bool want_obs = false;  ///< with state: also return the evaluator's drawing (GraspResult::obs)
 };
 
 struct GraspResult {
@@ -27,6 +35,8 @@ struct GraspResult {
   int col = -1;
   int angle = -1;    ///< orientation index of the best grasp, [0, 16)
   std::vector<float> map;  ///< [16][H][W] when requested, else empty
+  /// With GraspQuery::state and want_obs: the observation the evaluator drew of the state.
+  std::shared_ptr<const sim::Observation> obs = nullptr;
 };
 
 /// One push to value: its start pixel and its direction of motion in the image
@@ -53,6 +63,8 @@ class Evaluator {
   virtual std::vector<std::vector<float>> evaluatePushes(const std::vector<PushQuery>& batch) = 0;
   /// A short description ("oracle", "gpn resnet18 w0.25 cuda fp16", ...).
   virtual std::string name() const = 0;
+  /// True when grasp queries may carry a state instead of an observation (GraspQuery::state).
+  virtual bool rendersStates() const { return false; }
 };
 
 /// Grasps from one evaluator, pushes from another (e.g. a trained GPN with a constant prior).
@@ -68,6 +80,7 @@ class SplitEvaluator : public Evaluator {
   std::string name() const override {
     return &g_ == &p_ ? g_.name() : g_.name() + " + " + p_.name();
   }
+  bool rendersStates() const override { return g_.rendersStates(); }
 
  private:
   Evaluator& g_;
@@ -82,6 +95,8 @@ class AsyncEvaluator {
   virtual std::future<GraspResult> submitGrasp(GraspQuery q) = 0;
   virtual std::future<std::vector<float>> submitPushes(PushQuery q) = 0;
   virtual std::string name() const = 0;
+  /// As Evaluator::rendersStates, of what answers the grasp queries.
+  virtual bool rendersStates() const { return false; }
 };
 
 /// Answers each query at once on the caller's thread with batches of one (the serial
@@ -100,6 +115,7 @@ class DirectEvaluator : public AsyncEvaluator {
     return p.get_future();
   }
   std::string name() const override { return e_.name() + " (direct)"; }
+  bool rendersStates() const override { return e_.rendersStates(); }
 
  private:
   Evaluator& e_;

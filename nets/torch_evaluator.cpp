@@ -20,9 +20,11 @@
 #include <tuple>
 
 #include "kernels/image_ops.h"
+#include "nets/kernel_inputs.h"
 #include "nets/network_impl.h"
 #include "nets/rotation.h"
 #include "nets/rotation_impl.h"
+#include "sim/state.h"
 
 namespace nets {
 namespace F = torch::nn::functional;
@@ -70,9 +72,18 @@ struct TorchEvaluator::Impl {
   torch::Tensor pushOutputs(const std::vector<PushQuery>& batch, std::vector<double>& phis, int64_t& n);
   std::vector<GraspResult> graspChunk(const std::vector<GraspQuery>& batch);
   std::vector<GraspResult> graspChunkKernels(const std::vector<GraspQuery>& batch,
-                                             const std::vector<std::array<int64_t, 4>>& boxes, const torch::Tensor& rgb_h,
+                                             std::vector<std::array<int64_t, 4>>& boxes, const torch::Tensor& rgb_h,
                                              const torch::Tensor& height_h, const torch::Tensor& mask_h,
-                                             bool any_map, const std::function<void(int)>& mark);
+                                             const std::vector<int64_t>& drawn, bool any_map,
+                                             const std::function<void(int)>& mark);
+  // cfg.render_states: the packed meshes of every shape on the device, made on first use.
+  torch::Tensor mesh_vertices, mesh_triangles, mesh_ranges;
+  // Draws the states of batch[which] (GraspQuery::state) on the device: colour [R, n, n, 3]
+  // and ids [R, n, n] (uint8) and heights [R, n, n]; sets their boxes (the target's pixels,
+  // as graspChunk's) and, for the queries that want it, the observation drawn.
+  void drawStates(const std::vector<GraspQuery>& batch, const std::vector<int64_t>& which, torch::Tensor& rgb,
+                  torch::Tensor& height, torch::Tensor& ids, std::vector<std::array<int64_t, 4>>& boxes,
+                  std::vector<GraspResult>& res);
   std::pair<torch::Tensor, torch::Tensor> gatedMaps(const torch::Tensor& rgb_u8, const torch::Tensor& height,
                                                     const torch::Tensor& mask_u8, const torch::Tensor& off,
                                                     int64_t frame, bool direct, const std::function<void(int)>& mark);
@@ -244,6 +255,10 @@ TorchEvaluator::TorchEvaluator(std::shared_ptr<Network> gpn, std::shared_ptr<Net
     throw std::invalid_argument("finger_rows: expected an odd number in 1..41");
   if (cfg.finger_free_px < 0 || cfg.finger_free_px > 61)
     throw std::invalid_argument("finger_free_px: expected 0..61");
+  if (cfg.render_states && !cfg.image_kernels)
+    throw std::invalid_argument("render_states: needs image_kernels (the states are drawn by kernels::rasterize)");
+  if (cfg.render_states && (cfg.raster.size < 1 || !(cfg.raster.resolution > 0)))
+    throw std::invalid_argument("render_states: the raster view needs a positive size and resolution");
   if (cfg.image_kernels && cfg.finger_check != "published")
     throw std::invalid_argument("image_kernels: the kernels' gate has only finger_check published, got '" +
                                 cfg.finger_check + "'");
@@ -272,6 +287,10 @@ std::string TorchEvaluator::name() const {
   if (impl_->gpn) s += "gpn resnet" + std::to_string(impl_->gpn->spec().depth) + " w" + std::to_string(impl_->gpn->spec().width).substr(0, 5);
   if (impl_->ppn) s += std::string(s.empty() ? "" : " + ") + "ppn resnet" + std::to_string(impl_->ppn->spec().depth) + " w" + std::to_string(impl_->ppn->spec().width).substr(0, 5);
   return s + " " + impl_->cfg.device + " " + impl_->cfg.precision;
+}
+
+bool TorchEvaluator::rendersStates() const {
+  return impl_->gpn && impl_->cfg.render_states && impl_->cfg.image_kernels;
 }
 
 double TorchEvaluator::timeForward(const std::string& kind, int images, int iterations,
@@ -486,7 +505,16 @@ std::vector<GraspResult> TorchEvaluator::Impl::graspChunk(const std::vector<Gras
     m.phase_s[phase] += std::chrono::duration<double>(now - t_last).count();
     t_last = now;
   };
-  const int64_t n = batch.front().obs->size, pad = m.cfg.pad, big = n + 2 * pad;
+  // Queries with a state instead of an observation (cfg.render_states) are drawn on the device
+  // in graspChunkKernels; the images share the observations' size.
+  std::vector<int64_t> drawn;
+  int64_t n = m.cfg.raster.size;
+  for (const GraspQuery& q : batch)
+    if (q.obs) {
+      n = q.obs->size;
+      break;
+    }
+  const int64_t pad = m.cfg.pad, big = n + 2 * pad;
   const int64_t b = static_cast<int64_t>(batch.size()), k = kGraspAngles;
   // The states' images as they are (colour and mask bytes, heights), copied into pinned host
   // buffers on CUDA and uploaded in one copy each; on the device they become [B, 4, n, n]
@@ -502,8 +530,19 @@ std::vector<GraspResult> TorchEvaluator::Impl::graspChunk(const std::vector<Gras
   torch::Tensor height_h = torch::empty({b, 1, n, n}, host.dtype(torch::kFloat32));
   for (int64_t i = 0; i < b; ++i) {
     const GraspQuery& q = batch[i];
-    if (!q.obs || q.obs->size != n) throw std::invalid_argument("grasp batch: observations must share one size");
     any_map = any_map || q.want_map;
+    if (!q.obs) {
+      if (!q.state) throw std::invalid_argument("grasp batch: a query with neither an observation nor a state");
+      if (!m.cfg.render_states || !m.cfg.image_kernels)
+        throw std::invalid_argument("grasp batch: a query with a state needs nets.render_states and nets.image_kernels");
+      if (n != m.cfg.raster.size)
+        throw std::invalid_argument("grasp batch: observations of " + std::to_string(n) + " px beside states drawn at " +
+                                    std::to_string(m.cfg.raster.size) + " px");
+      drawn.push_back(i);
+      boxes.push_back({n, n, -1, -1});  // (drawStates sets it)
+      continue;
+    }
+    if (q.obs->size != n) throw std::invalid_argument("grasp batch: observations must share one size");
     const uint8_t* msk = q.obs->mask.data();
     std::memcpy(rgb_h.data_ptr<uint8_t>() + i * 3 * area, q.obs->color.data(), 3 * area);
     std::memcpy(mask_h.data_ptr<uint8_t>() + i * area, msk, area);
@@ -519,7 +558,7 @@ std::vector<GraspResult> TorchEvaluator::Impl::graspChunk(const std::vector<Gras
     }
     boxes.push_back(box);
   }
-  if (m.cfg.image_kernels) return m.graspChunkKernels(batch, boxes, rgb_h, height_h, mask_h, any_map, mark);
+  if (m.cfg.image_kernels) return m.graspChunkKernels(batch, boxes, rgb_h, height_h, mask_h, drawn, any_map, mark);
   // Rotation a turns the closing axis (cos theta, sin theta) of (row, col) onto +column. The
   // network sees each whole rotated frame (big x big), or with cfg.window only a window of it
   // around the target (windowCorners): the full frame's grid at (p0 + u, q0 + v) is its grid at
@@ -638,14 +677,83 @@ std::vector<GraspResult> TorchEvaluator::Impl::graspChunk(const std::vector<Gras
 // A grasp call through kernels/image_ops: rotate_pad (into each frame's window around the
 // target with cfg.window, as graspChunk places it), the GPN, unrotate_crop, grasp_reduce (the
 // gate after the rotation back, the truncation and the best grasp in one pass).
+void TorchEvaluator::Impl::drawStates(const std::vector<GraspQuery>& batch, const std::vector<int64_t>& which,
+                                      torch::Tensor& rgb, torch::Tensor& height, torch::Tensor& ids,
+                                      std::vector<std::array<int64_t, 4>>& boxes, std::vector<GraspResult>& res) {
+  if (!mesh_vertices.defined()) {
+    torch::Tensor v, t, r;
+    packMeshes(v, t, r);
+    mesh_vertices = v.to(device), mesh_triangles = t.to(device), mesh_ranges = r.to(device);
+  }
+  std::vector<sim::State> states;
+  states.reserve(which.size());
+  for (int64_t i : which) states.push_back(*batch[i].state);
+  torch::Tensor poses, shapes, colors;
+  packStates(states, poses, shapes, colors);
+  height = kernels::rasterize(mesh_vertices, mesh_triangles, mesh_ranges, poses.to(device), shapes.to(device),
+                              colors.to(device), cfg.raster, &ids, &rgb);
+  // The target's box of each drawn state (rows and columns holding a pixel of id 1; none:
+  // row0 = n > row1 = -1, as graspChunk's).
+  const int64_t R = height.size(0), n = height.size(1);
+  const torch::Tensor target = ids == 1;
+  const torch::Tensor idx = torch::arange(n, torch::TensorOptions().device(device).dtype(torch::kInt64)).expand({R, n});
+  const torch::Tensor rows = target.any(2), cols = target.any(1);
+  const torch::Tensor box = torch::stack({idx.masked_fill(rows.logical_not(), n).amin(1),
+                                          idx.masked_fill(cols.logical_not(), n).amin(1),
+                                          idx.masked_fill(rows.logical_not(), -1).amax(1),
+                                          idx.masked_fill(cols.logical_not(), -1).amax(1)},
+                                         1)
+                                .to(torch::kCPU);
+  const auto ba = box.accessor<int64_t, 2>();
+  bool any_obs = false;
+  for (int64_t j = 0; j < R; ++j) {
+    boxes[which[j]] = {ba[j][0], ba[j][1], ba[j][2], ba[j][3]};
+    any_obs = any_obs || batch[which[j]].want_obs;
+  }
+  if (!any_obs) return;
+  const torch::Tensor hc = height.to(torch::kCPU), ic = ids.to(torch::kCPU), cc = rgb.to(torch::kCPU);
+  for (int64_t j = 0; j < R; ++j) {
+    if (!batch[which[j]].want_obs) continue;
+    auto o = std::make_shared<sim::Observation>();
+    o->size = static_cast<int>(n);
+    const float* hp = hc[j].data_ptr<float>();
+    const uint8_t* ip = ic[j].data_ptr<uint8_t>();
+    const uint8_t* cp = cc[j].data_ptr<uint8_t>();
+    o->height.assign(hp, hp + n * n);
+    o->mask.assign(ip, ip + n * n);
+    o->color.assign(cp, cp + 3 * n * n);
+    res[which[j]].obs = std::move(o);
+  }
+}
+
 std::vector<GraspResult> TorchEvaluator::Impl::graspChunkKernels(const std::vector<GraspQuery>& batch,
-                                                                 const std::vector<std::array<int64_t, 4>>& boxes,
+                                                                 std::vector<std::array<int64_t, 4>>& boxes,
                                                                  const torch::Tensor& rgb_h,
                                                                  const torch::Tensor& height_h,
-                                                                 const torch::Tensor& mask_h, bool any_map,
+                                                                 const torch::Tensor& mask_h,
+                                                                 const std::vector<int64_t>& drawn, bool any_map,
                                                                  const std::function<void(int)>& mark) {
   Impl& m = *this;
   const int64_t b = rgb_h.size(0), k = kGraspAngles, pad = m.cfg.pad, big = rgb_h.size(1) + 2 * pad;
+  std::vector<GraspResult> res(b);
+  // The images on the device: the observations uploaded (none when every state is drawn), the
+  // drawn states written over their rows.
+  const torch::TensorOptions on_dev = torch::TensorOptions().device(m.device);
+  const bool all_drawn = static_cast<int64_t>(drawn.size()) == b;
+  torch::Tensor rgb_u8 = all_drawn ? torch::empty(rgb_h.sizes(), on_dev.dtype(torch::kUInt8))
+                                   : rgb_h.to(on_dev, /*non_blocking=*/true);
+  torch::Tensor height = all_drawn ? torch::empty(height_h.sizes(), on_dev.dtype(torch::kFloat32))
+                                   : height_h.to(on_dev, /*non_blocking=*/true);
+  torch::Tensor ids = all_drawn ? torch::empty({b, rgb_h.size(1), rgb_h.size(2)}, on_dev.dtype(torch::kUInt8))
+                                : mask_h.to(on_dev, /*non_blocking=*/true).squeeze(1).contiguous();  // [B, n, n]
+  if (!drawn.empty()) {
+    torch::Tensor d_rgb, d_height, d_ids;
+    m.drawStates(batch, drawn, d_rgb, d_height, d_ids, boxes, res);
+    const torch::Tensor rows = torch::tensor(drawn, torch::kInt64).to(m.device);
+    rgb_u8.index_copy_(0, rows, d_rgb);
+    height.index_copy_(0, rows, d_height.unsqueeze(1));
+    ids.index_copy_(0, rows, d_ids);
+  }
   std::vector<std::array<int64_t, 2>> corners;
   const int64_t w = m.cfg.window;
   const bool windowed = w > 0 && w < big &&
@@ -658,10 +766,7 @@ std::vector<GraspResult> TorchEvaluator::Impl::graspChunkKernels(const std::vect
     for (int64_t j = 0; j < b * k; ++j) cp[2 * j] = corners[j][0], cp[2 * j + 1] = corners[j][1];
   }
   const torch::Tensor* cw = windowed ? &corner_t : nullptr;
-  const torch::TensorOptions on_dev = torch::TensorOptions().device(m.device);
-  const torch::Tensor rgb = rgb_h.to(on_dev, /*non_blocking=*/true).permute({0, 3, 1, 2}).to(torch::kFloat32) / 255.0;
-  const torch::Tensor height = height_h.to(on_dev, /*non_blocking=*/true);
-  const torch::Tensor ids = mask_h.to(on_dev, /*non_blocking=*/true).squeeze(1).contiguous();  // [B, n, n]
+  const torch::Tensor rgb = rgb_u8.permute({0, 3, 1, 2}).to(torch::kFloat32) / 255.0;
   const torch::Tensor x = ((torch::cat({rgb, height}, 1) - m.gpn_mean) / m.gpn_stdev).contiguous();
   mark(0);
   const torch::Tensor xr = kernels::rotatePad(x, k, pad, 0, cw, windowed ? w : 0);  // [B*16, 4, frame, frame]
@@ -675,7 +780,6 @@ std::vector<GraspResult> TorchEvaluator::Impl::graspChunkKernels(const std::vect
   m.awaitDevice();
   const torch::Tensor bc = best.to(torch::kCPU).contiguous();
   const auto ba = bc.accessor<float, 2>();
-  std::vector<GraspResult> res(b);
   for (int64_t i = 0; i < b; ++i) {
     GraspResult& r = res[i];
     setBest(r, ba[i][0], static_cast<int64_t>(ba[i][1]), static_cast<int64_t>(ba[i][2]),

@@ -49,6 +49,13 @@ struct TorchEvalConfig {
   /// not captured (the networks' forward graphs stay), and only finger_check "published"
   /// exists. The window (above) is placed as on the default path.
   bool image_kernels = false;
+  /// With image_kernels: grasp queries may carry a state instead of an observation
+  /// (GraspQuery::state), and the evaluator draws the batch's states itself with
+  /// kernels::rasterize (on CUDA one kernel for the whole batch, no upload of images), so that
+  /// the search's leaves are not rendered on the tree threads' CPUs.
+  bool render_states = false;
+  /// The view rasterize draws (the workspace's image; EvalStack sets it from sim.workspace).
+  kernels::RasterSpec raster;
 };
 
 /// The image kernels' grasp gate (kernels::graspReduce) of these settings.
@@ -67,6 +74,8 @@ class TorchEvaluator : public Evaluator {
   std::vector<GraspResult> evaluateGrasps(const std::vector<GraspQuery>& batch) override;
   std::vector<std::vector<float>> evaluatePushes(const std::vector<PushQuery>& batch) override;
   std::string name() const override;
+  /// cfg.render_states (with cfg.image_kernels) and a grasp network.
+  bool rendersStates() const override;
 
   /// The push values (windowed and clipped as configured) of pushes in direction `angle`
   /// (as PushPoint::angle) starting at every pixel of `obs`, in the observation's frame: [H*W].

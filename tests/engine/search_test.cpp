@@ -7,6 +7,7 @@
 #include "nets/batching_server.h"
 #include "nets/grasp_oracle.h"
 #include "robot/sim_executor.h"
+#include "sim/renderer.h"
 #include "tests/sim/test_scenes.h"
 
 namespace engine {
@@ -152,6 +153,69 @@ TEST(Search, OneThreadAndASeedRepeatExactly) {
     }
     ASSERT_FALSE(runs[0].empty());
     EXPECT_EQ(runs[0], runs[1]) << m;
+  }
+}
+
+// An evaluator that draws states itself (as nets.render_states does on the GPU), here with the
+// CPU renderer, before the oracle values them.
+class DrawingOracle : public nets::Evaluator {
+ public:
+  explicit DrawingOracle(nets::OracleEvaluator& o) : o_(o) {}
+  std::vector<nets::GraspResult> evaluateGrasps(const std::vector<nets::GraspQuery>& batch) override {
+    std::vector<nets::GraspQuery> seen = batch;
+    std::vector<nets::GraspResult> res;
+    for (nets::GraspQuery& q : seen)
+      if (!q.obs) {
+        EXPECT_TRUE(q.state);
+        q.obs = std::make_shared<const sim::Observation>(renderer_.render(*q.state));
+        ++drawn;
+      }
+    res = o_.evaluateGrasps(seen);
+    for (size_t i = 0; i < res.size(); ++i)
+      if (batch[i].want_obs) res[i].obs = seen[i].obs;
+    return res;
+  }
+  std::vector<std::vector<float>> evaluatePushes(const std::vector<nets::PushQuery>& batch) override {
+    for (const nets::PushQuery& q : batch) EXPECT_TRUE(q.obs);
+    return o_.evaluatePushes(batch);
+  }
+  std::string name() const override { return "drawing oracle"; }
+  bool rendersStates() const override { return true; }
+  int drawn = 0;
+
+ private:
+  nets::OracleEvaluator& o_;
+  sim::Renderer renderer_;
+};
+
+// With an evaluator that draws the states, the search sends states where nothing needs their
+// observation first, takes the drawings back for push sampling, and finds what it finds with
+// its own rendering.
+TEST(Search, LeavesDrawnByTheEvaluatorGiveTheSameSearch) {
+  struct Case {
+    const char* method;
+    int ahead;
+  };
+  for (const Case c : {Case{"mcts", 0}, Case{"mcts", 2}, Case{"more", 0}}) {
+    SearchConfig cfg = config(c.method, 20);
+    cfg.rollout_ahead = c.ahead;
+    Rig plain(cfg), drawing(cfg);
+    DrawingOracle draw(drawing.oracle);
+    nets::DirectEvaluator direct(draw);
+    drawing.ctx.gpn = drawing.ctx.ppn = &direct;
+    TreeSearch a(cfg, plain.ctx), b(cfg, drawing.ctx);
+    const SearchResult ra = searchBlocked(a, plain, 3), rb = searchBlocked(b, drawing, 3);
+    ASSERT_TRUE(ra.found) << c.method;
+    ASSERT_TRUE(rb.found) << c.method;
+    EXPECT_EQ(ra.push.start.row, rb.push.start.row) << c.method << c.ahead;
+    EXPECT_EQ(ra.push.start.col, rb.push.start.col) << c.method << c.ahead;
+    EXPECT_EQ(ra.push.angle, rb.push.angle) << c.method << c.ahead;
+    EXPECT_EQ(ra.score, rb.score) << c.method << c.ahead;
+    EXPECT_EQ(ra.stats.iterations, rb.stats.iterations) << c.method << c.ahead;
+    EXPECT_EQ(ra.stats.grasp_evals, rb.stats.grasp_evals) << c.method << c.ahead;
+    EXPECT_EQ(ra.stats.device_renders, 0);
+    EXPECT_GT(rb.stats.device_renders, 0) << c.method << c.ahead;
+    EXPECT_EQ(rb.stats.device_renders, draw.drawn) << c.method << c.ahead;
   }
 }
 

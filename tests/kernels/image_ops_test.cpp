@@ -7,8 +7,8 @@
 #include <cmath>
 #include <vector>
 
-#include "experiments/kernel_inputs.h"
 #include "kernels/image_ops.h"
+#include "nets/kernel_inputs.h"
 #include "nets/rotation.h"
 #include "sim/case_generator.h"
 #include "sim/renderer.h"
@@ -197,7 +197,7 @@ Rendered renderedStates(int count, bool adversarial = true) {
 TEST(ImageOps, GraspReduceOnRenderedStatesMatchesTheComposedOps) {
   const Rendered r = renderedStates(3, /*adversarial=*/false);
   Tensor heights, masks;
-  experiments::packObservations(r.obs, heights, masks);
+  nets::packObservations(r.obs, heights, masks);
   torch::manual_seed(9);
   const Tensor maps = torch::rand({3, 16, 224, 224});
   const kernels::GateSpec spec;
@@ -246,9 +246,9 @@ TEST(ImageOps, SpreadLabelsCoverThePatchZeroInsideObjectsAndWeighByKind) {
 TEST(ImageOps, RasterizeDrawsWhatTheRendererDraws) {
   const Rendered r = renderedStates(4);
   Tensor v, t, rg, poses, shapes, colors, mask, color;
-  experiments::packMeshes(v, t, rg);
-  experiments::packStates(r.states, poses, shapes, colors);
-  const Tensor h = kernels::rasterize(v, t, rg, poses, shapes, colors, experiments::rasterSpec(sim::Workspace{}), &mask,
+  nets::packMeshes(v, t, rg);
+  nets::packStates(r.states, poses, shapes, colors);
+  const Tensor h = kernels::rasterize(v, t, rg, poses, shapes, colors, nets::rasterSpec(sim::Workspace{}), &mask,
                                       &color);
   ASSERT_EQ(h.sizes(), (std::vector<int64_t>{4, 224, 224}));
   for (int b = 0; b < 4; ++b) {
@@ -265,11 +265,11 @@ TEST(ImageOps, RasterizeDrawsWhatTheRendererDraws) {
   // A state with fewer objects leaves the rest of its row absent; bad shapes are errors.
   Tensor shapes2 = shapes.clone();
   shapes2[0].narrow(0, 1, shapes.size(1) - 1).fill_(-1);
-  const Tensor h2 = kernels::rasterize(v, t, rg, poses, shapes2, colors, experiments::rasterSpec(sim::Workspace{}),
+  const Tensor h2 = kernels::rasterize(v, t, rg, poses, shapes2, colors, nets::rasterSpec(sim::Workspace{}),
                                        &mask, &color);
   EXPECT_EQ(mask[0].max().item<int64_t>(), 1);
   shapes2[0][0] = 99;
-  EXPECT_THROW(kernels::rasterize(v, t, rg, poses, shapes2, colors, experiments::rasterSpec(sim::Workspace{}), &mask,
+  EXPECT_THROW(kernels::rasterize(v, t, rg, poses, shapes2, colors, nets::rasterSpec(sim::Workspace{}), &mask,
                                   &color),
                std::invalid_argument);
 }
@@ -281,7 +281,7 @@ TEST(ImageOpsCuda, EveryKernelMatchesItsReference) {
   torch::manual_seed(11);
   const Rendered r = renderedStates(6);
   Tensor heights, masks;
-  experiments::packObservations(r.obs, heights, masks);
+  nets::packObservations(r.obs, heights, masks);
   // rotate_pad / rotate_frames / unrotate_crop: 4 channels, the last nearest (a mask).
   const Tensor x = torch::cat({torch::rand({6, 3, 224, 224}), heights.unsqueeze(1)}, 1);
   x.select(1, 3).copy_(masks.to(torch::kFloat32));
@@ -326,9 +326,9 @@ TEST(ImageOpsCuda, EveryKernelMatchesItsReference) {
             0.0);
   // rasterize.
   Tensor v, t, rg, poses, shapes, colors, m1, c1, m2, c2;
-  experiments::packMeshes(v, t, rg);
-  experiments::packStates(r.states, poses, shapes, colors);
-  const kernels::RasterSpec rs = experiments::rasterSpec(sim::Workspace{});
+  nets::packMeshes(v, t, rg);
+  nets::packStates(r.states, poses, shapes, colors);
+  const kernels::RasterSpec rs = nets::rasterSpec(sim::Workspace{});
   const Tensor h1 = kernels::rasterize(v, t, rg, poses, shapes, colors, rs, &m1, &c1);
   const Tensor h2 = kernels::rasterize(v.to(dev), t.to(dev), rg.to(dev), poses.to(dev), shapes.to(dev), colors.to(dev),
                                        rs, &m2, &c2);

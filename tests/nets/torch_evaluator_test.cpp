@@ -323,6 +323,65 @@ TEST(TorchEvaluator, TheImageKernelsSeeTheSameWindow) {
   EXPECT_EQ(windowed, 1.0);
 }
 
+// nets.render_states: queries carrying states are drawn by the evaluator (kernels::rasterize),
+// beside queries carrying observations in the same batch, with the results of the renderer's
+// observations; the drawing comes back where asked for.
+TEST(TorchEvaluator, TheImageKernelsDrawTheStatesTheRendererDraws) {
+  sim::World w;
+  const sim::State s1 = w.load(sim::testing::scene(
+      {object(ShapeType::Cube, 0.50, 0.0), object(ShapeType::Rect, 0.44, 0.03, 0.4),
+       object(ShapeType::Cylinder, 0.56, -0.05)}));
+  const sim::State s2 = w.load(sim::testing::scene(
+      {object(ShapeType::Cylinder, 0.47, 0.02), object(ShapeType::Cube, 0.53, 0.02, 0.3),
+       object(ShapeType::Rect, 0.47, -0.04, 1.2)}));
+  const sim::Renderer renderer;
+  const auto o1 = std::make_shared<const sim::Observation>(renderer.render(s1));
+  const auto o2 = std::make_shared<const sim::Observation>(renderer.render(s2));
+  TorchEvalConfig cfg;
+  cfg.image_kernels = cfg.render_states = true;
+  TorchEvaluator ev = tiny(cfg);
+  ASSERT_TRUE(ev.rendersStates());
+  GraspQuery d1, d2;
+  d1.state = std::make_shared<const sim::State>(s1), d1.want_obs = true, d1.want_map = true;
+  d2.state = std::make_shared<const sim::State>(s2);
+  const auto drawn = ev.evaluateGrasps({d1, {o2, false}, d2});
+  const auto seen = ev.evaluateGrasps({{o1, true}, {o2, false}, {o2, false}});
+  ASSERT_EQ(drawn.size(), 3u);
+  for (int i = 0; i < 3; ++i) {
+    EXPECT_NEAR(drawn[i].value, seen[i].value, 1e-4) << i;
+    EXPECT_EQ(drawn[i].angle, seen[i].angle) << i;
+    EXPECT_EQ(drawn[i].row, seen[i].row) << i;
+    EXPECT_EQ(drawn[i].col, seen[i].col) << i;
+  }
+  EXPECT_GT(seen[0].value, 0.0f);
+  ASSERT_EQ(drawn[0].map.size(), seen[0].map.size());
+  double worst = 0;
+  for (size_t i = 0; i < seen[0].map.size(); ++i)
+    worst = std::max(worst, double(std::abs(drawn[0].map[i] - seen[0].map[i])));
+  EXPECT_LT(worst, 1e-4);
+  ASSERT_TRUE(drawn[0].obs);
+  EXPECT_FALSE(drawn[1].obs);
+  EXPECT_FALSE(drawn[2].obs);
+  EXPECT_EQ(drawn[0].obs->mask, o1->mask);
+  EXPECT_EQ(drawn[0].obs->color, o1->color);
+  ASSERT_EQ(drawn[0].obs->height.size(), o1->height.size());
+  for (size_t i = 0; i < o1->height.size(); ++i) ASSERT_NEAR(drawn[0].obs->height[i], o1->height[i], 1e-5) << i;
+  // All drawn: the same values again.
+  const auto all = ev.evaluateGrasps({d2, d1});
+  EXPECT_NEAR(all[0].value, seen[2].value, 1e-4);
+  EXPECT_NEAR(all[1].value, seen[0].value, 1e-4);
+  // A state needs render_states; render_states needs the image kernels; a query needs one or the other.
+  TorchEvalConfig plain;
+  plain.image_kernels = true;
+  TorchEvaluator ep = tiny(plain);
+  EXPECT_FALSE(ep.rendersStates());
+  EXPECT_THROW(ep.evaluateGrasps({d1}), std::invalid_argument);
+  EXPECT_THROW(ev.evaluateGrasps({GraspQuery{}}), std::invalid_argument);
+  TorchEvalConfig bad;
+  bad.render_states = true;
+  EXPECT_THROW(tiny(bad), std::invalid_argument);
+}
+
 TEST(TorchEvaluator, EightCallersThroughTheServerGetTheirUnbatchedResults) {
   TorchEvalConfig cfg;
   cfg.pad = 16;

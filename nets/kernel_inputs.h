@@ -13,7 +13,7 @@ namespace at {
 class Tensor;
 }
 
-namespace experiments {
+namespace nets {
 
 /// Every shape's render mesh, packed: vertices [V, 3], triangles [T, 3], ranges [S, 2] (by
 /// sim::ShapeType's value).
@@ -29,4 +29,4 @@ kernels::RasterSpec rasterSpec(const sim::Workspace& ws);
 /// Observations as tensors: heights [B, n, n] float, masks [B, n, n] uint8.
 void packObservations(const std::vector<sim::Observation>& obs, at::Tensor& heights, at::Tensor& masks);
 
-}  // namespace experiments
+}  // namespace nets

@@ -1,4 +1,4 @@
-#include "experiments/kernel_inputs.h"
+#include "nets/kernel_inputs.h"
 
 #include <torch/torch.h>
 
@@ -7,7 +7,7 @@
 
 #include "sim/shapes.h"
 
-namespace experiments {
+namespace nets {
 
 void packMeshes(at::Tensor& vertices, at::Tensor& triangles, at::Tensor& ranges) {
   std::vector<float> v;
@@ -69,4 +69,4 @@ void packObservations(const std::vector<sim::Observation>& obs, at::Tensor& heig
   }
 }
 
-}  // namespace experiments
+}  // namespace nets
