@@ -59,7 +59,7 @@ for spec in "${@}"; do
     nets25) timeout 120 $B bench nets --device cuda --width 0.25 --batch 1,4,16,64 --precision fp16 --out $OUT/nets25.json 2>&1 | tail -8 ;;
     kgtest) timeout 200 build-cuda/tests/moretree_tests --gtest_filter='ImageOps*:*GatingPaths*:*ImageKernels*' 2>&1 | tee $OUT/kgtest.txt | tail -25 ;;
     ksan) CS=$(command -v compute-sanitizer || echo /usr/local/cuda/bin/compute-sanitizer)
-          for tool in memcheck racecheck; do timeout 250 $CS --tool $tool --error-exitcode 9 build-cuda/tests/moretree_tests --gtest_filter='ImageOpsCuda*' > $OUT/ksan_$tool.txt 2>&1; echo "compute-sanitizer $tool: rc=$?"; tail -4 $OUT/ksan_$tool.txt; done ;;
+          for tool in memcheck racecheck; do timeout ${KSAN_TMO:-150} $CS --tool $tool --error-exitcode 9 build-cuda/tests/moretree_tests --gtest_filter='ImageOpsCuda*' > $OUT/ksan_$tool.txt 2>&1; echo "compute-sanitizer $tool: rc=$?"; tail -4 $OUT/ksan_$tool.txt; done ;;
     kbench) timeout 200 $B bench kernels --device cuda --batch 1,16,64,256 --out $OUT/kbench.json 2>&1 | tee $OUT/kbench.txt ;;
     t16k) timeout ${TMO:-200} $B bench search "${G[@]}" --set nets.image_kernels=true --method mcts,more --threads 16 --server on --out $OUT/gpn_t16k.json -v 2>&1 | tee $OUT/gpn_t16k.txt | grep -v " trial " ;;
     t16kr) timeout ${TMO:-200} $B bench search "${G[@]}" --set nets.image_kernels=true --set nets.render_states=true --method mcts,more --threads 16 --server on --out $OUT/gpn_t16kr.json -v 2>&1 | tee $OUT/gpn_t16kr.txt | grep -v " trial " ;;
