@@ -404,10 +404,10 @@ void TreeSearch::worker(int thread, uint64_t seed) {
     if (it.grasp.ready || it.grasp.future.valid()) it.obs = await(it.grasp).obs;
     if (!it.obs) it.obs = renderOf(it.state);
   };
-  // A state's observation is left to the evaluator where nothing needs it before its grasp
-  // value comes back.
-  auto leafObs = [&](Iteration& it, bool needed_now) {
-    it.obs = device_render_ && !needed_now ? nullptr : renderOf(it.state);
+  // A state's observation, or none where the evaluator draws it and nothing needs it before
+  // its grasp value comes back.
+  auto obsUnlessDrawn = [&](const sim::State& s, bool needed_now) {
+    return device_render_ && !needed_now ? nullptr : renderOf(s);
   };
   auto rejected = [](const Transition& t) {
     return t.report.start_blocked || t.report.moved.empty() || !t.report.left_workspace.empty();
@@ -513,7 +513,7 @@ void TreeSearch::worker(int thread, uint64_t seed) {
       }
       it.state = t->next;
       const bool priors_now = early_priors && rules_->usesPriors() && it.depth < max_depth;
-      leafObs(it, priors_now);
+      it.obs = obsUnlessDrawn(it.state, priors_now);
       submitGrasp(it);
       if (priors_now) submitPriors(it);
       ++st.expansions;
@@ -587,7 +587,7 @@ void TreeSearch::worker(int thread, uint64_t seed) {
           s = next->next;
           // The chain's last state is only valued: the evaluator may draw it.
           const bool last = depth + 1 >= max_depth;
-          obs = device_render_ && last ? nullptr : renderOf(s);
+          obs = obsUnlessDrawn(s, !last);
           chains[w].push_back({depth + 1, submit(s, obs, !last)});
         }
       }
@@ -653,7 +653,7 @@ void TreeSearch::worker(int thread, uint64_t seed) {
         it.state = next->next;
         it.depth++;
         const bool priors_now = early_priors && rules_->greedyRollout() && it.depth < max_depth;
-        leafObs(it, priors_now);
+        it.obs = obsUnlessDrawn(it.state, priors_now);
         submitGrasp(it);
         if (priors_now) submitPriors(it);
         any = true;

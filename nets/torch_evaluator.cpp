@@ -89,6 +89,8 @@ struct TorchEvaluator::Impl {
                                                     int64_t frame, bool direct, const std::function<void(int)>& mark);
   /// States per grasp pass: each is 16 images.
   int64_t chunkStates() const { return std::max<int64_t>(1, cfg.max_images / kGraspAngles); }
+  /// Grasp queries may carry states (cfg.render_states through the image kernels).
+  bool drawsStates() const { return gpn && cfg.render_states && cfg.image_kernels; }
   // One forward pass of n as it is, in the evaluator's precision and layout; float32 out.
   torch::Tensor netForward(Network& n, const torch::Tensor& x) {
     torch::Tensor in = x.to(dtype);
@@ -290,7 +292,7 @@ std::string TorchEvaluator::name() const {
 }
 
 bool TorchEvaluator::rendersStates() const {
-  return impl_->gpn && impl_->cfg.render_states && impl_->cfg.image_kernels;
+  return impl_->drawsStates();
 }
 
 double TorchEvaluator::timeForward(const std::string& kind, int images, int iterations,
@@ -533,7 +535,7 @@ std::vector<GraspResult> TorchEvaluator::Impl::graspChunk(const std::vector<Gras
     any_map = any_map || q.want_map;
     if (!q.obs) {
       if (!q.state) throw std::invalid_argument("grasp batch: a query with neither an observation nor a state");
-      if (!m.cfg.render_states || !m.cfg.image_kernels)
+      if (!m.drawsStates())
         throw std::invalid_argument("grasp batch: a query with a state needs nets.render_states and nets.image_kernels");
       if (n != m.cfg.raster.size)
         throw std::invalid_argument("grasp batch: observations of " + std::to_string(n) + " px beside states drawn at " +
@@ -674,9 +676,6 @@ std::vector<GraspResult> TorchEvaluator::Impl::graspChunk(const std::vector<Gras
   return res;
 }
 
-// A grasp call through kernels/image_ops: rotate_pad (into each frame's window around the
-// target with cfg.window, as graspChunk places it), the GPN, unrotate_crop, grasp_reduce (the
-// gate after the rotation back, the truncation and the best grasp in one pass).
 void TorchEvaluator::Impl::drawStates(const std::vector<GraspQuery>& batch, const std::vector<int64_t>& which,
                                       torch::Tensor& rgb, torch::Tensor& height, torch::Tensor& ids,
                                       std::vector<std::array<int64_t, 4>>& boxes, std::vector<GraspResult>& res) {
@@ -726,6 +725,9 @@ void TorchEvaluator::Impl::drawStates(const std::vector<GraspQuery>& batch, cons
   }
 }
 
+// A grasp call through kernels/image_ops: rotate_pad (into each frame's window around the
+// target with cfg.window, as graspChunk places it), the GPN, unrotate_crop, grasp_reduce (the
+// gate after the rotation back, the truncation and the best grasp in one pass).
 std::vector<GraspResult> TorchEvaluator::Impl::graspChunkKernels(const std::vector<GraspQuery>& batch,
                                                                  std::vector<std::array<int64_t, 4>>& boxes,
                                                                  const torch::Tensor& rgb_h,
