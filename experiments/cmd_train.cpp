@@ -23,6 +23,22 @@ namespace {
 
 using nlohmann::json;
 
+// The shard files of comma-separated folders, each folder's in name order.
+std::vector<std::string> shardFiles(const std::string& list, const std::string& stem) {
+  std::vector<std::string> files;
+  for (const std::string& dir : splitList(list)) {
+    if (!std::filesystem::is_directory(dir)) throw std::invalid_argument("--data: " + dir + " is not a folder");
+    std::vector<std::string> here;
+    for (const auto& e : std::filesystem::directory_iterator(dir))
+      if (e.path().extension() == ".shard" && e.path().filename().string().rfind(stem, 0) == 0) here.push_back(e.path().string());
+    if (here.empty()) throw std::invalid_argument("--data: no " + stem + "*.shard files in " + dir);
+    std::sort(here.begin(), here.end());
+    files.insert(files.end(), here.begin(), here.end());
+  }
+  if (files.empty()) throw std::invalid_argument("--data: no folder given");
+  return files;
+}
+
 int trainGpn(int argc, char** argv) {
   cxxopts::Options opts("moretree train gpn",
                         "Train a GPN on grasp shards (collect grasps); held-out scenes give the "
@@ -45,17 +61,7 @@ int trainGpn(int argc, char** argv) {
   if (!parseOrHelp(opts, argc, argv, args)) return 0;
   if (!args.count("data") || !args.count("out")) throw std::invalid_argument("--data and --out are required");
   const Config cfg = resolveConfig(args);
-  std::vector<std::string> files;
-  for (const std::string& dir : splitList(args["data"].as<std::string>())) {
-    if (!std::filesystem::is_directory(dir)) throw std::invalid_argument("--data: " + dir + " is not a folder");
-    std::vector<std::string> here;
-    for (const auto& e : std::filesystem::directory_iterator(dir))
-      if (e.path().extension() == ".shard") here.push_back(e.path().string());
-    if (here.empty()) throw std::invalid_argument("--data: no .shard files in " + dir);
-    std::sort(here.begin(), here.end());
-    files.insert(files.end(), here.begin(), here.end());
-  }
-  if (files.empty()) throw std::invalid_argument("--data: no folder given");
+  const std::vector<std::string> files = shardFiles(args["data"].as<std::string>(), "grasps_");
   std::vector<nets::GraspSample> samples;
   for (const std::string& f : files) {
     auto s = nets::readGraspShard(f);
@@ -90,6 +96,117 @@ int trainGpn(int argc, char** argv) {
               r.train_attempts, r.test_attempts, r.steps, r.first_loss, r.last_loss, r.seconds,
               tc.threshold, r.precision(), r.recall(), r.tp, r.fp, r.fn, r.tn, r.simPrecision(),
               r.simRecall(), r.sim_tp, r.sim_fp, r.sim_fn, r.sim_tn, args["out"].as<std::string>().c_str());
+  return 0;
+}
+
+template <class T>
+std::vector<T> perStage(const std::string& flag, const std::string& text, size_t stages) {
+  std::vector<T> out;
+  for (const std::string& v : splitList(text)) {
+    try {
+      size_t used = 0;
+      out.push_back(static_cast<T>(std::stod(v, &used)));
+      if (used != v.size()) throw std::invalid_argument(v);
+    } catch (const std::exception&) {
+      throw std::invalid_argument("--" + flag + ": '" + v + "' is not a number");
+    }
+  }
+  if (out.size() == 1) out.resize(stages, out.front());
+  if (out.size() != stages)
+    throw std::invalid_argument("--" + flag + ": expected 1 or " + std::to_string(stages) + " values, got " + text);
+  return out;
+}
+
+int trainPpn(int argc, char** argv) {
+  cxxopts::Options opts("moretree train ppn",
+                        "Train a PPN on the search's push shards (collect mcts) with the paper's "
+                        "two-stage recipe; held-out scenes give the loss, |value - Q| and how often the "
+                        "best predicted push is the tree's best");
+  opts.add_options()("data", "folders of scene_*.shard, comma-separated", cxxopts::value<std::string>())
+      ("out", "checkpoint to write (after each stage)", cxxopts::value<std::string>())
+      ("init", "start from this PPN checkpoint (its width and normalisation): resumes a run",
+       cxxopts::value<std::string>())
+      ("width", "network width (1.0: the paper's)", cxxopts::value<double>()->default_value("0.25"))
+      ("epochs", "epochs per stage, comma-separated (one value per stage)", cxxopts::value<std::string>()->default_value("50,20"))
+      ("batch", "pushes per step, per stage", cxxopts::value<std::string>()->default_value("8,28"))
+      ("lr", "Adam learning rate, per stage", cxxopts::value<std::string>()->default_value("1e-4,1e-5"))
+      ("lr-final", "the first stage anneals to this (cosine); later stages keep theirs",
+       cxxopts::value<double>()->default_value("1e-8"))
+      ("stages", "which stages to run, e.g. 2 to fine-tune an --init checkpoint", cxxopts::value<std::string>()->default_value("1,2"))
+      ("fraction", "train on this share of the training scenes (data-size ablation)", cxxopts::value<double>()->default_value("1"))
+      ("minutes", "time cap of the whole run, shared by the stages as their epochs (0: none)",
+       cxxopts::value<double>()->default_value("0"))
+      ("curve", "CSV of the loss curve (stage, epoch, train and held-out figures)", cxxopts::value<std::string>()->default_value(""))
+      ("device", "cpu | cuda", cxxopts::value<std::string>()->default_value("cpu"))
+      ("holdout", "scenes with index % N == 0 are held out (0: none)", cxxopts::value<int>()->default_value("10"));
+  addCommonOptions(opts);
+  cxxopts::ParseResult args;
+  if (!parseOrHelp(opts, argc, argv, args)) return 0;
+  if (!args.count("data") || !args.count("out")) throw std::invalid_argument("--data and --out are required");
+  const Config cfg = resolveConfig(args);
+  const std::vector<std::string> files = shardFiles(args["data"].as<std::string>(), "scene_");
+  std::vector<nets::PushRecord> records;
+  for (const std::string& f : files) {
+    auto r = nets::readPushShard(f);
+    records.insert(records.end(), std::make_move_iterator(r.begin()), std::make_move_iterator(r.end()));
+  }
+  const std::vector<int> epochs = perStage<int>("epochs", args["epochs"].as<std::string>(), 2);
+  const std::vector<int> batch = perStage<int>("batch", args["batch"].as<std::string>(), 2);
+  const std::vector<double> lr = perStage<double>("lr", args["lr"].as<std::string>(), 2);
+  std::vector<int> stages;
+  for (int s : perStage<int>("stages", args["stages"].as<std::string>(), splitList(args["stages"].as<std::string>()).size())) {
+    if (s != 1 && s != 2) throw std::invalid_argument("--stages: expected 1 and/or 2, got " + std::to_string(s));
+    stages.push_back(s);
+  }
+  nets::Network net = args.count("init") ? nets::Network::load(args["init"].as<std::string>())
+                                         : nets::Network(nets::ppnSpec(args["width"].as<double>()), cfg.seed);
+  if (net.spec().kind != "ppn") throw std::invalid_argument("--init: " + args["init"].as<std::string>() + " is not a PPN");
+  net.setCommand(commandLine("train", argc, argv));
+  const std::string out = args["out"].as<std::string>(), curve = args["curve"].as<std::string>();
+  std::string csv = "stage,epoch,train_loss,val_loss,val_mae,val_top1,lr,seconds\n";
+  std::printf("train ppn: %zu push records from %zu shards\n", records.size(), files.size());
+  double epochs_all = 0;
+  for (int s : stages) epochs_all += epochs[s - 1];
+  double seconds = 0;
+  for (size_t k = 0; k < stages.size(); ++k) {
+    const int s = stages[k];
+    nets::PpnTrainConfig tc;
+    tc.device = args["device"].as<std::string>();
+    tc.epochs = epochs[s - 1];
+    tc.batch = batch[s - 1];
+    tc.lr = lr[s - 1];
+    tc.lr_final = s == 1 ? args["lr-final"].as<double>() : tc.lr;
+    tc.eta = cfg.search.eta;
+    tc.seed = cfg.seed + static_cast<uint64_t>(s);
+    tc.holdout_every = args["holdout"].as<int>();
+    tc.fraction = args["fraction"].as<double>();
+    tc.max_seconds = 60.0 * args["minutes"].as<double>() * tc.epochs / epochs_all;
+    tc.log_every = 500;
+    // A later stage, or a resumed run, keeps the normalisation it started with.
+    tc.keep_normalisation = k > 0 || args.count("init") > 0;
+    const nets::PpnTrainReport r = nets::trainPpn(
+        net, records, tc,
+        [&](const nets::PpnEpoch& e) {
+          char line[256];
+          std::snprintf(line, sizeof line, "%d,%d,%.6g,%.6g,%.6g,%.4f,%.3g,%.1f\n", s, e.epoch, e.train_loss, e.val_loss,
+                        e.val_mae, e.val_top1, e.lr, seconds + e.seconds);
+          csv += line;
+          if (!curve.empty()) writeText(curve, csv);
+        },
+        [s](const std::string& l) {
+          std::printf("  stage %d %s\n", s, l.c_str());
+          std::fflush(stdout);
+        });
+    seconds += r.seconds;
+    net.save(out);
+    const nets::PpnEpoch last = r.epochs.empty() ? nets::PpnEpoch{} : r.epochs.back();
+    std::printf("train ppn: stage %d (batch %d, lr %g): %lld training labels of %lld states in %d scenes, %lld "
+                "held-out labels of %lld states in %d scenes; %d steps, loss %.4f -> %.4f, %.1f s; held out: "
+                "loss %.4f, |value - Q| %.4f, best push agrees in %.1f%%; %s\n",
+                s, tc.batch, tc.lr, r.train_labels, r.train_states, r.train_scenes, r.test_labels, r.test_states,
+                r.test_scenes, r.steps, r.first_loss, r.last_loss, r.seconds, last.val_loss, last.val_mae,
+                100.0 * last.val_top1, out.c_str());
+  }
   return 0;
 }
 
@@ -181,7 +298,9 @@ int evalGpn(int argc, char** argv) {
 }  // namespace
 
 int runTrain(int argc, char** argv) {
-  return dispatchVerbs("train", {{"gpn", "train a GPN on grasp shards", trainGpn}}, argc, argv);
+  return dispatchVerbs("train", {{"gpn", "train a GPN on grasp shards", trainGpn},
+                                 {"ppn", "train a PPN on push shards (collect mcts)", trainPpn}},
+                       argc, argv);
 }
 
 int evalGpnCommand(int argc, char** argv) { return evalGpn(argc, argv); }

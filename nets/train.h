@@ -54,3 +54,56 @@ TrainReport trainGpn(Network& net, const std::vector<GraspSample>& samples, cons
                      const std::function<void(const std::string&)>& log = {});
 
 }  // namespace nets
+
+#include "nets/push_data.h"
+
+namespace nets {
+
+/// One stage of PPN training (method.md: stage 1 batch 8, lr 1e-4, 50 epochs, cosine to 1e-8;
+/// stage 2 batch 28, lr 1e-5, 20 epochs). Labels: each push's Q spread over the 3 x 3 patch at
+/// its start in the push's rotated frame (pixels inside an object get 0), weighted N(s,a) for
+/// searched pushes, 0.001 for rejected ones and 0.0001 for pushes that moved nothing. Loss:
+/// Smooth L1 (beta 0.8), the weighted sum over the labelled pixels divided by their number.
+struct PpnTrainConfig {
+  std::string device = "cpu";
+  int epochs = 50;
+  int batch = 8;                ///< pushes (rotated images) per step
+  double lr = 1e-4;
+  double lr_final = 1e-8;       ///< cosine annealing from lr to this (lr_final = lr: constant)
+  double beta = 0.8;            ///< Smooth L1
+  double eta = 1.2;             ///< labels clipped to [0, eta]; values read as the evaluator does
+  int pad = 48;
+  uint64_t seed = 1;
+  int holdout_every = 10;       ///< scenes with index % holdout_every == 0 are held out (0: none)
+  double fraction = 1.0;        ///< train on this share of the training scenes (the data-size ablation)
+  int max_steps = 0;            ///< stop after this many steps (0: the epochs decide)
+  int log_every = 0;            ///< a progress line every this many steps (0: per epoch only)
+  double max_seconds = 0;       ///< stop after this long (0: no limit)
+  bool keep_normalisation = false;  ///< a warm start keeps the checkpoint's normalisation
+};
+
+/// Per epoch: the mean training loss and the held-out figures. val_mae: mean |value - Q| over
+/// the held-out searched pushes, the value read as the evaluator reads it (max of the 7 x 7
+/// window at the start pixel, clipped to [0, eta]). val_top1: the share of held-out states with
+/// two or more searched pushes whose best predicted push is the tree's best by Q.
+struct PpnEpoch {
+  int epoch = 0;
+  double train_loss = 0, val_loss = 0, val_mae = 0, val_top1 = 0, lr = 0, seconds = 0;
+};
+
+struct PpnTrainReport {
+  std::vector<PpnEpoch> epochs;
+  double first_loss = 0, last_loss = 0;  ///< mean loss of the first and the last 10 steps
+  int steps = 0;
+  long long train_labels = 0, test_labels = 0, train_states = 0, test_states = 0;
+  int train_scenes = 0, test_scenes = 0;
+  double seconds = 0;
+};
+
+/// Trains `net` (a PPN) in place on push records (collect mcts); `on_epoch` gets each epoch's
+/// figures, `log` the progress lines.
+PpnTrainReport trainPpn(Network& net, const std::vector<PushRecord>& records, const PpnTrainConfig& cfg,
+                        const std::function<void(const PpnEpoch&)>& on_epoch = {},
+                        const std::function<void(const std::string&)>& log = {});
+
+}  // namespace nets

@@ -5,6 +5,7 @@
 #include <filesystem>
 #include <fstream>
 
+#include "nets/torch_evaluator.h"
 #include "sim/renderer.h"
 #include "sim/world.h"
 #include "tests/sim/test_scenes.h"
@@ -74,6 +75,106 @@ TEST(TrainGpn, AWarmStartKeepsTheNormalisationAndGoesOnLearning) {
   const TrainReport second = trainGpn(net, tinySet(), cfg);
   EXPECT_LT(second.first_loss, first.first_loss / 2);
   EXPECT_LT(second.last_loss, first.first_loss / 2);
+}
+
+// Two small states (the centre 64 x 64 of a render), each with three searched pushes of
+// different Q and one rejected push, as the search records them.
+std::vector<PushRecord> tinyPushes() {
+  std::vector<PushRecord> out;
+  for (int k = 0; k < 2; ++k) {
+    sim::World w;
+    const sim::State s = w.load(sim::testing::scene(
+        {object(ShapeType::Cube, 0.50 + 0.01 * k, 0.0), object(ShapeType::Rect, 0.47, 0.05, 0.3)}));
+    const sim::Observation full = sim::Renderer().render(s);
+    std::vector<uint8_t> mask;
+    const int off = (full.size - 64) / 2;
+    for (int r = 0; r < 64; ++r)
+      for (int c = 0; c < 64; ++c) mask.push_back(full.mask[(r + off) * full.size + c + off]);
+    // Start pixels on free ground (as the push sampler's are), spread over the image.
+    std::vector<std::pair<int, int>> free;
+    for (int r = 8; r < 56; r += 4)
+      for (int c = 8; c < 56; c += 4) {
+        bool clear = true;
+        for (int dr = -3; dr <= 3; ++dr)
+          for (int dc = -3; dc <= 3; ++dc) clear = clear && mask[(r + dr) * 64 + c + dc] == 0;
+        if (clear) free.push_back({r, c});
+      }
+    const float q[3] = {0.2f + 0.1f * k, 1.0f, 0.5f};
+    const int visits[3] = {3, 6, 2};
+    for (int u = 0; u < 4; ++u) {
+      PushRecord r;
+      const auto& at = free.at((free.size() * (2 * u + 1)) / 8);
+      r.row = at.first;
+      r.col = at.second;
+      r.angle = static_cast<float>(0.8 * u - 1.2);
+      r.kind = u < 3 ? PushRecord::Searched : PushRecord::Rejected;
+      r.q = u < 3 ? q[u] : 0.0f;
+      r.visits = u < 3 ? visits[u] : 0;
+      r.state_hash = 100 + k;
+      r.scene = k + 1;
+      r.mask = mask;
+      out.push_back(r);
+    }
+  }
+  return out;
+}
+
+TEST(TrainPpn, TheTinyPresetOverfitsATinySetAndTheEvaluatorReadsWhatItLearnt) {
+  Network net(ppnSpec(0.125), 7);
+  PpnTrainConfig cfg;
+  cfg.epochs = 120;
+  cfg.batch = 8;
+  cfg.lr = 3e-3;
+  cfg.lr_final = 3e-4;
+  cfg.pad = 16;
+  cfg.holdout_every = 0;
+  std::vector<PpnEpoch> curve;
+  const auto pushes = tinyPushes();
+  const PpnTrainReport r = trainPpn(net, pushes, cfg, [&](const PpnEpoch& e) { curve.push_back(e); });
+  std::printf("tiny PPN: loss %.4f -> %.4f in %d steps, %.1f s\n", r.first_loss, r.last_loss, r.steps, r.seconds);
+  EXPECT_LT(r.last_loss, r.first_loss / 10);
+  EXPECT_EQ(r.train_states, 2);
+  EXPECT_EQ(r.train_labels, 8);
+  ASSERT_EQ(curve.size(), 120u);
+  EXPECT_GT(net.normalisation().stdev[0], 0.0f);  // computed from the masks
+  // The evaluator rotates the states as the training did: each push's value, read at its start
+  // pixel (7 x 7 max), is near its Q, and the best push of each state is the tree's best.
+  TorchEvalConfig tc;
+  tc.pad = 16;
+  TorchEvaluator ev(nullptr, std::make_shared<Network>(std::move(net)), tc);
+  for (int k = 0; k < 2; ++k) {
+    auto obs = std::make_shared<sim::Observation>();
+    obs->size = 64;
+    obs->mask = pushes[4 * k].mask;
+    obs->height.assign(64 * 64, 0.0f);
+    obs->color.assign(64 * 64 * 3, 0);
+    PushQuery query{obs, {}};
+    for (int u = 0; u < 3; ++u) query.pushes.push_back({pushes[4 * k + u].row, pushes[4 * k + u].col, pushes[4 * k + u].angle});
+    const std::vector<float> v = ev.evaluatePushes({query}).front();
+    for (int u = 0; u < 3; ++u) EXPECT_NEAR(v[u], pushes[4 * k + u].q, 0.25) << "state " << k << " push " << u;
+    EXPECT_EQ(std::max_element(v.begin(), v.end()) - v.begin(), 1) << "state " << k;
+  }
+}
+
+TEST(TrainPpn, FractionAndHoldOutSplitByScene) {
+  auto pushes = tinyPushes();
+  for (PushRecord& r : pushes) r.scene = r.scene == 1 ? 10 : 3;  // scene 10 is held out by holdout_every = 10
+  Network net(ppnSpec(0.125), 7);
+  PpnTrainConfig cfg;
+  cfg.epochs = 2;
+  cfg.pad = 16;
+  const PpnTrainReport r = trainPpn(net, pushes, cfg);
+  EXPECT_EQ(r.train_scenes, 1);
+  EXPECT_EQ(r.test_scenes, 1);
+  EXPECT_EQ(r.test_labels, 4);
+  ASSERT_EQ(r.epochs.size(), 2u);
+  EXPECT_GT(r.epochs.back().val_loss, 0.0);
+  EXPECT_GE(r.epochs.back().val_top1, 0.0);
+  cfg.fraction = 1.5;
+  EXPECT_THROW(trainPpn(net, pushes, cfg), std::invalid_argument);
+  Network gpn(gpnSpec(0.125), 7);
+  cfg.fraction = 1;
+  EXPECT_THROW(trainPpn(gpn, pushes, cfg), std::invalid_argument);
 }
 
 TEST(GraspData, ShardRoundTripAndBadFiles) {

@@ -1,0 +1,286 @@
+// Training of the PPN from the search's push records (method.md, "Push Prediction Network"):
+// each push's state rotated so that the push points to +x, exactly as TorchEvaluator feeds it,
+// and its Q spread over the 3 x 3 patch at the start pixel by kernels::spreadLabels.
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstring>
+#include <map>
+#include <numeric>
+#include <random>
+#include <stdexcept>
+#include <tuple>
+
+#include "kernels/image_ops.h"
+#include "nets/network_impl.h"
+#include "nets/rotation.h"
+#include "nets/rotation_impl.h"
+#include "nets/train.h"
+
+namespace nets {
+namespace F = torch::nn::functional;
+
+namespace {
+
+constexpr double kPi = 3.14159265358979323846;
+
+double secondsSince(std::chrono::steady_clock::time_point t0) {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+}
+
+// One label: a push of one state, in its rotated frame.
+struct Label {
+  int state = 0;
+  double phi = 0;       ///< the rotation that turns the push to +columns
+  int64_t row = 0, col = 0;  ///< the start pixel in the rotated, padded frame
+  float value = 0, visits = 0;
+  int64_t kind = 0;     ///< kernels::spreadLabels: 0 searched, 1 rejected (collision), 2 thin air
+};
+
+}  // namespace
+
+PpnTrainReport trainPpn(Network& net, const std::vector<PushRecord>& records, const PpnTrainConfig& cfg,
+                        const std::function<void(const PpnEpoch&)>& on_epoch,
+                        const std::function<void(const std::string&)>& log) {
+  if (net.spec().kind != "ppn" || net.spec().channels != 2)
+    throw std::invalid_argument("train ppn: the network must be a 2-channel PPN");
+  if (cfg.batch < 1 || cfg.epochs < 1 || !(cfg.lr > 0) || cfg.lr_final < 0)
+    throw std::invalid_argument("train ppn: bad batch, epochs or learning rate");
+  if (!(cfg.fraction > 0) || cfg.fraction > 1) throw std::invalid_argument("train ppn: fraction must be in (0, 1]");
+  if (records.empty()) throw std::invalid_argument("train ppn: no push records");
+  const auto t0 = std::chrono::steady_clock::now();
+  PpnTrainReport rep;
+
+  // States: the records of one tree node share (scene, target, state hash) and its mask.
+  const size_t area = records.front().mask.size();
+  const int64_t n = std::llround(std::sqrt(static_cast<double>(area)));
+  if (n < 8 || static_cast<size_t>(n * n) != area) throw std::invalid_argument("train ppn: the masks are not square images");
+  std::map<std::tuple<int, int, uint64_t>, int> state_of;
+  std::vector<const PushRecord*> state_rec;
+  std::vector<int> label_state;
+  for (const PushRecord& r : records) {
+    if (r.mask.size() != area) throw std::invalid_argument("train ppn: the records' masks must share one size");
+    const auto key = std::make_tuple(r.scene, r.target, r.state_hash);
+    auto it = state_of.find(key);
+    if (it == state_of.end()) {
+      it = state_of.emplace(key, static_cast<int>(state_rec.size())).first;
+      state_rec.push_back(&r);
+    }
+    label_state.push_back(it->second);
+  }
+  // Held-out scenes, then the share of the training scenes kept (by scene: a scene's augmented
+  // targets stay together).
+  std::vector<int> train_scenes, test_scenes;
+  for (const PushRecord* r : state_rec) {
+    const bool held = cfg.holdout_every > 0 && r->scene % cfg.holdout_every == 0;
+    (held ? test_scenes : train_scenes).push_back(r->scene);
+  }
+  for (auto* v : {&train_scenes, &test_scenes}) {
+    std::sort(v->begin(), v->end());
+    v->erase(std::unique(v->begin(), v->end()), v->end());
+  }
+  std::mt19937_64 rng(cfg.seed);
+  std::shuffle(train_scenes.begin(), train_scenes.end(), rng);
+  train_scenes.resize(std::max<size_t>(1, static_cast<size_t>(std::llround(cfg.fraction * train_scenes.size()))));
+  std::sort(train_scenes.begin(), train_scenes.end());
+  rep.train_scenes = static_cast<int>(train_scenes.size());
+  rep.test_scenes = static_cast<int>(test_scenes.size());
+  auto inSet = [](const std::vector<int>& v, int s) { return std::binary_search(v.begin(), v.end(), s); };
+
+  const int64_t big = n + 2 * cfg.pad;
+  std::vector<Label> train, test;
+  std::vector<char> state_used(state_rec.size(), 0);
+  for (size_t i = 0; i < records.size(); ++i) {
+    const PushRecord& r = records[i];
+    const bool is_test = inSet(test_scenes, r.scene);
+    if (!is_test && !inSet(train_scenes, r.scene)) continue;
+    Label l;
+    l.state = label_state[i];
+    l.phi = rotationToColumns(r.angle);
+    double pr, pc;
+    rotatedPixel(r.row + cfg.pad, r.col + cfg.pad, static_cast<int>(big), l.phi, pr, pc);
+    l.row = std::clamp<int64_t>(std::llround(pr), 0, big - 1);
+    l.col = std::clamp<int64_t>(std::llround(pc), 0, big - 1);
+    l.kind = r.kind == PushRecord::Searched ? 0 : r.kind == PushRecord::Rejected ? 1 : 2;
+    l.value = l.kind == 0 ? static_cast<float>(std::clamp<double>(r.q, 0.0, cfg.eta)) : 0.0f;
+    l.visits = static_cast<float>(std::max(1, r.visits));
+    if (!state_used[l.state]) {
+      state_used[l.state] = 1;
+      ++(is_test ? rep.test_states : rep.train_states);
+    }
+    (is_test ? test : train).push_back(l);
+  }
+  rep.train_labels = static_cast<long long>(train.size());
+  rep.test_labels = static_cast<long long>(test.size());
+  if (train.empty()) throw std::invalid_argument("train ppn: no training labels (all held out?)");
+
+  // Every state's mask once, as bytes; the channels are made per batch.
+  torch::Tensor masks = torch::empty({static_cast<int64_t>(state_rec.size()), n, n}, torch::kUInt8);
+  for (size_t s = 0; s < state_rec.size(); ++s)
+    std::memcpy(masks.data_ptr<uint8_t>() + s * area, state_rec[s]->mask.data(), area);
+  auto channels = [](const torch::Tensor& ids) { return torch::stack({ids > 0, ids == 1}, 1).to(torch::kFloat32); };
+  // Normalisation from the training states (all objects, target).
+  if (!cfg.keep_normalisation) {
+    std::vector<int64_t> used;
+    for (size_t s = 0; s < state_rec.size(); ++s)
+      if (state_used[s] && inSet(train_scenes, state_rec[s]->scene)) used.push_back(static_cast<int64_t>(s));
+    const torch::Tensor x = channels(masks.index_select(0, torch::tensor(used))).to(torch::kFloat64);
+    Normalisation norm;
+    for (int c = 0; c < 2; ++c) {
+      const torch::Tensor xc = x.select(1, c);
+      norm.mean.push_back(static_cast<float>(xc.mean().item<double>()));
+      norm.stdev.push_back(static_cast<float>(std::max(1e-4, xc.std(false).item<double>())));
+    }
+    net.setNormalisation(norm);
+  }
+  const torch::Device device(cfg.device);
+  if (device.is_cuda()) {
+    at::globalContext().setAllowTF32CuBLAS(true);
+    at::globalContext().setAllowTF32CuDNN(true);
+    at::globalContext().setBenchmarkCuDNN(true);
+  }
+  auto& model = net.impl().net;
+  model->to(device, torch::kFloat32);
+  masks = masks.to(device);
+  const torch::Tensor mean = torch::tensor(net.normalisation().mean).view({1, 2, 1, 1}).to(device);
+  const torch::Tensor stdev = torch::tensor(net.normalisation().stdev).view({1, 2, 1, 1}).to(device);
+  const torch::TensorOptions fo = torch::TensorOptions().device(device).dtype(torch::kFloat32);
+  const bool spread_on_device = !device.is_cuda() || kernels::kernelsOnCuda();
+
+  // One batch: the pushes' states rotated as the evaluator rotates them (normalised, padded with
+  // zeros, nearest), the network's raw output, and the spread labels and weights.
+  struct Batch {
+    torch::Tensor out, label, weight;
+  };
+  auto forward = [&](const std::vector<Label>& ls, size_t b, size_t e) {
+    std::vector<int64_t> st, starts;
+    std::vector<double> phis;
+    std::vector<float> values, visits;
+    std::vector<int64_t> kinds;
+    for (size_t i = b; i < e; ++i) {
+      st.push_back(ls[i].state);
+      phis.push_back(ls[i].phi);
+      starts.push_back(ls[i].row);
+      starts.push_back(ls[i].col);
+      values.push_back(ls[i].value);
+      visits.push_back(ls[i].visits);
+      kinds.push_back(ls[i].kind);
+    }
+    const int64_t m = static_cast<int64_t>(e - b);
+    const torch::Tensor ids = masks.index_select(0, torch::tensor(st).to(device));
+    const torch::Tensor x = F::pad((channels(ids) - mean) / stdev, F::PadFuncOptions({cfg.pad, cfg.pad, cfg.pad, cfg.pad}));
+    const torch::Tensor objects = F::pad((ids > 0).to(torch::kFloat32).unsqueeze(1),
+                                         F::PadFuncOptions({cfg.pad, cfg.pad, cfg.pad, cfg.pad}));
+    const torch::Tensor r = detail::rotate(torch::cat({x, objects}, 1),
+                                           detail::rotationGrid(torch::tensor(phis, torch::kFloat64), big, fo), true);
+    Batch out;
+    out.out = model->forward(r.narrow(1, 0, 2).contiguous()).squeeze(1);  // [m, big, big]
+    const torch::Tensor obj = (r.select(1, 2) > 0.5).to(torch::kUInt8).contiguous();
+    torch::Tensor args[4] = {torch::tensor(starts).view({m, 2}), torch::tensor(values), torch::tensor(visits),
+                             torch::tensor(kinds)};
+    torch::Tensor lab;
+    if (spread_on_device) {
+      lab = kernels::spreadLabels(obj, args[0].to(device), args[1].to(device), args[2].to(device), args[3].to(device));
+    } else {
+      lab = kernels::composed::spreadLabels(obj, args[0].to(device), args[1].to(device), args[2].to(device),
+                                            args[3].to(device));
+    }
+    out.label = lab[0];
+    out.weight = lab[1];
+    return out;
+  };
+  auto lossOf = [&](const Batch& bt) {
+    const torch::Tensor each = F::smooth_l1_loss(bt.out, bt.label, F::SmoothL1LossFuncOptions().reduction(torch::kNone).beta(cfg.beta));
+    return (each * bt.weight).sum() / (bt.weight > 0).sum().clamp_min(1);
+  };
+
+  torch::optim::Adam opt(model->parameters(), torch::optim::AdamOptions(cfg.lr));
+  torch::manual_seed(cfg.seed);
+  const double steps_total = static_cast<double>(cfg.epochs) * ((train.size() + cfg.batch - 1) / cfg.batch);
+  std::vector<double> recent;
+  bool stop = false;
+  for (int epoch = 0; epoch < cfg.epochs && !stop; ++epoch) {
+    model->train();
+    std::shuffle(train.begin(), train.end(), rng);
+    double total = 0, lr = cfg.lr;
+    int steps = 0;
+    for (size_t b = 0; b < train.size(); b += cfg.batch) {
+      double progress = rep.steps / steps_total;
+      if (cfg.max_steps > 0) progress = std::max(progress, rep.steps / static_cast<double>(cfg.max_steps));
+      if (cfg.max_seconds > 0) progress = std::max(progress, secondsSince(t0) / cfg.max_seconds);
+      lr = cfg.lr_final + (cfg.lr - cfg.lr_final) * 0.5 * (1 + std::cos(kPi * std::min(1.0, progress)));
+      for (auto& group : opt.param_groups()) static_cast<torch::optim::AdamOptions&>(group.options()).lr(lr);
+      const torch::Tensor loss = lossOf(forward(train, b, std::min(train.size(), b + cfg.batch)));
+      opt.zero_grad();
+      loss.backward();
+      opt.step();
+      const double l = loss.item<double>();
+      total += l, ++steps, ++rep.steps;
+      if (rep.steps <= 10) rep.first_loss += l / 10;
+      recent.push_back(l);
+      if (recent.size() > 10) recent.erase(recent.begin());
+      if (log && cfg.log_every > 0 && rep.steps % cfg.log_every == 0)
+        log("step " + std::to_string(rep.steps) + ": loss " + std::to_string(total / steps) + ", " +
+            std::to_string(static_cast<int>(secondsSince(t0))) + " s");
+      if ((cfg.max_steps > 0 && rep.steps >= cfg.max_steps) || (cfg.max_seconds > 0 && secondsSince(t0) > cfg.max_seconds)) {
+        stop = true;
+        break;
+      }
+    }
+    PpnEpoch ep;
+    ep.epoch = epoch + 1;
+    ep.train_loss = total / std::max(1, steps);
+    ep.lr = lr;
+    // Held out: the loss, and the values as the evaluator reads them (7 x 7 max at the start
+    // pixel, clipped) against the tree's Q.
+    if (!test.empty()) {
+      model->eval();
+      torch::NoGradGuard ng;
+      double vloss = 0, abs_err = 0;
+      long long searched = 0;
+      std::map<int, std::vector<std::pair<float, float>>> per_state;  // (predicted, Q) of searched pushes
+      for (size_t b = 0; b < test.size(); b += 32) {
+        const size_t e = std::min(test.size(), b + 32);
+        const Batch bt = forward(test, b, e);
+        vloss += lossOf(bt).item<double>() * static_cast<double>(e - b);
+        const torch::Tensor win = F::max_pool2d(bt.out.unsqueeze(1), F::MaxPool2dFuncOptions(7).stride(1).padding(3)).squeeze(1);
+        std::vector<int64_t> flat;
+        for (size_t i = b; i < e; ++i) flat.push_back((static_cast<int64_t>(i - b) * big + test[i].row) * big + test[i].col);
+        const torch::Tensor v = win.reshape({-1}).index_select(0, torch::tensor(flat).to(device)).clamp(0.0, cfg.eta).to(torch::kCPU);
+        const auto va = v.accessor<float, 1>();
+        for (size_t i = b; i < e; ++i) {
+          if (test[i].kind != 0) continue;
+          abs_err += std::abs(va[i - b] - test[i].value);
+          ++searched;
+          per_state[test[i].state].emplace_back(va[i - b], test[i].value);
+        }
+      }
+      ep.val_loss = vloss / static_cast<double>(test.size());
+      ep.val_mae = searched ? abs_err / static_cast<double>(searched) : 0.0;
+      int states = 0, agree = 0;
+      for (const auto& [s, v] : per_state) {
+        if (v.size() < 2) continue;
+        ++states;
+        const auto best_pred = std::max_element(v.begin(), v.end(), [](auto& a, auto& c) { return a.first < c.first; });
+        float best_q = 0;
+        for (const auto& pq : v) best_q = std::max(best_q, pq.second);
+        agree += best_pred->second >= best_q;
+      }
+      ep.val_top1 = states ? static_cast<double>(agree) / states : 0.0;
+    }
+    ep.seconds = secondsSince(t0);
+    rep.epochs.push_back(ep);
+    if (on_epoch) on_epoch(ep);
+    if (log)
+      log("epoch " + std::to_string(ep.epoch) + ": loss " + std::to_string(ep.train_loss) + ", held out: loss " +
+          std::to_string(ep.val_loss) + ", |value - Q| " + std::to_string(ep.val_mae) + ", best push agrees " +
+          std::to_string(ep.val_top1));
+  }
+  if (rep.steps < 10) rep.first_loss *= 10.0 / rep.steps;
+  rep.last_loss = std::accumulate(recent.begin(), recent.end(), 0.0) / std::max<size_t>(1, recent.size());
+  model->to(torch::kCPU);
+  rep.seconds = secondsSince(t0);
+  return rep;
+}
+
+}  // namespace nets
