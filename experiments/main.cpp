@@ -18,7 +18,7 @@ const std::vector<Command>& commands() {
       {"demo", "the main job: generate a case, push in it, write the renders", runDemo},
       {"solve", "one episode on a case: mcts | more | ppn", runSolve},
       {"collect", "training data: mcts | grasps", runCollect},
-      {"train", "training: gpn", runTrain},
+      {"train", "training: gpn | ppn", runTrain},
       {"eval", "the grid of cases x methods x budgets x trials into a study; eval gpn: the GPN check", runEval},
       {"sweep", "a spec's full product of axes into a study, resumable, over MPI ranks", runSweep},
       {"tables", "the paper-style tables of a study", runTables},

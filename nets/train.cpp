@@ -10,6 +10,7 @@
 #include "nets/network_impl.h"
 #include "nets/rotation.h"
 #include "nets/rotation_impl.h"
+#include "nets/train_steps.h"
 
 namespace nets {
 namespace F = torch::nn::functional;
@@ -33,10 +34,6 @@ struct Item {
   std::vector<int> attempts;
   int64_t offset = 0;  ///< of its first attempt in the label tensors
 };
-
-double secondsSince(std::chrono::steady_clock::time_point t0) {
-  return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-}
 
 struct Confusion {
   long long tp = 0, fp = 0, fn = 0, tn = 0;
@@ -163,23 +160,18 @@ TrainReport trainGpn(Network& net, const std::vector<GraspSample>& samples, cons
     return out.index({torch::tensor(item_of).to(device), lb.pixel.index_select(0, idx)});
   };
 
-  std::vector<double> recent;
-  for (int epoch = 0; epoch < cfg.epochs; ++epoch) {
+  const double steps_total = static_cast<double>(cfg.epochs) * ((train.size() + cfg.batch - 1) / cfg.batch);
+  detail::TrainSteps steps(steps_total, cfg.max_steps, cfg.max_seconds, cfg.log_every, log);
+  bool stop = false;
+  for (int epoch = 0; epoch < cfg.epochs && !stop; ++epoch) {
     model->train();
     for (size_t i = train.size(); i > 1; --i) std::swap(train[i - 1], train[rng() % i]);
-    double total = 0;
-    int steps = 0;
-    for (size_t b = 0; b < train.size(); b += cfg.batch) {
+    steps.newEpoch();
+    for (size_t b = 0; b < train.size() && !stop; b += cfg.batch) {
       torch::Tensor y, simulated;
       const torch::Tensor logit = forwardItems(train, train_labels, b, std::min(train.size(), b + cfg.batch), y, simulated);
       // Cosine decay of the learning rate to a tenth, over the epochs or the time cap.
-      const double steps_total = static_cast<double>(cfg.epochs) * ((train.size() + cfg.batch - 1) / cfg.batch);
-      double progress = rep.steps / steps_total;
-      if (cfg.max_steps > 0) progress = std::max(progress, rep.steps / static_cast<double>(cfg.max_steps));
-      if (cfg.max_seconds > 0) progress = std::max(progress, secondsSince(t0) / cfg.max_seconds);
-      for (auto& group : opt.param_groups())
-        static_cast<torch::optim::AdamOptions&>(group.options()).lr(
-            cfg.lr * (0.1 + 0.45 * (1 + std::cos(kPi * std::min(1.0, progress)))));
+      steps.setCosineRate(opt, cfg.lr, 0.1 * cfg.lr);
       // The mean over the attempts run with physics plus collision_weight times the mean over
       // the colliding descents (far more numerous; labelled without physics).
       const torch::Tensor each = F::binary_cross_entropy_with_logits(
@@ -188,27 +180,14 @@ TrainReport trainGpn(Network& net, const std::vector<GraspSample>& samples, cons
       const torch::Tensor hit = 1 - ran;
       const torch::Tensor loss = (each * ran).sum() / ran.sum().clamp_min(1) +
                                  cfg.collision_weight * (each * hit).sum() / hit.sum().clamp_min(1);
-      opt.zero_grad();
-      loss.backward();
-      opt.step();
-      const double l = loss.item<double>();
-      total += l, ++steps, ++rep.steps;
-      if (rep.steps <= 10) rep.first_loss += l / 10;
-      recent.push_back(l);
-      if (recent.size() > 10) recent.erase(recent.begin());
-      if (log && cfg.log_every > 0 && rep.steps % cfg.log_every == 0)
-        log("step " + std::to_string(rep.steps) + ": loss " + std::to_string(total / steps) + ", " +
-            std::to_string(static_cast<int>(secondsSince(t0))) + " s");
-      if (cfg.max_steps > 0 && rep.steps >= cfg.max_steps) break;
-      if (cfg.max_seconds > 0 && secondsSince(t0) > cfg.max_seconds) break;
+      stop = steps.step(opt, loss);
     }
-    rep.epoch_loss.push_back(total / std::max(1, steps));
+    rep.epoch_loss.push_back(steps.epochMean());
     if (log) log("epoch " + std::to_string(epoch + 1) + ": loss " + std::to_string(rep.epoch_loss.back()));
-    if (cfg.max_steps > 0 && rep.steps >= cfg.max_steps) break;
-    if (cfg.max_seconds > 0 && secondsSince(t0) > cfg.max_seconds) break;
   }
-  if (rep.steps < 10) rep.first_loss *= 10.0 / rep.steps;
-  rep.last_loss = std::accumulate(recent.begin(), recent.end(), 0.0) / std::max<size_t>(1, recent.size());
+  rep.steps = steps.steps();
+  rep.first_loss = steps.firstLoss();
+  rep.last_loss = steps.lastLoss();
   // Held-out precision and recall.
   model->eval();
   {

@@ -16,17 +16,12 @@
 #include "nets/rotation.h"
 #include "nets/rotation_impl.h"
 #include "nets/train.h"
+#include "nets/train_steps.h"
 
 namespace nets {
 namespace F = torch::nn::functional;
 
 namespace {
-
-constexpr double kPi = 3.14159265358979323846;
-
-double secondsSince(std::chrono::steady_clock::time_point t0) {
-  return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-}
 
 // One label: a push of one state, in its rotated frame.
 struct Label {
@@ -197,39 +192,20 @@ PpnTrainReport trainPpn(Network& net, const std::vector<PushRecord>& records, co
   torch::optim::Adam opt(model->parameters(), torch::optim::AdamOptions(cfg.lr));
   torch::manual_seed(cfg.seed);
   const double steps_total = static_cast<double>(cfg.epochs) * ((train.size() + cfg.batch - 1) / cfg.batch);
-  std::vector<double> recent;
+  detail::TrainSteps steps(steps_total, cfg.max_steps, cfg.max_seconds, cfg.log_every, log);
   bool stop = false;
   for (int epoch = 0; epoch < cfg.epochs && !stop; ++epoch) {
     model->train();
     std::shuffle(train.begin(), train.end(), rng);
-    double total = 0, lr = cfg.lr;
-    int steps = 0;
-    for (size_t b = 0; b < train.size(); b += cfg.batch) {
-      double progress = rep.steps / steps_total;
-      if (cfg.max_steps > 0) progress = std::max(progress, rep.steps / static_cast<double>(cfg.max_steps));
-      if (cfg.max_seconds > 0) progress = std::max(progress, secondsSince(t0) / cfg.max_seconds);
-      lr = cfg.lr_final + (cfg.lr - cfg.lr_final) * 0.5 * (1 + std::cos(kPi * std::min(1.0, progress)));
-      for (auto& group : opt.param_groups()) static_cast<torch::optim::AdamOptions&>(group.options()).lr(lr);
-      const torch::Tensor loss = lossOf(forward(train, b, std::min(train.size(), b + cfg.batch)));
-      opt.zero_grad();
-      loss.backward();
-      opt.step();
-      const double l = loss.item<double>();
-      total += l, ++steps, ++rep.steps;
-      if (rep.steps <= 10) rep.first_loss += l / 10;
-      recent.push_back(l);
-      if (recent.size() > 10) recent.erase(recent.begin());
-      if (log && cfg.log_every > 0 && rep.steps % cfg.log_every == 0)
-        log("step " + std::to_string(rep.steps) + ": loss " + std::to_string(total / steps) + ", " +
-            std::to_string(static_cast<int>(secondsSince(t0))) + " s");
-      if ((cfg.max_steps > 0 && rep.steps >= cfg.max_steps) || (cfg.max_seconds > 0 && secondsSince(t0) > cfg.max_seconds)) {
-        stop = true;
-        break;
-      }
+    steps.newEpoch();
+    double lr = cfg.lr;
+    for (size_t b = 0; b < train.size() && !stop; b += cfg.batch) {
+      lr = steps.setCosineRate(opt, cfg.lr, cfg.lr_final);
+      stop = steps.step(opt, lossOf(forward(train, b, std::min(train.size(), b + cfg.batch))));
     }
     PpnEpoch ep;
     ep.epoch = epoch + 1;
-    ep.train_loss = total / std::max(1, steps);
+    ep.train_loss = steps.epochMean();
     ep.lr = lr;
     // Held out: the loss, and the values as the evaluator reads them (7 x 7 max at the start
     // pixel, clipped) against the tree's Q.
@@ -268,7 +244,7 @@ PpnTrainReport trainPpn(Network& net, const std::vector<PushRecord>& records, co
       }
       ep.val_top1 = states ? static_cast<double>(agree) / states : 0.0;
     }
-    ep.seconds = secondsSince(t0);
+    ep.seconds = detail::secondsSince(t0);
     rep.epochs.push_back(ep);
     if (on_epoch) on_epoch(ep);
     if (log)
@@ -276,10 +252,11 @@ PpnTrainReport trainPpn(Network& net, const std::vector<PushRecord>& records, co
           std::to_string(ep.val_loss) + ", |value - Q| " + std::to_string(ep.val_mae) + ", best push agrees " +
           std::to_string(ep.val_top1));
   }
-  if (rep.steps < 10) rep.first_loss *= 10.0 / rep.steps;
-  rep.last_loss = std::accumulate(recent.begin(), recent.end(), 0.0) / std::max<size_t>(1, recent.size());
+  rep.steps = steps.steps();
+  rep.first_loss = steps.firstLoss();
+  rep.last_loss = steps.lastLoss();
   model->to(torch::kCPU);
-  rep.seconds = secondsSince(t0);
+  rep.seconds = detail::secondsSince(t0);
   return rep;
 }
 

@@ -131,6 +131,17 @@ add_test(NAME cli.collect_mcts COMMAND ${MT} collect mcts --scenes 2 --budget 20
 set_tests_properties(cli.collect_mcts PROPERTIES DEPENDS cli.collect_clean PASS_REGULAR_EXPRESSION "2 scenes \\(0 already there\\)")
 add_test(NAME cli.collect_mcts_resume COMMAND ${MT} collect mcts --scenes 3 --budget 20 --targets 2 --out ${RUNS}/collect)
 set_tests_properties(cli.collect_mcts_resume PROPERTIES DEPENDS cli.collect_mcts PASS_REGULAR_EXPRESSION "3 scenes \\(2 already there\\)")
+# The PPN trained on those shards (scene 0 held out), the curve written; a folder without push
+# shards is an error naming it, and so is a bad per-stage list.
+add_test(NAME cli.train_ppn COMMAND ${MT} train ppn --data ${RUNS}/collect --out ${RUNS}/ppn_trained.pt --width 0.125
+         --epochs 1 --stages 1 --holdout 3 --curve ${RUNS}/ppn_curve.csv)
+set_tests_properties(cli.train_ppn PROPERTIES DEPENDS cli.collect_mcts_resume
+                     PASS_REGULAR_EXPRESSION "train ppn: stage 1 \\(batch 8, lr 0.0001\\): [0-9]+ training labels of [0-9]+ states in 2 scenes, [0-9]+ held-out labels")
+add_test(NAME cli.train_ppn_no_shards COMMAND ${MT} train ppn --data ${CMAKE_SOURCE_DIR}/configs --out ${RUNS}/x.pt)
+set_tests_properties(cli.train_ppn_no_shards PROPERTIES PASS_REGULAR_EXPRESSION "no scene_\\*.shard files in .*configs")
+add_test(NAME cli.train_ppn_bad_list COMMAND ${MT} train ppn --data ${RUNS}/collect --out ${RUNS}/x.pt --epochs 5,2,1)
+set_tests_properties(cli.train_ppn_bad_list PROPERTIES DEPENDS cli.collect_mcts_resume
+                     PASS_REGULAR_EXPRESSION "--epochs: expected 1 or 2 values, got 5,2,1")
 
 add_test(NAME cli.nets_info COMMAND ${MT} nets info)
 set_tests_properties(cli.nets_info PROPERTIES PASS_REGULAR_EXPRESSION "body 11176512.*body 21284672")

@@ -1,0 +1,75 @@
+// The bookkeeping both trainers share (private to nets/): the optimiser step, the loss of the
+// first and the last 10 steps, the epoch's mean, the progress line and the stop rules.
+#pragma once
+
+#include <torch/torch.h>
+
+#include <chrono>
+#include <cmath>
+#include <deque>
+#include <functional>
+#include <numeric>
+#include <string>
+
+namespace nets::detail {
+
+inline double secondsSince(std::chrono::steady_clock::time_point t0) {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+}
+
+class TrainSteps {
+ public:
+  TrainSteps(double steps_total, int max_steps, double max_seconds, int log_every,
+             const std::function<void(const std::string&)>& log)
+      : steps_total_(steps_total), max_steps_(max_steps), max_seconds_(max_seconds), log_every_(log_every), log_(log) {}
+
+  /// How far the run is, in [0, 1]: by steps over the epochs, the step cap or the time cap.
+  double progress() const {
+    double p = steps_ / steps_total_;
+    if (max_steps_ > 0) p = std::max(p, steps_ / static_cast<double>(max_steps_));
+    if (max_seconds_ > 0) p = std::max(p, secondsSince(t0_) / max_seconds_);
+    return std::min(1.0, p);
+  }
+  /// Cosine from lr to lr_final over the run, set on every parameter group of `opt`.
+  double setCosineRate(torch::optim::Adam& opt, double lr, double lr_final) const {
+    const double r = lr_final + (lr - lr_final) * 0.5 * (1 + std::cos(3.14159265358979323846 * progress()));
+    for (auto& group : opt.param_groups()) static_cast<torch::optim::AdamOptions&>(group.options()).lr(r);
+    return r;
+  }
+  /// One optimiser step on `loss`; true when a cap says stop.
+  bool step(torch::optim::Optimizer& opt, const torch::Tensor& loss) {
+    opt.zero_grad();
+    loss.backward();
+    opt.step();
+    const double l = loss.item<double>();
+    epoch_total_ += l, ++epoch_steps_, ++steps_;
+    if (steps_ <= 10) first_ += l;
+    recent_.push_back(l);
+    if (recent_.size() > 10) recent_.pop_front();
+    if (log_ && log_every_ > 0 && steps_ % log_every_ == 0)
+      log_("step " + std::to_string(steps_) + ": loss " + std::to_string(epochMean()) + ", " +
+           std::to_string(static_cast<int>(seconds())) + " s");
+    return (max_steps_ > 0 && steps_ >= max_steps_) || (max_seconds_ > 0 && seconds() > max_seconds_);
+  }
+  void newEpoch() { epoch_total_ = 0, epoch_steps_ = 0; }
+  double epochMean() const { return epoch_total_ / std::max(1, epoch_steps_); }
+  int steps() const { return steps_; }
+  double firstLoss() const { return steps_ ? first_ / std::min(steps_, 10) : 0.0; }
+  double lastLoss() const {
+    return recent_.empty() ? 0.0 : std::accumulate(recent_.begin(), recent_.end(), 0.0) / recent_.size();
+  }
+  double seconds() const { return secondsSince(t0_); }
+
+ private:
+  std::chrono::steady_clock::time_point t0_ = std::chrono::steady_clock::now();
+  double steps_total_;
+  int max_steps_;
+  double max_seconds_;
+  int log_every_;
+  std::function<void(const std::string&)> log_;
+  int steps_ = 0, epoch_steps_ = 0;
+  double first_ = 0, epoch_total_ = 0;
+  std::deque<double> recent_;
+};
+
+}  // namespace nets::detail
