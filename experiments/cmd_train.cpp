@@ -2,9 +2,11 @@
 // grasp attempts, and its checks against the physics.
 #include <spdlog/spdlog.h>
 
+#include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <random>
+#include <type_traits>
 
 #include "engine/planner.h"
 #include "experiments/cli.h"
@@ -105,10 +107,11 @@ std::vector<T> perStage(const std::string& flag, const std::string& text, size_t
   for (const std::string& v : splitList(text)) {
     try {
       size_t used = 0;
-      out.push_back(static_cast<T>(std::stod(v, &used)));
-      if (used != v.size()) throw std::invalid_argument(v);
+      const double x = std::stod(v, &used);
+      if (used != v.size() || (std::is_integral_v<T> && x != std::floor(x))) throw std::invalid_argument(v);
+      out.push_back(static_cast<T>(x));
     } catch (const std::exception&) {
-      throw std::invalid_argument("--" + flag + ": '" + v + "' is not a number");
+      throw std::invalid_argument("--" + flag + ": '" + v + "' is not a " + (std::is_integral_v<T> ? "whole " : "") + "number");
     }
   }
   if (out.size() == 1) out.resize(stages, out.front());
@@ -180,6 +183,7 @@ int trainPpn(int argc, char** argv) {
     tc.seed = cfg.seed + static_cast<uint64_t>(s);
     tc.holdout_every = args["holdout"].as<int>();
     tc.fraction = args["fraction"].as<double>();
+    tc.subset_seed = cfg.seed;
     tc.max_seconds = 60.0 * args["minutes"].as<double>() * tc.epochs / epochs_all;
     tc.log_every = 500;
     // A later stage, or a resumed run, keeps the normalisation it started with.

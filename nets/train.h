@@ -76,6 +76,7 @@ struct PpnTrainConfig {
   uint64_t seed = 1;
   int holdout_every = 10;       ///< scenes with index % holdout_every == 0 are held out (0: none)
   double fraction = 1.0;        ///< train on this share of the training scenes (the data-size ablation)
+  uint64_t subset_seed = 1;     ///< which scenes that share is (the same for every stage of a run)
   int max_steps = 0;            ///< stop after this many steps (0: the epochs decide)
   int log_every = 0;            ///< a progress line every this many steps (0: per epoch only)
   double max_seconds = 0;       ///< stop after this long (0: no limit)

@@ -74,8 +74,8 @@ PpnTrainReport trainPpn(Network& net, const std::vector<PushRecord>& records, co
     std::sort(v->begin(), v->end());
     v->erase(std::unique(v->begin(), v->end()), v->end());
   }
-  std::mt19937_64 rng(cfg.seed);
-  std::shuffle(train_scenes.begin(), train_scenes.end(), rng);
+  std::mt19937_64 subset(cfg.subset_seed);
+  std::shuffle(train_scenes.begin(), train_scenes.end(), subset);
   train_scenes.resize(std::max<size_t>(1, static_cast<size_t>(std::llround(cfg.fraction * train_scenes.size()))));
   std::sort(train_scenes.begin(), train_scenes.end());
   rep.train_scenes = static_cast<int>(train_scenes.size());
@@ -190,6 +190,7 @@ PpnTrainReport trainPpn(Network& net, const std::vector<PushRecord>& records, co
   };
 
   torch::optim::Adam opt(model->parameters(), torch::optim::AdamOptions(cfg.lr));
+  std::mt19937_64 rng(cfg.seed);
   torch::manual_seed(cfg.seed);
   const double steps_total = static_cast<double>(cfg.epochs) * ((train.size() + cfg.batch - 1) / cfg.batch);
   detail::TrainSteps steps(steps_total, cfg.max_steps, cfg.max_seconds, cfg.log_every, log);
