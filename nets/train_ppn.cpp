@@ -119,12 +119,14 @@ PpnTrainReport trainPpn(Network& net, const std::vector<PushRecord>& records, co
     std::vector<int64_t> used;
     for (size_t s = 0; s < state_rec.size(); ++s)
       if (state_used[s] && inSet(train_scenes, state_rec[s]->scene)) used.push_back(static_cast<int64_t>(s));
-    const torch::Tensor x = channels(masks.index_select(0, torch::tensor(used))).to(torch::kFloat64);
+    // Both channels are binary: the mean is the share p of set pixels, the deviation sqrt(p (1 - p)).
+    const torch::Tensor ids = masks.index_select(0, torch::tensor(used));
+    const double px = static_cast<double>(ids.numel());
     Normalisation norm;
-    for (int c = 0; c < 2; ++c) {
-      const torch::Tensor xc = x.select(1, c);
-      norm.mean.push_back(static_cast<float>(xc.mean().item<double>()));
-      norm.stdev.push_back(static_cast<float>(std::max(1e-4, xc.std(false).item<double>())));
+    for (const torch::Tensor& set : {ids > 0, ids == 1}) {
+      const double p = set.sum().item<double>() / px;
+      norm.mean.push_back(static_cast<float>(p));
+      norm.stdev.push_back(static_cast<float>(std::max(1e-4, std::sqrt(p * (1 - p)))));
     }
     net.setNormalisation(norm);
   }
