@@ -3,8 +3,10 @@
 #include <spdlog/spdlog.h>
 
 #include <cmath>
+#include <chrono>
 #include <cstdio>
 #include <filesystem>
+#include <fstream>
 #include <random>
 #include <type_traits>
 
@@ -140,6 +142,10 @@ int trainPpn(int argc, char** argv) {
       ("minutes", "time cap of the whole run, shared by the stages as their epochs (0: none)",
        cxxopts::value<double>()->default_value("0"))
       ("curve", "CSV of the loss curve (stage, epoch, train and held-out figures)", cxxopts::value<std::string>()->default_value(""))
+      ("resume", "go on from --out where an earlier run stopped (its .train.json and .adam beside it)",
+       cxxopts::value<bool>()->default_value("false"))
+      ("stop-after", "end cleanly before an epoch that would end after this many minutes, leaving the "
+                     "schedule to a --resume (0: no limit)", cxxopts::value<double>()->default_value("0"))
       ("device", "cpu | cuda", cxxopts::value<std::string>()->default_value("cpu"))
       ("holdout", "scenes with index % N == 0 are held out (0: none)", cxxopts::value<int>()->default_value("10"));
   addCommonOptions(opts);
@@ -161,17 +167,50 @@ int trainPpn(int argc, char** argv) {
     if (s != 1 && s != 2) throw std::invalid_argument("--stages: expected 1 and/or 2, got " + std::to_string(s));
     stages.push_back(s);
   }
-  nets::Network net = args.count("init") ? nets::Network::load(args["init"].as<std::string>())
-                                         : nets::Network(nets::ppnSpec(args["width"].as<double>()), cfg.seed);
-  if (net.spec().kind != "ppn") throw std::invalid_argument("--init: " + args["init"].as<std::string>() + " is not a PPN");
-  net.setCommand(commandLine("train", argc, argv));
   const std::string out = args["out"].as<std::string>(), curve = args["curve"].as<std::string>();
+  const std::string state_path = out + ".train.json";
+  // --resume: the checkpoint, Adam's state and the progress that the last run wrote after its
+  // last finished epoch.
+  size_t first_stage = 0;
+  int first_epoch = 0;
   std::string csv = "stage,epoch,train_loss,val_loss,val_mae,val_top1,lr,seconds\n";
-  std::printf("train ppn: %zu push records from %zu shards\n", records.size(), files.size());
+  const bool resume = args["resume"].as<bool>();
+  if (resume) {
+    if (args.count("init")) throw std::invalid_argument("--resume continues " + out + ": leave out --init");
+    if (!std::filesystem::exists(state_path)) throw std::invalid_argument("--resume: " + state_path + " does not exist");
+    json st;
+    try {
+      std::ifstream in(state_path);
+      st = json::parse(in);
+      if (st.at("stages").get<std::vector<int>>() != stages)
+        throw std::invalid_argument("it was started with --stages " + st.at("stages").dump());
+      first_stage = st.at("stage_index").get<size_t>();
+      first_epoch = st.at("epochs_done").get<int>();
+      csv = st.value("curve", csv);
+    } catch (const std::exception& e) {
+      throw std::invalid_argument("--resume: " + state_path + ": " + e.what());
+    }
+  }
+  nets::Network net = resume ? nets::Network::load(out)
+                      : args.count("init") ? nets::Network::load(args["init"].as<std::string>())
+                                           : nets::Network(nets::ppnSpec(args["width"].as<double>()), cfg.seed);
+  if (net.spec().kind != "ppn") throw std::invalid_argument("--init: " + args["init"].as<std::string>() + " is not a PPN");
+  if (!resume) net.setCommand(commandLine("train", argc, argv));
+  auto saveState = [&](size_t stage_index, int epochs_done) {
+    const json st = {{"stages", stages}, {"stage_index", stage_index}, {"epochs_done", epochs_done},
+                     {"finished", stage_index >= stages.size()}, {"curve", csv}};
+    writeText(state_path, st.dump(2) + "\n");
+  };
+  std::printf("train ppn: %zu push records from %zu shards%s\n", records.size(), files.size(),
+              resume ? (", resuming stage " + std::to_string(first_stage < stages.size() ? stages[first_stage] : 0) +
+                        " after " + std::to_string(first_epoch) + " epochs").c_str()
+                     : "");
   double epochs_all = 0;
   for (int s : stages) epochs_all += epochs[s - 1];
+  const auto t0 = std::chrono::steady_clock::now();
+  const double stop_after = 60.0 * args["stop-after"].as<double>();
   double seconds = 0;
-  for (size_t k = 0; k < stages.size(); ++k) {
+  for (size_t k = first_stage; k < stages.size(); ++k) {
     const int s = stages[k];
     nets::PpnTrainConfig tc;
     tc.device = args["device"].as<std::string>();
@@ -187,7 +226,13 @@ int trainPpn(int argc, char** argv) {
     tc.max_seconds = 60.0 * args["minutes"].as<double>() * tc.epochs / epochs_all;
     tc.log_every = 500;
     // A later stage, or a resumed run, keeps the normalisation it started with.
-    tc.keep_normalisation = k > 0 || args.count("init") > 0;
+    tc.keep_normalisation = k > 0 || args.count("init") > 0 || resume;
+    tc.first_epoch = k == first_stage ? first_epoch : 0;
+    tc.checkpoint = out;
+    if (stop_after > 0) {
+      tc.stop_seconds = stop_after - std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+      if (tc.stop_seconds <= 0) break;
+    }
     const nets::PpnTrainReport r = nets::trainPpn(
         net, records, tc,
         [&](const nets::PpnEpoch& e) {
@@ -196,6 +241,7 @@ int trainPpn(int argc, char** argv) {
                         e.val_mae, e.val_top1, e.lr, seconds + e.seconds);
           csv += line;
           if (!curve.empty()) writeText(curve, csv);
+          if (e.complete) saveState(e.epoch < tc.epochs ? k : k + 1, e.epoch < tc.epochs ? e.epoch : 0);
         },
         [s](const std::string& l) {
           std::printf("  stage %d %s\n", s, l.c_str());
@@ -205,11 +251,15 @@ int trainPpn(int argc, char** argv) {
     net.save(out);
     const nets::PpnEpoch last = r.epochs.empty() ? nets::PpnEpoch{} : r.epochs.back();
     std::printf("train ppn: stage %d (batch %d, lr %g): %lld training labels of %lld states in %d scenes, %lld "
-                "held-out labels of %lld states in %d scenes; %d steps, loss %.4f -> %.4f, %.1f s; held out: "
-                "loss %.4f, |value - Q| %.4f, best push agrees in %.1f%%; %s\n",
+                "held-out labels of %lld states in %d scenes; %d steps, %d of %d epochs done, loss %.4f -> %.4f, "
+                "%.1f s; held out: loss %.4f, |value - Q| %.4f, best push agrees in %.1f%%; %s\n",
                 s, tc.batch, tc.lr, r.train_labels, r.train_states, r.train_scenes, r.test_labels, r.test_states,
-                r.test_scenes, r.steps, r.first_loss, r.last_loss, r.seconds, last.val_loss, last.val_mae,
-                100.0 * last.val_top1, out.c_str());
+                r.test_scenes, r.steps, r.epochs_done, tc.epochs, r.first_loss, r.last_loss, r.seconds, last.val_loss,
+                last.val_mae, 100.0 * last.val_top1, out.c_str());
+    if (r.epochs_done < tc.epochs) {
+      std::printf("train ppn: stopped in stage %d; `--resume` with the same flags goes on\n", s);
+      break;
+    }
   }
   return 0;
 }

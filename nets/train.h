@@ -81,6 +81,15 @@ struct PpnTrainConfig {
   int log_every = 0;            ///< a progress line every this many steps (0: per epoch only)
   double max_seconds = 0;       ///< stop after this long (0: no limit)
   bool keep_normalisation = false;  ///< a warm start keeps the checkpoint's normalisation
+  /// Resuming: the epochs of this stage already done. The schedule (the cosine and each
+  /// epoch's shuffle) goes on from there as if the run had not stopped.
+  int first_epoch = 0;
+  /// Written after every epoch when set: the network, and Adam's state in checkpoint + ".adam"
+  /// (read back when first_epoch > 0).
+  std::string checkpoint;
+  /// End cleanly before an epoch that would end past this many seconds (0: no limit); unlike
+  /// max_seconds, the schedule is not shortened, so a later run can resume it.
+  double stop_seconds = 0;
 };
 
 /// Per epoch: the mean training loss and the held-out figures. val_mae: mean |value - Q| over
@@ -90,6 +99,7 @@ struct PpnTrainConfig {
 struct PpnEpoch {
   int epoch = 0;
   double train_loss = 0, val_loss = 0, val_mae = 0, val_top1 = 0, lr = 0, seconds = 0;
+  bool complete = true;  ///< false: a step or time cap cut it short
 };
 
 struct PpnTrainReport {
@@ -98,6 +108,7 @@ struct PpnTrainReport {
   int steps = 0;
   long long train_labels = 0, test_labels = 0, train_states = 0, test_states = 0;
   int train_scenes = 0, test_scenes = 0;
+  int epochs_done = 0;          ///< of the stage, counting a resumed run's earlier epochs
   double seconds = 0;
 };
 

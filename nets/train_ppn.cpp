@@ -5,6 +5,7 @@
 #include <chrono>
 #include <cmath>
 #include <cstring>
+#include <filesystem>
 #include <map>
 #include <numeric>
 #include <random>
@@ -192,19 +193,35 @@ PpnTrainReport trainPpn(Network& net, const std::vector<PushRecord>& records, co
   };
 
   torch::optim::Adam opt(model->parameters(), torch::optim::AdamOptions(cfg.lr));
-  std::mt19937_64 rng(cfg.seed);
+  if (cfg.first_epoch < 0 || cfg.first_epoch > cfg.epochs) throw std::invalid_argument("train ppn: first_epoch out of range");
+  const std::string adam = cfg.checkpoint + ".adam";
+  if (cfg.first_epoch > 0 && !cfg.checkpoint.empty()) {
+    if (!std::filesystem::exists(adam)) throw std::runtime_error(adam + ": no optimiser state to resume from");
+    torch::load(opt, adam);
+  }
   torch::manual_seed(cfg.seed);
-  const double steps_total = static_cast<double>(cfg.epochs) * ((train.size() + cfg.batch - 1) / cfg.batch);
-  detail::TrainSteps steps(steps_total, cfg.max_steps, cfg.max_seconds, cfg.log_every, log);
+  const int64_t per_epoch = (static_cast<int64_t>(train.size()) + cfg.batch - 1) / cfg.batch;
+  detail::TrainSteps steps(static_cast<double>(cfg.epochs) * per_epoch, cfg.max_steps, cfg.max_seconds, cfg.log_every, log);
+  steps.skip(static_cast<int>(cfg.first_epoch * per_epoch));
+  rep.epochs_done = cfg.first_epoch;
+  std::vector<size_t> order(train.size());
   bool stop = false;
-  for (int epoch = 0; epoch < cfg.epochs && !stop; ++epoch) {
+  for (int epoch = cfg.first_epoch; epoch < cfg.epochs && !stop; ++epoch) {
+    const double run = detail::secondsSince(t0), per = epoch > cfg.first_epoch ? run / (epoch - cfg.first_epoch) : 0.0;
+    if (cfg.stop_seconds > 0 && per > 0 && run + per > cfg.stop_seconds) break;
     model->train();
-    std::shuffle(train.begin(), train.end(), rng);
+    // Each epoch's order from its own seed: a resumed run sees the same batches.
+    std::iota(order.begin(), order.end(), size_t{0});
+    std::mt19937_64 rng(cfg.seed * 1000003ULL + static_cast<uint64_t>(epoch));
+    std::shuffle(order.begin(), order.end(), rng);
+    std::vector<Label> shuffled;
+    shuffled.reserve(train.size());
+    for (size_t i : order) shuffled.push_back(train[i]);
     steps.newEpoch();
     double lr = cfg.lr;
-    for (size_t b = 0; b < train.size() && !stop; b += cfg.batch) {
+    for (size_t b = 0; b < shuffled.size() && !stop; b += cfg.batch) {
       lr = steps.setCosineRate(opt, cfg.lr, cfg.lr_final);
-      stop = steps.step(opt, lossOf(forward(train, b, std::min(train.size(), b + cfg.batch))));
+      stop = steps.step(opt, lossOf(forward(shuffled, b, std::min(shuffled.size(), b + cfg.batch))));
     }
     PpnEpoch ep;
     ep.epoch = epoch + 1;
@@ -249,13 +266,20 @@ PpnTrainReport trainPpn(Network& net, const std::vector<PushRecord>& records, co
     }
     ep.seconds = detail::secondsSince(t0);
     rep.epochs.push_back(ep);
+    ep.complete = !stop;  // a step or time cap ends the epoch early
+    if (ep.complete) rep.epochs_done = epoch + 1;
+    if (!cfg.checkpoint.empty()) {
+      net.save(cfg.checkpoint);
+      torch::save(opt, adam + ".tmp");
+      std::filesystem::rename(adam + ".tmp", adam);
+    }
     if (on_epoch) on_epoch(ep);
     if (log)
       log("epoch " + std::to_string(ep.epoch) + ": loss " + std::to_string(ep.train_loss) + ", held out: loss " +
           std::to_string(ep.val_loss) + ", |value - Q| " + std::to_string(ep.val_mae) + ", best push agrees " +
           std::to_string(ep.val_top1));
   }
-  rep.steps = steps.steps();
+  rep.steps = steps.steps() - static_cast<int>(cfg.first_epoch * per_epoch);
   rep.first_loss = steps.firstLoss();
   rep.last_loss = steps.lastLoss();
   model->to(torch::kCPU);

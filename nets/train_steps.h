@@ -43,7 +43,7 @@ class TrainSteps {
     opt.step();
     const double l = loss.item<double>();
     epoch_total_ += l, ++epoch_steps_, ++steps_;
-    if (steps_ <= 10) first_ += l;
+    if (first_n_ < 10) first_ += l, ++first_n_;
     recent_.push_back(l);
     if (recent_.size() > 10) recent_.pop_front();
     if (log_ && log_every_ > 0 && steps_ % log_every_ == 0)
@@ -52,9 +52,11 @@ class TrainSteps {
     return (max_steps_ > 0 && steps_ >= max_steps_) || (max_seconds_ > 0 && seconds() > max_seconds_);
   }
   void newEpoch() { epoch_total_ = 0, epoch_steps_ = 0; }
+  /// Counts steps done by an earlier run (a resumed schedule).
+  void skip(int steps) { steps_ += steps; }
   double epochMean() const { return epoch_total_ / std::max(1, epoch_steps_); }
   int steps() const { return steps_; }
-  double firstLoss() const { return steps_ ? first_ / std::min(steps_, 10) : 0.0; }
+  double firstLoss() const { return first_n_ ? first_ / first_n_ : 0.0; }
   double lastLoss() const {
     return recent_.empty() ? 0.0 : std::accumulate(recent_.begin(), recent_.end(), 0.0) / recent_.size();
   }
@@ -67,7 +69,7 @@ class TrainSteps {
   double max_seconds_;
   int log_every_;
   std::function<void(const std::string&)> log_;
-  int steps_ = 0, epoch_steps_ = 0;
+  int steps_ = 0, epoch_steps_ = 0, first_n_ = 0;
   double first_ = 0, epoch_total_ = 0;
   std::deque<double> recent_;
 };

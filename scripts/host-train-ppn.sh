@@ -2,9 +2,9 @@
 # PPN data and training on the CUDA host (after a build in build-cuda, e.g. by
 # scripts/host-gpn-bench.sh with no steps): `collect mcts` at budget 300 on generated scenes with
 # the shipped GPN (resumable: each scene's shard is written whole, a rerun skips it), then
-# `train ppn` with the paper's two stages. Chain runs across the host's 10-minute commands:
-# carry runs/mcts back and forth (or keep the machine warm) and rerun; the training continues
-# from OUT/ppn.pt when it exists.
+# `train ppn` with the paper's two stages, ended cleanly before MINUTES and resumed by the next
+# run (the checkpoint, its .adam and .train.json in OUT). Chain runs across the host's 10-minute
+# commands: carry runs/mcts and OUT back and forth (or keep the machine warm) and rerun.
 #   OUT=dir [SCENES=300] [CAP=300] [MINUTES=3] [FRACTION=1] [WIDTH=0.25] scripts/host-train-ppn.sh
 set -uo pipefail
 cd "$(dirname "$0")/.."
@@ -15,8 +15,7 @@ stamp() { echo "== $1 at $(( $(date +%s) - T0 )) s"; }
 timeout "${CAP:-300}" $B collect mcts --scenes "${SCENES:-300}" --budget 300 --targets 2 --seed 7 \
   --gpn data/models/gpn.pt --device cuda --precision fp16 --out "$DATA" 2>/dev/null | tail -1
 stamp collect
-INIT=(); STAGES=1,2
-if [ -f "$OUT/ppn.pt" ]; then INIT=(--init "$OUT/ppn.pt"); STAGES=${STAGES_RESUME:-2}; fi
-$B train ppn --data "$DATA" --out "$OUT/ppn.pt" "${INIT[@]}" --stages "$STAGES" --width "${WIDTH:-0.25}" \
-  --fraction "${FRACTION:-1}" --device cuda --minutes "${MINUTES:-3}" --curve "$OUT/ppn_curve.csv" | grep -v "^  stage . step"
+RESUME=(); [ -f "$OUT/ppn.pt.train.json" ] && RESUME=(--resume)
+$B train ppn --data "$DATA" --out "$OUT/ppn.pt" "${RESUME[@]}" --width "${WIDTH:-0.25}" --fraction "${FRACTION:-1}" \
+  --device cuda --stop-after "${MINUTES:-3}" --curve "$OUT/ppn_curve.csv" | grep -v "^  stage . step"
 stamp train

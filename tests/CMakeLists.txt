@@ -137,6 +137,15 @@ add_test(NAME cli.train_ppn COMMAND ${MT} train ppn --data ${RUNS}/collect --out
          --epochs 1 --stages 1 --holdout 3 --curve ${RUNS}/ppn_curve.csv)
 set_tests_properties(cli.train_ppn PROPERTIES DEPENDS cli.collect_mcts_resume
                      PASS_REGULAR_EXPRESSION "train ppn: stage 1 \\(batch 8, lr 0.0001\\): [0-9]+ training labels of [0-9]+ states in 2 scenes, [0-9]+ held-out labels")
+# Stopped after its first epoch, then resumed to the end of the schedule.
+add_test(NAME cli.train_ppn_stop COMMAND ${MT} train ppn --data ${RUNS}/collect --out ${RUNS}/ppn_resumed.pt --width 0.125
+         --epochs 2,1 --holdout 3 --stop-after 0.00001)
+set_tests_properties(cli.train_ppn_stop PROPERTIES DEPENDS cli.collect_mcts_resume
+                     PASS_REGULAR_EXPRESSION "1 of 2 epochs done.*stopped in stage 1; `--resume` with the same flags goes on")
+add_test(NAME cli.train_ppn_resume COMMAND ${MT} train ppn --data ${RUNS}/collect --out ${RUNS}/ppn_resumed.pt
+         --epochs 2,1 --holdout 3 --resume)
+set_tests_properties(cli.train_ppn_resume PROPERTIES DEPENDS cli.train_ppn_stop
+                     PASS_REGULAR_EXPRESSION "resuming stage 1 after 1 epochs.*stage 1 .*2 of 2 epochs done.*stage 2 .*1 of 1 epochs done")
 add_test(NAME cli.train_ppn_no_shards COMMAND ${MT} train ppn --data ${CMAKE_SOURCE_DIR}/configs --out ${RUNS}/x.pt)
 set_tests_properties(cli.train_ppn_no_shards PROPERTIES PASS_REGULAR_EXPRESSION "no scene_\\*.shard files in .*configs")
 add_test(NAME cli.train_ppn_bad_list COMMAND ${MT} train ppn --data ${RUNS}/collect --out ${RUNS}/x.pt --epochs 5,2,1)

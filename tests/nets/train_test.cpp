@@ -5,6 +5,7 @@
 #include <filesystem>
 #include <fstream>
 
+#include "nets/network_impl.h"
 #include "nets/torch_evaluator.h"
 #include "sim/renderer.h"
 #include "sim/world.h"
@@ -175,6 +176,41 @@ TEST(TrainPpn, FractionAndHoldOutSplitByScene) {
   Network gpn(gpnSpec(0.125), 7);
   cfg.fraction = 1;
   EXPECT_THROW(trainPpn(gpn, pushes, cfg), std::invalid_argument);
+}
+
+TEST(TrainPpn, AResumedRunEndsWithTheWeightsOfAnUnbrokenOne) {
+  const auto pushes = tinyPushes();
+  const auto dir = std::filesystem::temp_directory_path();
+  PpnTrainConfig cfg;
+  cfg.epochs = 4;
+  cfg.batch = 3;
+  cfg.lr = 1e-3;
+  cfg.lr_final = 1e-5;
+  cfg.pad = 16;
+  cfg.holdout_every = 0;
+  Network whole(ppnSpec(0.125), 9);
+  cfg.checkpoint = (dir / "moretree_ppn_whole.pt").string();
+  trainPpn(whole, pushes, cfg);
+  // The same schedule stopped after its first epoch, then resumed from the files it left.
+  Network part(ppnSpec(0.125), 9);
+  cfg.checkpoint = (dir / "moretree_ppn_part.pt").string();
+  cfg.stop_seconds = 1e-6;
+  const PpnTrainReport first = trainPpn(part, pushes, cfg);
+  EXPECT_EQ(first.epochs_done, 1);
+  Network resumed = Network::load(cfg.checkpoint);
+  cfg.stop_seconds = 0;
+  cfg.first_epoch = 1;
+  cfg.keep_normalisation = true;
+  const PpnTrainReport rest = trainPpn(resumed, pushes, cfg);
+  EXPECT_EQ(rest.epochs_done, 4);
+  EXPECT_EQ(rest.epochs.size(), 3u);
+  const auto a = whole.impl().net->named_parameters(), b = resumed.impl().net->named_parameters();
+  ASSERT_EQ(a.size(), b.size());
+  for (const auto& p : a) EXPECT_TRUE(torch::allclose(p.value(), b[p.key()], 1e-6, 1e-7)) << p.key();
+  EXPECT_EQ(whole.normalisation().mean, resumed.normalisation().mean);
+  // Without its optimiser state a resume is refused.
+  std::filesystem::remove(cfg.checkpoint + ".adam");
+  EXPECT_THROW(trainPpn(resumed, pushes, cfg), std::runtime_error);
 }
 
 TEST(GraspData, ShardRoundTripAndBadFiles) {
