@@ -201,9 +201,13 @@ int trainPpn(int argc, char** argv) {
                      {"finished", stage_index >= stages.size()}, {"curve", csv}};
     writeText(state_path, st.dump(2) + "\n");
   };
+  if (first_stage >= stages.size()) {
+    std::printf("train ppn: %s has finished its schedule; nothing to resume\n", out.c_str());
+    return 0;
+  }
   std::printf("train ppn: %zu push records from %zu shards%s\n", records.size(), files.size(),
-              resume ? (", resuming stage " + std::to_string(first_stage < stages.size() ? stages[first_stage] : 0) +
-                        " after " + std::to_string(first_epoch) + " epochs").c_str()
+              resume ? (", resuming stage " + std::to_string(stages[first_stage]) + " after " +
+                        std::to_string(first_epoch) + " epochs").c_str()
                      : "");
   double epochs_all = 0;
   for (int s : stages) epochs_all += epochs[s - 1];

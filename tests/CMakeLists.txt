@@ -146,6 +146,10 @@ add_test(NAME cli.train_ppn_resume COMMAND ${MT} train ppn --data ${RUNS}/collec
          --epochs 2,1 --holdout 3 --resume)
 set_tests_properties(cli.train_ppn_resume PROPERTIES DEPENDS cli.train_ppn_stop
                      PASS_REGULAR_EXPRESSION "resuming stage 1 after 1 epochs.*stage 1 .*2 of 2 epochs done.*stage 2 .*1 of 1 epochs done")
+add_test(NAME cli.train_ppn_resume_done COMMAND ${MT} train ppn --data ${RUNS}/collect --out ${RUNS}/ppn_resumed.pt
+         --epochs 2,1 --holdout 3 --resume)
+set_tests_properties(cli.train_ppn_resume_done PROPERTIES DEPENDS cli.train_ppn_resume
+                     PASS_REGULAR_EXPRESSION "ppn_resumed.pt has finished its schedule; nothing to resume")
 add_test(NAME cli.train_ppn_no_shards COMMAND ${MT} train ppn --data ${CMAKE_SOURCE_DIR}/configs --out ${RUNS}/x.pt)
 set_tests_properties(cli.train_ppn_no_shards PROPERTIES PASS_REGULAR_EXPRESSION "no scene_\\*.shard files in .*configs")
 add_test(NAME cli.train_ppn_bad_list COMMAND ${MT} train ppn --data ${RUNS}/collect --out ${RUNS}/x.pt --epochs 5,2,1)
