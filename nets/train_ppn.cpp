@@ -143,7 +143,9 @@ PpnTrainReport trainPpn(Network& net, const std::vector<PushRecord>& records, co
   const torch::Tensor mean = torch::tensor(net.normalisation().mean).view({1, 2, 1, 1}).to(device);
   const torch::Tensor stdev = torch::tensor(net.normalisation().stdev).view({1, 2, 1, 1}).to(device);
   const torch::TensorOptions fo = torch::TensorOptions().device(device).dtype(torch::kFloat32);
-  const bool spread_on_device = !device.is_cuda() || kernels::kernelsOnCuda();
+  // The kernel (or on the CPU its reference); the composed ops where CUDA lacks the kernels.
+  const auto spread = !device.is_cuda() || kernels::kernelsOnCuda() ? &kernels::spreadLabels
+                                                                    : &kernels::composed::spreadLabels;
 
   // One batch: the pushes' states rotated as the evaluator rotates them (normalised, padded with
   // zeros, nearest), the network's raw output, and the spread labels and weights.
@@ -174,15 +176,8 @@ PpnTrainReport trainPpn(Network& net, const std::vector<PushRecord>& records, co
     Batch out;
     out.out = model->forward(r.narrow(1, 0, 2).contiguous()).squeeze(1);  // [m, big, big]
     const torch::Tensor obj = (r.select(1, 2) > 0.5).to(torch::kUInt8).contiguous();
-    torch::Tensor args[4] = {torch::tensor(starts).view({m, 2}), torch::tensor(values), torch::tensor(visits),
-                             torch::tensor(kinds)};
-    torch::Tensor lab;
-    if (spread_on_device) {
-      lab = kernels::spreadLabels(obj, args[0].to(device), args[1].to(device), args[2].to(device), args[3].to(device));
-    } else {
-      lab = kernels::composed::spreadLabels(obj, args[0].to(device), args[1].to(device), args[2].to(device),
-                                            args[3].to(device));
-    }
+    const torch::Tensor lab = spread(obj, torch::tensor(starts).view({m, 2}).to(device), torch::tensor(values).to(device),
+                                     torch::tensor(visits).to(device), torch::tensor(kinds).to(device));
     out.label = lab[0];
     out.weight = lab[1];
     return out;
