@@ -33,7 +33,8 @@ target_link_libraries(more_experiments
          nlohmann_json::nlohmann_json cxxopts::cxxopts spdlog::spdlog
   PRIVATE more_opencv PNG::PNG SQLite::SQLite3 ${TORCH_LIBRARIES})
 target_compile_definitions(more_experiments PRIVATE MORE_VERSION="${PROJECT_VERSION}"
-                           MORE_GIT_COMMIT="${MORE_GIT_COMMIT}")
+                           MORE_GIT_COMMIT="${MORE_GIT_COMMIT}"
+                           MORE_MODELS_DIR="${PROJECT_SOURCE_DIR}/data/models")
 if(MPI_C_FOUND)
   target_link_libraries(more_experiments PRIVATE MPI::MPI_C)
   target_compile_definitions(more_experiments PRIVATE MORE_HAVE_MPI)

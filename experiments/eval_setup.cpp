@@ -2,6 +2,8 @@
 
 #include <algorithm>
 #include <chrono>
+#include <cstdlib>
+#include <filesystem>
 #include <stdexcept>
 
 #include <spdlog/spdlog.h>
@@ -103,11 +105,23 @@ std::string EvalStack::describe() const {
   return gpn_ == ppn_ ? gpn_->name() : "grasps: " + gpn_->name() + "; pushes: " + ppn_->name();
 }
 
-void addEvalOptions(cxxopts::Options& opts) {
+std::string shippedModel(const std::string& file) {
+  const char* env = std::getenv("MORETREE_MODELS");
+  const std::string dir = env && *env ? env : MORE_MODELS_DIR;
+  const std::string path = dir + "/" + file;
+  if (!std::filesystem::is_regular_file(path))
+    throw std::invalid_argument("shipped checkpoint " + path + ": no such file (set MORETREE_MODELS to the folder "
+                                "holding it, or give --gpn oracle / --gpn FILE)");
+  return path;
+}
+
+void addEvalOptions(cxxopts::Options& opts, const std::string& gpn_default) {
   opts.add_options("evaluation")
-      ("gpn", "grasp evaluator: 'oracle' (geometric stand-in) or a GPN checkpoint",
-       cxxopts::value<std::string>()->default_value("oracle"))
-      ("ppn", "push evaluator: 'constant' (stand-in prior) or a PPN checkpoint",
+      ("gpn", "grasp evaluator: 'oracle' (geometric stand-in), 'shipped' (the project's trained GPN, "
+       "data/models/gpn.pt) or a GPN checkpoint",
+       cxxopts::value<std::string>()->default_value(gpn_default))
+      ("ppn", "push evaluator: 'constant' (stand-in prior), 'shipped' (data/models/ppn.pt) or a PPN "
+       "checkpoint",
        cxxopts::value<std::string>()->default_value("constant"))
       ("device", "cpu | cuda | cuda:N (networks)", cxxopts::value<std::string>()->default_value("cpu"))
       ("devices", "several devices for the networks, one replica and server thread each (times "
@@ -125,6 +139,8 @@ EvalOptions evalOptions(const cxxopts::ParseResult& a) {
   EvalOptions o;
   o.gpn = a["gpn"].as<std::string>();
   o.ppn = a["ppn"].as<std::string>();
+  if (o.gpn == "shipped") o.gpn = shippedModel("gpn.pt");
+  if (o.ppn == "shipped") o.ppn = shippedModel("ppn.pt");
   o.device = a["device"].as<std::string>();
   o.precision = a["precision"].as<std::string>();
   o.server = a["server"].as<std::string>();

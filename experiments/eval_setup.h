@@ -65,7 +65,15 @@ class EvalStack {
 };
 
 /// Adds --gpn, --ppn, --device, --devices, --precision, --server and --server-threads.
-void addEvalOptions(cxxopts::Options& opts);
+/// The evaluation flags (--gpn, --ppn, --device, ...). `gpn_default` is --gpn's default: "oracle",
+/// or "shipped" (solve and demo: the project's trained GPN, shippedModel("gpn.pt")).
+void addEvalOptions(cxxopts::Options& opts, const std::string& gpn_default = "oracle");
+/// The flags' values; --gpn/--ppn "shipped" become the shipped checkpoint's path.
 EvalOptions evalOptions(const cxxopts::ParseResult& args);
+
+/// The path of a checkpoint shipped with the project (data/models/`file`): under
+/// $MORETREE_MODELS when set, else the source tree's data/models. A missing file is an error
+/// that names the path and the stand-in flags.
+std::string shippedModel(const std::string& file);
 
 }  // namespace experiments

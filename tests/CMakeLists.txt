@@ -65,7 +65,11 @@ set_tests_properties(cli.unknown_key PROPERTIES WILL_FAIL TRUE)
 add_test(NAME cli.unknown_key_message COMMAND ${MT} config show --set sim.no_such_key=1)
 set_tests_properties(cli.unknown_key_message PROPERTIES PASS_REGULAR_EXPRESSION "unknown key 'sim.no_such_key'")
 add_test(NAME cli.demo COMMAND ${MT} demo --out ${RUNS}/demo)
-set_tests_properties(cli.demo PROPERTIES PASS_REGULAR_EXPRESSION "demo generated-seed1: more-50, 1 thread.*: retrieved after")
+# The main job runs the shipped GPN (data/models/gpn.pt) by default.
+set_tests_properties(cli.demo PROPERTIES PASS_REGULAR_EXPRESSION "grasps: gpn resnet18 w0.250 cpu.*demo generated-seed1: more-50, 1 thread.*: retrieved after")
+add_test(NAME cli.demo_no_shipped_gpn COMMAND ${MT} demo --out ${RUNS}/demo_no_gpn)
+set_tests_properties(cli.demo_no_shipped_gpn PROPERTIES ENVIRONMENT "MORETREE_MODELS=${RUNS}/no_models"
+                     PASS_REGULAR_EXPRESSION "shipped checkpoint .*no_models/gpn.pt: no such file \\(set MORETREE_MODELS")
 add_test(NAME cli.sim_render COMMAND ${MT} sim render --case ${PROJECT_SOURCE_DIR}/data/cases/case000.txt --out ${RUNS}/render)
 add_test(NAME cli.sim_render_files COMMAND ${CMAKE_COMMAND} -E cat ${RUNS}/render/scene.json ${RUNS}/render/config.json)
 set_tests_properties(cli.sim_render_files PROPERTIES DEPENDS cli.sim_render PASS_REGULAR_EXPRESSION "\"objects\".*\"time_step\"")
