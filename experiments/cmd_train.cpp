@@ -16,6 +16,7 @@
 #include "experiments/solver.h"
 #include "nets/grasp_data.h"
 #include "nets/torch_evaluator.h"
+#include "nets/torch_info.h"
 #include "nets/train.h"
 #include "sim/case_generator.h"
 #include "sim/grasp_check.h"
@@ -73,6 +74,7 @@ int trainGpn(int argc, char** argv) {
   }
   nets::TrainConfig tc;
   tc.device = args["device"].as<std::string>();
+  if (tc.device == "cpu") nets::setCpuThreads(cfg.nets.cpu_threads);
   tc.epochs = args["epochs"].as<int>();
   tc.batch = args["batch"].as<int>();
   tc.lr = args["lr"].as<double>();
@@ -218,6 +220,7 @@ int trainPpn(int argc, char** argv) {
     const int s = stages[k];
     nets::PpnTrainConfig tc;
     tc.device = args["device"].as<std::string>();
+    if (tc.device == "cpu") nets::setCpuThreads(cfg.nets.cpu_threads);
     tc.epochs = epochs[s - 1];
     tc.batch = batch[s - 1];
     tc.lr = lr[s - 1];

@@ -24,6 +24,7 @@
 #include "nets/network_impl.h"
 #include "nets/rotation.h"
 #include "nets/rotation_impl.h"
+#include "nets/torch_info.h"
 #include "sim/state.h"
 
 namespace nets {
@@ -237,6 +238,7 @@ TorchEvaluator::TorchEvaluator(std::shared_ptr<Network> gpn, std::shared_ptr<Net
   if (cfg.device != "cpu" && !torch::cuda::is_available())
     throw std::runtime_error("device " + cfg.device + ": no CUDA device is visible to LibTorch");
   impl_->device = torch::Device(cfg.device);
+  if (impl_->device.is_cpu()) setCpuThreads(cfg.cpu_threads);
   if (cfg.precision == "fp16") impl_->dtype = torch::kHalf;
   else if (cfg.precision == "bf16") impl_->dtype = torch::kBFloat16;
   else if (cfg.precision != "fp32")

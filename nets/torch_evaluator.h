@@ -29,6 +29,9 @@ struct TorchEvalConfig {
   double eta = 1.2;                ///< push values are clipped to [0, eta]
   bool clip_pushes = true;         ///< false: raw push values (inspection and tests only)
   int max_images = 512;            ///< images per forward pass (larger batches are split)
+  /// On the CPU: the threads LibTorch runs the passes on (nets::setCpuThreads, process-wide; 0
+  /// every core). Set when an evaluator is made on the CPU.
+  int cpu_threads = 0;
   int bucket_shapes = 1;           ///< pad passes to a few sizes: 0 never, 1 on CUDA, 2 always
   int channels_last = 1;           ///< NHWC weights and inputs: 0 never, 1 on CUDA, 2 always
   /// CUDA: the server thread sleeps while it waits for the device (a blocking-sync event)

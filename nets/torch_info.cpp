@@ -2,7 +2,9 @@
 
 #include <torch/torch.h>
 
+#include <algorithm>
 #include <stdexcept>
+#include <thread>
 
 namespace nets {
 
@@ -27,6 +29,13 @@ std::string resolveDevice(const std::string& spec) {
   if (index >= n)
     throw std::invalid_argument("device '" + spec + "': " + std::to_string(n) + " CUDA device(s) visible");
   return "cuda:" + std::to_string(index);
+}
+
+int setCpuThreads(int n) {
+  if (n < 0) throw std::invalid_argument("cpu threads: expected 0 (every core) or more, got " + std::to_string(n));
+  const int threads = n > 0 ? n : std::max(1, static_cast<int>(std::thread::hardware_concurrency()));
+  if (at::get_num_threads() != threads) at::set_num_threads(threads);
+  return threads;
 }
 
 std::string errorMessage(const std::exception& e) {

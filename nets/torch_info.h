@@ -20,6 +20,11 @@ bool isDeviceName(const std::string& spec);
 /// usable device N; returns the canonical form ("cpu" or "cuda:N").
 std::string resolveDevice(const std::string& spec);
 
+/// Sets the threads LibTorch runs CPU operations on (process-wide): n, or every core for 0.
+/// LibTorch 1.13 on Debian otherwise picks 1 on some machines (the 2-core development machine:
+/// a network pass then used one core of two). Returns the number set.
+int setCpuThreads(int n);
+
 /// An exception's message; for LibTorch's errors without the C++ backtrace it carries.
 std::string errorMessage(const std::exception& e);
 

@@ -2,7 +2,12 @@
 
 #include <gtest/gtest.h>
 
+#include <torch/torch.h>
+
+#include <thread>
+
 #include "nets/batching_server.h"
+#include "nets/torch_info.h"
 #include "sim/renderer.h"
 #include "sim/world.h"
 #include "tests/sim/test_scenes.h"
@@ -414,6 +419,21 @@ TEST(TorchEvaluator, RejectsBadSettings) {
   cfg.device = "tpu";
   EXPECT_THROW(TorchEvaluator(g, nullptr, cfg), std::invalid_argument);
   EXPECT_THROW(TorchEvaluator(nullptr, g, TorchEvalConfig{}), std::invalid_argument);  // a GPN as PPN
+}
+
+// A CPU evaluator sets LibTorch's threads from nets.cpu_threads (0: every core); LibTorch's own
+// default was 1 on the 2-core development machine.
+TEST(TorchEvaluator, OnTheCpuSetsLibTorchsThreads) {
+  const int before = at::get_num_threads();
+  TorchEvalConfig cfg;
+  cfg.cpu_threads = 3;
+  tiny(cfg);
+  EXPECT_EQ(at::get_num_threads(), 3);
+  cfg.cpu_threads = 0;
+  tiny(cfg);
+  EXPECT_EQ(at::get_num_threads(), static_cast<int>(std::max(1u, std::thread::hardware_concurrency())));
+  EXPECT_THROW(setCpuThreads(-1), std::invalid_argument);
+  setCpuThreads(before);
 }
 
 }  // namespace
