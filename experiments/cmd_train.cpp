@@ -213,6 +213,7 @@ int trainPpn(int argc, char** argv) {
                      : "");
   double epochs_all = 0;
   for (int s : stages) epochs_all += epochs[s - 1];
+  if (args["device"].as<std::string>() == "cpu") nets::setCpuThreads(cfg.nets.cpu_threads);
   const auto t0 = std::chrono::steady_clock::now();
   const double stop_after = 60.0 * args["stop-after"].as<double>();
   double seconds = 0;
@@ -220,7 +221,6 @@ int trainPpn(int argc, char** argv) {
     const int s = stages[k];
     nets::PpnTrainConfig tc;
     tc.device = args["device"].as<std::string>();
-    if (tc.device == "cpu") nets::setCpuThreads(cfg.nets.cpu_threads);
     tc.epochs = epochs[s - 1];
     tc.batch = batch[s - 1];
     tc.lr = lr[s - 1];
@@ -282,6 +282,8 @@ int evalGpn(int argc, char** argv) {
       ("cases", "folder of cases whose initial states must not look graspable", cxxopts::value<std::string>()->default_value(""))
       ("device", "cpu | cuda", cxxopts::value<std::string>()->default_value("cpu"))
       ("gating", "the published finger-window gating of the map (default: nets.gating)", cxxopts::value<bool>())
+      ("gate-cap", "also run every collision-free grasp of each feasible state with physics and count the "
+       "states where the gate admits a successful one: the most the best grasp can hold under this gate (slow)")
       ("out", "JSON report", cxxopts::value<std::string>()->default_value("runs/eval_gpn.json"));
   addCommonOptions(opts);
   cxxopts::ParseResult args;
@@ -297,7 +299,8 @@ int evalGpn(int argc, char** argv) {
   sim::Renderer renderer(cfg.sim.workspace);
   sim::GraspSearch exhaustive = cfg.cases.grasp_search;
   exhaustive.max_candidates = 100000;
-  int feasible = 0, held = 0, states = 0;
+  const bool gate_cap = args.count("gate-cap") > 0;
+  int feasible = 0, held = 0, states = 0, admitted = 0;
   json per_state = json::array();  // the feasible states: the GPN's best grasp and its outcome
   sim::CaseGeneratorConfig gen = cfg.cases;
   gen.adversarial = false;
@@ -313,15 +316,31 @@ int evalGpn(int argc, char** argv) {
       const sim::State st = world.state();
       const auto obs = std::make_shared<const sim::Observation>(renderer.render(st));
       ++states;
-      if (sim::searchTargetGrasps(world, *obs, exhaustive, true).successes.empty()) continue;
+      // With --gate-cap every successful grasp of the state, else the first one found.
+      const std::vector<sim::Grasp> good = sim::searchTargetGrasps(world, *obs, exhaustive, !gate_cap).successes;
+      if (good.empty()) continue;
       ++feasible;
       world.restore(st);
-      const nets::GraspResult g = ev.evaluateGrasps({{obs, false}}).front();
+      const nets::GraspResult g = ev.evaluateGrasps({{obs, gate_cap}}).front();
       sim::GraspOutcome outcome = sim::GraspOutcome::Empty;
       if (g.angle >= 0) outcome = world.grasp(engine::graspFromResult(g, cfg.sim.workspace)).outcome;
       held += outcome == sim::GraspOutcome::Success;
       per_state.push_back({{"scene", i}, {"pushes", p}, {"max_r", g.value}, {"row", g.row}, {"col", g.col},
                            {"angle", g.angle}, {"outcome", g.angle >= 0 ? sim::graspOutcomeName(outcome) : "none"}});
+      if (gate_cap) {
+        // The map is the network's sigmoid (> 0 everywhere) times the gate, truncated to the
+        // target: a successful grasp is admitted where its pixel and orientation are not zero.
+        const int n = obs->size, k = static_cast<int>(g.map.size()) / (n * n);
+        int in = 0;
+        for (const sim::Grasp& s : good) {
+          const sim::Pixel px = sim::worldToPixel(cfg.sim.workspace, s.x, s.y);
+          const int a = static_cast<int>(std::lround(s.theta / (2 * M_PI / k))) % k;
+          in += g.map[(static_cast<size_t>(a) * n + px.row) * n + px.col] > 0.0f;
+        }
+        admitted += in > 0;
+        per_state.back()["successes"] = good.size();
+        per_state.back()["admitted"] = in;
+      }
       world.restore(st);
     }
   }
@@ -331,6 +350,11 @@ int evalGpn(int argc, char** argv) {
                  {"feasible", per_state}};
   std::printf("eval gpn: %d states, %d with a feasible grasp; the GPN's best grasp held the "
               "target in %d (%.1f%%)\n", states, feasible, held, feasible ? 100.0 * held / feasible : 0.0);
+  if (gate_cap) {
+    report["gate_admits"] = admitted;
+    std::printf("eval gpn: the gate admits a successful grasp in %d of the %d (%.1f%%: the most the best grasp "
+                "can hold under this gate)\n", admitted, feasible, feasible ? 100.0 * admitted / feasible : 0.0);
+  }
   const std::string cases = args["cases"].as<std::string>();
   if (!cases.empty()) {
     int below = 0, total = 0;

@@ -263,6 +263,10 @@ TorchEvaluator::TorchEvaluator(std::shared_ptr<Network> gpn, std::shared_ptr<Net
     throw std::invalid_argument("render_states: needs image_kernels (the states are drawn by kernels::rasterize)");
   if (cfg.render_states && (cfg.raster.size < 1 || !(cfg.raster.resolution > 0)))
     throw std::invalid_argument("render_states: the raster view needs a positive size and resolution");
+  if (!(cfg.window_halve >= 0 && cfg.window_zero >= 0))
+    throw std::invalid_argument("window_halve, window_zero: expected shares of 0 or more");
+  if (cfg.image_kernels && (cfg.window_halve != 0.05 || cfg.window_zero != 0.1))
+    throw std::invalid_argument("image_kernels: the kernels' gate has only the published window shares (1/20, 1/10)");
   if (cfg.image_kernels && cfg.finger_check != "published")
     throw std::invalid_argument("image_kernels: the kernels' gate has only finger_check published, got '" +
                                 cfg.finger_check + "'");
@@ -489,8 +493,9 @@ std::pair<torch::Tensor, torch::Tensor> TorchEvaluator::Impl::gatedMaps(
     const torch::Tensor hit = boxSums(ia, 2 * half + 1, 63, half, 31, 31, 31, frame, frame) -
                               boxSums(ia, 2 * half + 1, free, half, 31 - free0, 31, 31, frame, frame);
     const double area = 13.0 * 40.0;
-    torch::Tensor gate = torch::where(cnt > area / 10, torch::zeros_like(cnt),
-                                      torch::where(cnt > area / 20, 0.5 * torch::ones_like(cnt), torch::ones_like(cnt)));
+    torch::Tensor gate = torch::where(cnt > area * m.cfg.window_zero, torch::zeros_like(cnt),
+                                      torch::where(cnt > area * m.cfg.window_halve, 0.5 * torch::ones_like(cnt),
+                                                   torch::ones_like(cnt)));
     gate = gate * (hit < 0.5).to(torch::kFloat32);
     out = out * gate;
   }

@@ -21,6 +21,11 @@ struct TorchEvalConfig {
   bool gating = true;              ///< the published finger-window gating of the grasp map
   int finger_free_px = 40;         ///< free middle of the 63 px finger check (published: 40)
   int finger_rows = 11;            ///< rows of the finger check across the closing axis (published: 11)
+  /// The 13 x 40 window across the fingers: a grasp's value is halved when more than this share
+  /// of the window is other objects' pixels (published 1/20), and zeroed above window_zero
+  /// (published 1/10). A share of 1 or more never acts.
+  double window_halve = 0.05;
+  double window_zero = 0.1;
   /// published: the finger check must not overlap any object's pixel; heightmap: no pixel
   /// higher than the fingertips (the target's top minus grasp_depth).
   std::string finger_check = "published";

@@ -70,6 +70,21 @@ set_tests_properties(cli.demo PROPERTIES PASS_REGULAR_EXPRESSION "grasps: gpn re
 add_test(NAME cli.demo_no_shipped_gpn COMMAND ${MT} demo --out ${RUNS}/demo_no_gpn)
 set_tests_properties(cli.demo_no_shipped_gpn PROPERTIES ENVIRONMENT "MORETREE_MODELS=${RUNS}/no_models"
                      PASS_REGULAR_EXPRESSION "shipped checkpoint .*no_models/gpn.pt: no such file \\(set MORETREE_MODELS")
+# eval gpn: the shipped GPN's best grasps against the physics, and how many states its gate
+# leaves a successful grasp (--gate-cap).
+# Fresh scene 0 of seed 1000 after one push has a feasible grasp; its 4 successful grasps pass
+# the published gate, and none the heightmap check with 13 rows and 35 free.
+add_test(NAME cli.eval_gpn COMMAND ${MT} eval gpn --model ${PROJECT_SOURCE_DIR}/data/models/gpn.pt --seed 1000
+         --scenes 1 --pushes 1 --gate-cap --out ${RUNS}/eval_gpn.json)
+set_tests_properties(cli.eval_gpn PROPERTIES PASS_REGULAR_EXPRESSION
+                     "eval gpn: 2 states, 1 with a feasible grasp.*the gate admits a successful grasp in 1 of the 1")
+add_test(NAME cli.eval_gpn_strict COMMAND ${MT} eval gpn --model ${PROJECT_SOURCE_DIR}/data/models/gpn.pt --seed 1000
+         --scenes 1 --pushes 1 --gate-cap --set nets.finger_check=heightmap --set nets.finger_rows=13
+         --set nets.finger_free_px=35 --out ${RUNS}/eval_gpn_strict.json)
+set_tests_properties(cli.eval_gpn_strict PROPERTIES PASS_REGULAR_EXPRESSION
+                     "the gate admits a successful grasp in 0 of the 1")
+add_test(NAME cli.eval_gpn_no_model COMMAND ${MT} eval gpn --scenes 1)
+set_tests_properties(cli.eval_gpn_no_model PROPERTIES PASS_REGULAR_EXPRESSION "--model is required")
 add_test(NAME cli.sim_render COMMAND ${MT} sim render --case ${PROJECT_SOURCE_DIR}/data/cases/case000.txt --out ${RUNS}/render)
 add_test(NAME cli.sim_render_files COMMAND ${CMAKE_COMMAND} -E cat ${RUNS}/render/scene.json ${RUNS}/render/config.json)
 set_tests_properties(cli.sim_render_files PROPERTIES DEPENDS cli.sim_render PASS_REGULAR_EXPRESSION "\"objects\".*\"time_step\"")

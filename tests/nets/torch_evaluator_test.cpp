@@ -206,10 +206,17 @@ TEST(TorchEvaluator, TheTargetRegionGivesTheBestGraspOfTheWholeMap) {
 // ungated one is the gate (the network's sigmoid output is never 0).
 class GatingPaths : public ::testing::TestWithParam<bool> {};  // the composed ops, the image kernels
 
-TEST_P(GatingPaths, GatingMatchesADirectCountOfTheWindows) {
+struct GateCounts {
+  int checked = 0, halves = 0, zeros = 0, window_only = 0;  // window_only: acted on by the window alone
+};
+
+// The gate of the given path and window shares against the direct count; returns what it saw.
+GateCounts checkGate(bool kernels, double halve, double zero) {
   TorchEvalConfig on, off;
   on.pad = off.pad = 16;
-  on.image_kernels = off.image_kernels = GetParam();
+  on.image_kernels = off.image_kernels = kernels;
+  on.window_halve = halve;
+  on.window_zero = zero;
   off.gating = false;
   TorchEvaluator gated = tiny(on), plain = tiny(off);
   const int n = 64;
@@ -229,7 +236,7 @@ TEST_P(GatingPaths, GatingMatchesADirectCountOfTheWindows) {
   // Orientation 4 closes along the columns in the image's own frame (no interpolation); the
   // window spans columns -20..19 and the pads -31..31 less -19..20.
   const int a = 4;
-  int checked = 0, halves = 0, zeros = 0;
+  GateCounts k;
   for (int row = 20; row < 44; ++row)
     for (int col = 20; col < 44; ++col) {
       if (o->mask[row * n + col] != 1) continue;  // a scattered obstacle pixel
@@ -245,19 +252,45 @@ TEST_P(GatingPaths, GatingMatchesADirectCountOfTheWindows) {
           const int rr = row + dr, cc = col + dc;
           if (rr >= 0 && rr < n && cc >= 0 && cc < n && o->mask[rr * n + cc] > 0) ++hit;
         }
-      const float want = hit > 0 || other > 52 ? 0.0f : other > 26 ? 0.5f : 1.0f;
+      const double area = 13 * 40;
+      const float want = hit > 0 || other > area * zero ? 0.0f : other > area * halve ? 0.5f : 1.0f;
       const size_t at = (a * n + row) * n + col;
-      ASSERT_GT(u.map[at], 0.0f);
+      EXPECT_GT(u.map[at], 0.0f);
       const float got = r.map[at] / u.map[at];
-      ASSERT_NEAR(got, want, 1e-4) << row << "," << col << " other " << other << " hit " << hit;
-      ++checked;
-      halves += want == 0.5f;
-      zeros += want == 0.0f;
+      EXPECT_NEAR(got, want, 1e-4) << row << "," << col << " other " << other << " hit " << hit;
+      ++k.checked;
+      k.halves += want == 0.5f;
+      k.zeros += want == 0.0f;
+      k.window_only += hit == 0 && want < 1.0f;
     }
-  EXPECT_GT(checked, 24 * 24 - 30);
-  EXPECT_GT(zeros, 0);
-  EXPECT_GT(halves, 0);
-  EXPECT_LT(zeros, checked);
+  return k;
+}
+
+TEST_P(GatingPaths, GatingMatchesADirectCountOfTheWindows) {
+  const GateCounts k = checkGate(GetParam(), 0.05, 0.1);  // the published shares
+  EXPECT_GT(k.checked, 24 * 24 - 30);
+  EXPECT_GT(k.zeros, 0);
+  EXPECT_GT(k.halves, 0);
+  EXPECT_GT(k.window_only, 0);
+  EXPECT_LT(k.zeros, k.checked);
+}
+
+// nets.window_halve / window_zero move the window's thresholds; shares of 1 leave only the
+// finger check. The image kernels have the published shares alone.
+TEST(TorchEvaluator, TheWindowSharesAreSettings) {
+  const GateCounts off = checkGate(false, 1.0, 1.0);
+  EXPECT_EQ(off.window_only, 0);
+  EXPECT_EQ(off.halves, 0);
+  EXPECT_GT(off.zeros, 0);  // the finger check still acts
+  const GateCounts strict = checkGate(false, 0.02, 0.04);
+  EXPECT_GT(strict.window_only, checkGate(false, 0.05, 0.1).window_only);
+  TorchEvalConfig cfg;
+  cfg.image_kernels = true;
+  cfg.window_zero = 1.0;
+  EXPECT_THROW(tiny(cfg), std::invalid_argument);
+  cfg = {};
+  cfg.window_halve = -0.1;
+  EXPECT_THROW(tiny(cfg), std::invalid_argument);
 }
 
 INSTANTIATE_TEST_SUITE_P(TorchEvaluator, GatingPaths, ::testing::Values(false, true),
