@@ -65,7 +65,7 @@ class EvalStack {
 };
 
 /// Adds --gpn, --ppn, --device, --devices, --precision, --server and --server-threads.
-/// The evaluation flags (--gpn, --ppn, --device, ...). `gpn_default` is --gpn's default: "oracle",
+/// `gpn_default` is --gpn's default: "oracle",
 /// or "shipped" (solve and demo: the project's trained GPN, shippedModel("gpn.pt")).
 void addEvalOptions(cxxopts::Options& opts, const std::string& gpn_default = "oracle");
 /// The flags' values; --gpn/--ppn "shipped" become the shipped checkpoint's path.
