@@ -14,7 +14,11 @@ cd "$(dirname "$0")/.."
 B=${BIN:-build-cuda/moretree}
 R=${ROUND:-1}
 MODEL=${MODEL:-data/models/gpn.pt}
-FC=(--set nets.finger_check=heightmap --set nets.finger_rows=13 --set nets.finger_free_px=35)
+# GATE: the gate's settings for the on-policy grasps and the eval (default: the heightmap check,
+# 13 rows, 35 free, the published window). docs/benchmarks.md, session 13: only a gate no
+# stricter than the fingers leaves room for the 97% bar, e.g.
+# GATE="--set nets.finger_check=heightmap --set nets.finger_rows=11 --set nets.finger_free_px=35 --set nets.window_halve=1 --set nets.window_zero=1"
+read -r -a FC <<< "${GATE:---set nets.finger_check=heightmap --set nets.finger_rows=13 --set nets.finger_free_px=35}"
 T0=$(date +%s)
 stamp() { echo "== $1 at $(( $(date +%s) - T0 )) s"; }
 timeout "${CAP:-150}" $B collect grasps --scenes "${SCENES:-800}" --physics 48 --seed 1 --out runs/grasps_random 2>/dev/null | tail -1
