@@ -330,11 +330,11 @@ int evalGpn(int argc, char** argv) {
       if (gate_cap) {
         // The map is the network's sigmoid (> 0 everywhere) times the gate, truncated to the
         // target: a successful grasp is admitted where its pixel and orientation are not zero.
-        const int n = obs->size, k = static_cast<int>(g.map.size()) / (n * n);
+        const int n = obs->size, k = nets::kGraspAngles;  // the map is [k][n][n]
         int in = 0;
         for (const sim::Grasp& s : good) {
           const sim::Pixel px = sim::worldToPixel(cfg.sim.workspace, s.x, s.y);
-          const int a = static_cast<int>(std::lround(s.theta / (2 * M_PI / k))) % k;
+          const int a = static_cast<int>(std::lround(s.theta * k / (2 * M_PI))) % k;
           in += g.map[(static_cast<size_t>(a) * n + px.row) * n + px.col] > 0.0f;
         }
         admitted += in > 0;

@@ -265,7 +265,8 @@ TorchEvaluator::TorchEvaluator(std::shared_ptr<Network> gpn, std::shared_ptr<Net
     throw std::invalid_argument("render_states: the raster view needs a positive size and resolution");
   if (!(cfg.window_halve >= 0 && cfg.window_zero >= 0))
     throw std::invalid_argument("window_halve, window_zero: expected shares of 0 or more");
-  if (cfg.image_kernels && (cfg.window_halve != 0.05 || cfg.window_zero != 0.1))
+  if (cfg.image_kernels && (cfg.window_halve != TorchEvalConfig{}.window_halve ||
+                            cfg.window_zero != TorchEvalConfig{}.window_zero))
     throw std::invalid_argument("image_kernels: the kernels' gate has only the published window shares (1/20, 1/10)");
   if (cfg.image_kernels && cfg.finger_check != "published")
     throw std::invalid_argument("image_kernels: the kernels' gate has only finger_check published, got '" +
