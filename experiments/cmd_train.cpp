@@ -60,7 +60,9 @@ int trainGpn(int argc, char** argv) {
       ("minutes", "stop training after this long (0: the epochs decide)", cxxopts::value<double>()->default_value("0"))
       ("lr", "Adam learning rate", cxxopts::value<double>()->default_value("1e-3"))
       ("device", "cpu | cuda", cxxopts::value<std::string>()->default_value("cpu"))
-      ("holdout", "scenes with index % N == 0 are held out", cxxopts::value<int>()->default_value("10"));
+      ("holdout", "scenes with index % N == 0 are held out", cxxopts::value<int>()->default_value("10"))
+      ("window", "crop each image to this window of its rotated frame around its labels, as the "
+                 "evaluator does (0: the whole frame; default: nets.window)", cxxopts::value<int>());
   addCommonOptions(opts);
   cxxopts::ParseResult args;
   if (!parseOrHelp(opts, argc, argv, args)) return 0;
@@ -81,6 +83,7 @@ int trainGpn(int argc, char** argv) {
   tc.seed = cfg.seed;
   tc.holdout_every = args["holdout"].as<int>();
   tc.collision_weight = args["collision-weight"].as<double>();
+  tc.window = args.count("window") ? args["window"].as<int>() : cfg.nets.window;
   tc.max_seconds = 60.0 * args["minutes"].as<double>();
   tc.log_every = 500;
   tc.threshold = cfg.search.grasp_threshold;
@@ -94,6 +97,8 @@ int trainGpn(int argc, char** argv) {
     std::printf("  %s\n", l.c_str());
     std::fflush(stdout);
   });
+  std::printf("train gpn: %lld training images cropped to a %d px window, %lld whole\n", r.windowed_items,
+              tc.window, r.whole_items);
   net.save(args["out"].as<std::string>());
   std::printf("train gpn: %lld training / %lld held-out attempts, %d steps, loss %.4f -> %.4f, "
               "%.1f s; held out, value > %.2f against the outcome: precision %.3f, recall %.3f (tp %lld "

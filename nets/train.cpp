@@ -1,5 +1,6 @@
 #include "nets/train.h"
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <numeric>
@@ -33,7 +34,25 @@ struct Item {
   int sample = 0, angle = 0;
   std::vector<int> attempts;
   int64_t offset = 0;  ///< of its first attempt in the label tensors
+  bool windowed = false;  ///< cropped to TrainConfig::window at (row0, col0) of its rotated frame
+  int64_t row0 = 0, col0 = 0;
 };
+
+// The corner of a w x w window of a big x big frame on multiples of 32 that holds [lo, hi]
+// with `reach` pixels to spare on each side (less where the frame ends), as centred on the
+// span as the alignment allows; -1 if none does.
+int64_t windowCorner(int64_t lo, int64_t hi, int64_t reach, int64_t w, int64_t big) {
+  constexpr int64_t kAlign = 32;
+  int64_t best = -1;
+  double best_off = 0;
+  for (int64_t p = 0; p + w <= big; p += kAlign) {
+    const int64_t need0 = std::max<int64_t>(0, lo - reach), need1 = std::min(big - 1, hi + reach);
+    if (need0 < p || need1 > p + w - 1) continue;
+    const double off = std::abs(p + 0.5 * (w - 1) - 0.5 * (lo + hi));
+    if (best < 0 || off < best_off) best = p, best_off = off;
+  }
+  return best;
+}
 
 struct Confusion {
   long long tp = 0, fp = 0, fn = 0, tn = 0;
@@ -46,6 +65,8 @@ TrainReport trainGpn(Network& net, const std::vector<GraspSample>& samples, cons
   if (net.spec().kind != "gpn" || net.spec().channels != 4)
     throw std::invalid_argument("train gpn: the network must be a 4-channel GPN");
   if (cfg.batch < 1 || cfg.epochs < 1 || !(cfg.lr > 0)) throw std::invalid_argument("train gpn: bad batch, epochs or lr");
+  if (cfg.window < 0 || cfg.window % 32 != 0)
+    throw std::invalid_argument("train gpn: window " + std::to_string(cfg.window) + ": expected 0 or a multiple of 32");
   const auto t0 = std::chrono::steady_clock::now();
   TrainReport rep;
   std::vector<Item> train, test;
@@ -104,60 +125,94 @@ TrainReport trainGpn(Network& net, const std::vector<GraspSample>& samples, cons
   // rotation grids, and per item the flat pixel of every attempt in its rotated frame, its
   // label and whether it ran with physics (else its descent collided).
   const int64_t n = samples.front().obs.size, big = n + 2 * cfg.pad;
-  std::vector<torch::Tensor> obs_cpu;
-  for (const GraspSample& s : samples) {
-    if (s.obs.size != n) throw std::invalid_argument("train gpn: observations must share one size");
-    obs_cpu.push_back(obsTensor(s.obs));
+  // Filled and normalised in place: one copy of the observations (4 x 224 x 224 floats, 0.8 MB
+  // a state), not the several a stack and two operators would make at once.
+  torch::Tensor obs_all = torch::empty({static_cast<int64_t>(samples.size()), 4, n, n}, torch::kFloat32);
+  for (size_t i = 0; i < samples.size(); ++i) {
+    if (samples[i].obs.size != n) throw std::invalid_argument("train gpn: observations must share one size");
+    obs_all[static_cast<int64_t>(i)].copy_(obsTensor(samples[i].obs));
   }
-  const torch::Tensor obs_all = ((torch::stack(obs_cpu).to(device) - mean) / stdev);
-  obs_cpu.clear();
+  obs_all.sub_(mean.cpu()).div_(stdev.cpu());
+  obs_all = obs_all.to(device);
   const torch::TensorOptions fo = torch::TensorOptions().device(device).dtype(torch::kFloat32);
   std::vector<double> phi16;
   for (int a = 0; a < kGraspAngles; ++a) phi16.push_back(rotationToColumns(2 * kPi * a / kGraspAngles));
   const torch::Tensor grids = detail::rotationGrid(torch::tensor(phi16, torch::kFloat64), big, fo);
   struct Labels {
-    torch::Tensor pixel, label, ran;  // per attempt, on the device
+    torch::Tensor pixel, label, ran;  // per attempt, on the device; pixel: in its item's image
   };
+  const int64_t w = cfg.window > 0 && cfg.window < big ? cfg.window : big;
   auto labelItems = [&](std::vector<Item>& items) {
-    std::vector<int64_t> pix;
+    std::vector<int64_t> pix, rows, cols;
     std::vector<float> lab, ran;
     for (Item& it : items) {
       it.offset = static_cast<int64_t>(pix.size());
       const GraspSample& s = samples[it.sample];
+      rows.clear(), cols.clear();
       for (int k : it.attempts) {
         const GraspAttempt& a = s.attempts[k];
         double pr, pc;
         rotatedPixel(a.row + cfg.pad, a.col + cfg.pad, static_cast<int>(big), phi16[it.angle], pr, pc);
-        pix.push_back(std::clamp<int64_t>(std::llround(pr), 0, big - 1) * big + std::clamp<int64_t>(std::llround(pc), 0, big - 1));
+        rows.push_back(std::clamp<int64_t>(std::llround(pr), 0, big - 1));
+        cols.push_back(std::clamp<int64_t>(std::llround(pc), 0, big - 1));
         lab.push_back(a.success() ? 1.0f : 0.0f);
         ran.push_back(a.outcome == kCollisionOnDescent ? 0.0f : 1.0f);
       }
+      if (w < big) {
+        constexpr int64_t kReach = 31;  // the finger check's reach along the closing axis
+        const auto [r_lo, r_hi] = std::minmax_element(rows.begin(), rows.end());
+        const auto [c_lo, c_hi] = std::minmax_element(cols.begin(), cols.end());
+        it.row0 = windowCorner(*r_lo, *r_hi, kReach, w, big);
+        it.col0 = windowCorner(*c_lo, *c_hi, kReach, w, big);
+        it.windowed = it.row0 >= 0 && it.col0 >= 0;
+        if (!it.windowed) it.row0 = it.col0 = 0;
+      }
+      const int64_t side = it.windowed ? w : big;
+      for (size_t k = 0; k < rows.size(); ++k) pix.push_back((rows[k] - it.row0) * side + (cols[k] - it.col0));
     }
     return Labels{torch::tensor(pix).to(device), torch::tensor(lab).to(device), torch::tensor(ran).to(device)};
   };
   const Labels train_labels = labelItems(train), test_labels = labelItems(test);
+  for (const Item& it : train) ++(it.windowed ? rep.windowed_items : rep.whole_items);
 
   // One batch: each item's state rotated so that its grasp angle's closing axis lies along the
-  // columns; the logits at its attempts' pixels, their labels and physics flags.
+  // columns (cropped to its window); the logits at its attempts' pixels, their labels and
+  // physics flags. The windowed and the whole images run as two passes.
   auto forwardItems = [&](const std::vector<Item>& items, const Labels& lb, size_t begin, size_t end,
                           torch::Tensor& labels, torch::Tensor& simulated) {
-    std::vector<int64_t> which_state, which_angle, attempt_idx, item_of;
-    for (size_t i = begin; i < end; ++i) {
-      which_state.push_back(items[i].sample);
-      which_angle.push_back(items[i].angle);
-      for (size_t k = 0; k < items[i].attempts.size(); ++k) {
-        attempt_idx.push_back(items[i].offset + static_cast<int64_t>(k));
-        item_of.push_back(static_cast<int64_t>(i - begin));
+    std::vector<torch::Tensor> logits, ys, sims;
+    for (const bool windowed : {true, false}) {
+      std::vector<int64_t> which_state, which_angle, attempt_idx, item_of;
+      std::vector<const Item*> group;
+      for (size_t i = begin; i < end; ++i) {
+        if (items[i].windowed != windowed) continue;
+        which_state.push_back(items[i].sample);
+        which_angle.push_back(items[i].angle);
+        for (size_t k = 0; k < items[i].attempts.size(); ++k) {
+          attempt_idx.push_back(items[i].offset + static_cast<int64_t>(k));
+          item_of.push_back(static_cast<int64_t>(group.size()));
+        }
+        group.push_back(&items[i]);
       }
+      if (group.empty()) continue;
+      torch::Tensor x = obs_all.index_select(0, torch::tensor(which_state).to(device));
+      x = F::pad(x, F::PadFuncOptions({cfg.pad, cfg.pad, cfg.pad, cfg.pad}));
+      x = detail::rotate(x, grids.index_select(0, torch::tensor(which_angle).to(device)), false);
+      if (windowed) {
+        std::vector<torch::Tensor> crops;
+        for (size_t g = 0; g < group.size(); ++g)
+          crops.push_back(x[static_cast<int64_t>(g)].narrow(1, group[g]->row0, w).narrow(2, group[g]->col0, w));
+        x = torch::stack(crops);
+      }
+      const torch::Tensor out = model->forward(x).view({x.size(0), x.size(2) * x.size(3)});  // logits
+      const torch::Tensor idx = torch::tensor(attempt_idx).to(device);
+      ys.push_back(lb.label.index_select(0, idx));
+      sims.push_back(lb.ran.index_select(0, idx));
+      logits.push_back(out.index({torch::tensor(item_of).to(device), lb.pixel.index_select(0, idx)}));
     }
-    torch::Tensor x = obs_all.index_select(0, torch::tensor(which_state).to(device));
-    x = F::pad(x, F::PadFuncOptions({cfg.pad, cfg.pad, cfg.pad, cfg.pad}));
-    x = detail::rotate(x, grids.index_select(0, torch::tensor(which_angle).to(device)), false);
-    const torch::Tensor out = model->forward(x).view({x.size(0), big * big});  // logits
-    const torch::Tensor idx = torch::tensor(attempt_idx).to(device);
-    labels = lb.label.index_select(0, idx);
-    simulated = lb.ran.index_select(0, idx);
-    return out.index({torch::tensor(item_of).to(device), lb.pixel.index_select(0, idx)});
+    labels = torch::cat(ys);
+    simulated = torch::cat(sims);
+    return torch::cat(logits);
   };
 
   const double steps_total = static_cast<double>(cfg.epochs) * ((train.size() + cfg.batch - 1) / cfg.batch);

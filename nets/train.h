@@ -18,6 +18,12 @@ struct TrainConfig {
   double lr = 1e-4;
   double weight_decay = 0.0;
   int pad = 48;
+  /// Each (state, angle) image is cropped to a window x window region of its rotated frame
+  /// that holds its labelled pixels, placed as the evaluator places its window (corners on
+  /// multiples of 32, the networks' stride, and the labels at least 31 px from the edge where
+  /// the frame allows): the same pixels and features as the whole frame, less the context
+  /// beyond the window. 0: the whole frame. An image whose labels do not fit runs whole.
+  int window = 0;
   uint64_t seed = 1;
   int holdout_every = 10;       ///< scenes with index % holdout_every == 0 are held out (0: none)
   double threshold = 0.8;       ///< R_g*: "graspable" for precision and recall
@@ -37,6 +43,7 @@ struct TrainReport {
   double first_loss = 0, last_loss = 0;  ///< mean loss of the first and the last 10 steps
   int steps = 0;
   long long train_attempts = 0, test_attempts = 0;
+  long long windowed_items = 0, whole_items = 0;  ///< training (state, angle) images by TrainConfig::window
   // Held-out scenes, "value > threshold" against the physics outcome.
   long long tp = 0, fp = 0, fn = 0, tn = 0;
   double precision() const { return tp + fp ? double(tp) / (tp + fp) : 0.0; }
@@ -73,6 +80,12 @@ struct PpnTrainConfig {
   double beta = 0.8;            ///< Smooth L1
   double eta = 1.2;             ///< labels clipped to [0, eta]; values read as the evaluator does
   int pad = 48;
+  /// Each (state, angle) image is cropped to a window x window region of its rotated frame
+  /// that holds its labelled pixels, placed as the evaluator places its window (corners on
+  /// multiples of 32, the networks' stride, and the labels at least 31 px from the edge where
+  /// the frame allows): the same pixels and features as the whole frame, less the context
+  /// beyond the window. 0: the whole frame. An image whose labels do not fit runs whole.
+  int window = 0;
   uint64_t seed = 1;
   int holdout_every = 10;       ///< scenes with index % holdout_every == 0 are held out (0: none)
   double fraction = 1.0;        ///< train on this share of the training scenes (the data-size ablation)

@@ -56,6 +56,27 @@ TEST(TrainGpn, TheTinyPresetOverfitsATinySet) {
   EXPECT_GT(net.normalisation().stdev[3], 0.0f);  // computed from the data
 }
 
+// With a window, the images are cropped around their labels (here 128 of the 160 px frame)
+// and the network still learns them.
+TEST(TrainGpn, AWindowedRunCropsItsImagesAndStillOverfits) {
+  Network net(gpnSpec(0.125), 5);
+  TrainConfig cfg;
+  cfg.epochs = 100;
+  cfg.batch = 8;
+  cfg.lr = 3e-3;
+  cfg.pad = 48;
+  cfg.window = 128;
+  cfg.holdout_every = 0;
+  const TrainReport r = trainGpn(net, tinySet(), cfg);
+  std::printf("tiny GPN, windowed: loss %.4f -> %.4f in %d steps, %.1f s\n", r.first_loss, r.last_loss, r.steps,
+              r.seconds);
+  EXPECT_EQ(r.windowed_items + r.whole_items, 8);  // 2 states x 4 angles
+  EXPECT_GT(r.windowed_items, 0);
+  EXPECT_LT(r.last_loss, r.first_loss / 10);
+  cfg.window = 100;  // not a multiple of the networks' stride
+  EXPECT_THROW(trainGpn(net, tinySet(), cfg), std::invalid_argument);
+}
+
 TEST(TrainGpn, AWarmStartKeepsTheNormalisationAndGoesOnLearning) {
   Network net(gpnSpec(0.125), 5);
   Normalisation norm;
