@@ -6,9 +6,11 @@
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
+#include <fstream>
 #include <iostream>
 #include <map>
 #include <set>
+#include <sstream>
 
 #include "experiments/cli.h"
 #include "experiments/commands.h"
@@ -167,12 +169,107 @@ int exportNotebook(int argc, char** argv) {
   return 0;
 }
 
+// The loss curve of `train ppn --curve FILE` (stage,epoch,train_loss,val_loss,val_mae,val_top1,
+// lr,seconds): one row per epoch, numbered on across the stages.
+struct CurveRow {
+  int stage = 0;
+  double train_loss = 0, val_loss = 0, val_mae = 0, val_top1 = 0;
+};
+
+std::vector<CurveRow> readCurve(const std::string& path) {
+  std::ifstream in(path);
+  if (!in) throw std::invalid_argument("--csv " + path + ": no such file");
+  const std::vector<std::string> want = {"stage", "epoch", "train_loss", "val_loss", "val_mae", "val_top1"};
+  std::string line;
+  std::getline(in, line);
+  std::vector<std::string> head;
+  for (std::stringstream ss(line); std::getline(ss, line, ',');) head.push_back(line);
+  std::map<std::string, size_t> col;
+  for (size_t i = 0; i < head.size(); ++i) col[head[i]] = i;
+  for (const std::string& w : want)
+    if (!col.count(w)) throw std::invalid_argument(path + ":1: no column '" + w + "' (a `train ppn --curve` CSV?)");
+  std::vector<CurveRow> rows;
+  for (int ln = 2; std::getline(in, line); ++ln) {
+    if (line.empty()) continue;
+    std::vector<std::string> f;
+    for (std::stringstream ss(line); std::getline(ss, line, ',');) f.push_back(line);
+    if (f.size() != head.size())
+      throw std::invalid_argument(path + ":" + std::to_string(ln) + ": " + std::to_string(f.size()) + " fields, the header has " +
+                                  std::to_string(head.size()));
+    auto num = [&](const std::string& name) {
+      const std::string& v = f[col.at(name)];
+      size_t used = 0;
+      double d = 0;
+      try {
+        d = std::stod(v, &used);
+      } catch (const std::exception&) {
+        used = 0;
+      }
+      if (used == 0 || used != v.size())
+        throw std::invalid_argument(path + ":" + std::to_string(ln) + ": " + name + " '" + v + "' is not a number");
+      return d;
+    };
+    CurveRow r;
+    r.stage = static_cast<int>(num("stage"));
+    r.train_loss = num("train_loss"), r.val_loss = num("val_loss"), r.val_mae = num("val_mae"), r.val_top1 = num("val_top1");
+    rows.push_back(r);
+  }
+  if (rows.empty()) throw std::invalid_argument(path + ": no epochs in the curve");
+  return rows;
+}
+
+// Two figures: the training and held-out loss, and the held-out errors (mean |value - Q| and
+// the share of states whose best push is the tree's), against the epoch, a series per stage.
+std::vector<nbexport::Figure> curveFigures(const std::vector<CurveRow>& rows, const std::string& stem) {
+  nbexport::Figure loss{stem + "_loss", "PPN training: loss per epoch", "epoch", "loss", {}, false, {}};
+  nbexport::Figure val{stem + "_validation", "PPN training: held-out scenes", "epoch", "value", {}, false, {}};
+  std::map<int, std::array<nbexport::Series, 4>> by_stage;
+  for (size_t i = 0; i < rows.size(); ++i) {
+    const CurveRow& r = rows[i];
+    auto& s = by_stage[r.stage];
+    const std::string st = "stage " + std::to_string(r.stage);
+    const char* names[4] = {": training loss", ": held-out loss", ": held-out mean |value - Q|", ": held-out best push = tree's"};
+    const double ys[4] = {r.train_loss, r.val_loss, r.val_mae, r.val_top1};
+    for (int k = 0; k < 4; ++k) {
+      s[k].name = st + names[k];
+      s[k].x.push_back(static_cast<double>(i + 1));
+      s[k].y.push_back(ys[k]);
+    }
+  }
+  for (auto& [stage, s] : by_stage) {
+    loss.series.push_back(s[0]), loss.series.push_back(s[1]);
+    val.series.push_back(s[2]), val.series.push_back(s[3]);
+  }
+  return {loss, val};
+}
+
+int exportCurve(int argc, char** argv) {
+  cxxopts::Options opts("moretree export curve",
+                        "The loss curve of `train ppn --curve` as figures: PNG and SVG (gnuplot) with the CSV and "
+                        "gnuplot script behind each");
+  opts.add_options()("csv", "the curve written by train ppn --curve", cxxopts::value<std::string>())
+      ("out", "output folder", cxxopts::value<std::string>()->default_value("runs/figures"))
+      ("gnuplot", "the gnuplot program", cxxopts::value<std::string>()->default_value("gnuplot"));
+  cxxopts::ParseResult args;
+  if (!parseOrHelp(opts, argc, argv, args)) return 0;
+  const std::string path = requireExistingFile(args, "csv");
+  const std::vector<CurveRow> rows = readCurve(path);
+  const std::string out = args["out"].as<std::string>();
+  for (const nbexport::Figure& f : curveFigures(rows, fs::path(path).stem().string())) {
+    nbexport::writeFigure(f, out, args["gnuplot"].as<std::string>());
+    std::printf("%s/%s.png, .svg, .csv, .gp\n", out.c_str(), f.id.c_str());
+  }
+  std::printf("export curve: %zu epochs from %s\n", rows.size(), path.c_str());
+  return 0;
+}
+
 }  // namespace
 
 int runExport(int argc, char** argv) {
   return dispatchVerbs("export",
                        {{"notebook", "a study as a Jupyter notebook: tables, figures, code", exportNotebook},
-                        {"figures", "a study's figures: PNG, SVG, CSV and gnuplot scripts", exportFigures}},
+                        {"figures", "a study's figures: PNG, SVG, CSV and gnuplot scripts", exportFigures},
+                        {"curve", "a training curve (train ppn --curve) as figures", exportCurve}},
                        argc, argv);
 }
 

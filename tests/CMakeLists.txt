@@ -169,6 +169,13 @@ add_test(NAME cli.train_ppn_resume_done COMMAND ${MT} train ppn --data ${RUNS}/c
          --epochs 2,1 --holdout 3 --resume)
 set_tests_properties(cli.train_ppn_resume_done PROPERTIES DEPENDS cli.train_ppn_resume
                      PASS_REGULAR_EXPRESSION "ppn_resumed.pt has finished its schedule; nothing to resume")
+# Its curve as figures; a CSV that is not one names the line and field.
+add_test(NAME cli.export_curve COMMAND ${MT} export curve --csv ${RUNS}/ppn_curve.csv --out ${RUNS}/curve_figures)
+set_tests_properties(cli.export_curve PROPERTIES DEPENDS cli.train_ppn
+                     PASS_REGULAR_EXPRESSION "ppn_curve_loss.png.*ppn_curve_validation.png.*export curve: 1 epochs from")
+add_test(NAME cli.export_curve_bad COMMAND ${MT} export curve --csv ${PROJECT_SOURCE_DIR}/tests/experiments/data/bad_curve.csv
+         --out ${RUNS}/curve_figures)
+set_tests_properties(cli.export_curve_bad PROPERTIES PASS_REGULAR_EXPRESSION "bad_curve.csv:3: val_loss 'nan\\?' is not a number")
 add_test(NAME cli.train_ppn_no_shards COMMAND ${MT} train ppn --data ${CMAKE_SOURCE_DIR}/configs --out ${RUNS}/x.pt)
 set_tests_properties(cli.train_ppn_no_shards PROPERTIES PASS_REGULAR_EXPRESSION "no scene_\\*.shard files in .*configs")
 add_test(NAME cli.train_ppn_bad_list COMMAND ${MT} train ppn --data ${RUNS}/collect --out ${RUNS}/x.pt --epochs 5,2,1)
