@@ -42,14 +42,20 @@ std::vector<GraspSample> tinySet() {
   return out;
 }
 
-TEST(TrainGpn, TheTinyPresetOverfitsATinySet) {
-  Network net(gpnSpec(0.125), 5);
+// The tiny sets' training: small batches, a high rate, nothing held out.
+TrainConfig tinyConfig(int epochs) {
   TrainConfig cfg;
-  cfg.epochs = 150;
+  cfg.epochs = epochs;
   cfg.batch = 8;
   cfg.lr = 3e-3;
   cfg.pad = 16;
   cfg.holdout_every = 0;
+  return cfg;
+}
+
+TEST(TrainGpn, TheTinyPresetOverfitsATinySet) {
+  Network net(gpnSpec(0.125), 5);
+  const TrainConfig cfg = tinyConfig(150);
   const TrainReport r = trainGpn(net, tinySet(), cfg);
   std::printf("tiny GPN: loss %.4f -> %.4f in %d steps, %.1f s\n", r.first_loss, r.last_loss, r.steps, r.seconds);
   EXPECT_LT(r.last_loss, r.first_loss / 10);
@@ -60,13 +66,9 @@ TEST(TrainGpn, TheTinyPresetOverfitsATinySet) {
 // and the network still learns them.
 TEST(TrainGpn, AWindowedRunCropsItsImagesAndStillOverfits) {
   Network net(gpnSpec(0.125), 5);
-  TrainConfig cfg;
-  cfg.epochs = 100;
-  cfg.batch = 8;
-  cfg.lr = 3e-3;
+  TrainConfig cfg = tinyConfig(100);
   cfg.pad = 48;
   cfg.window = 128;
-  cfg.holdout_every = 0;
   const TrainReport r = trainGpn(net, tinySet(), cfg);
   std::printf("tiny GPN, windowed: loss %.4f -> %.4f in %d steps, %.1f s\n", r.first_loss, r.last_loss, r.steps,
               r.seconds);
@@ -83,12 +85,7 @@ TEST(TrainGpn, AWarmStartKeepsTheNormalisationAndGoesOnLearning) {
   norm.mean = {0.1f, 0.2f, 0.3f, 0.004f};
   norm.stdev = {0.5f, 0.5f, 0.5f, 0.01f};
   net.setNormalisation(norm);
-  TrainConfig cfg;
-  cfg.epochs = 40;
-  cfg.batch = 8;
-  cfg.lr = 3e-3;
-  cfg.pad = 16;
-  cfg.holdout_every = 0;
+  TrainConfig cfg = tinyConfig(40);
   cfg.keep_normalisation = true;
   const TrainReport first = trainGpn(net, tinySet(), cfg);
   EXPECT_EQ(net.normalisation().mean, norm.mean);
