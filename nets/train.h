@@ -80,12 +80,6 @@ struct PpnTrainConfig {
   double beta = 0.8;            ///< Smooth L1
   double eta = 1.2;             ///< labels clipped to [0, eta]; values read as the evaluator does
   int pad = 48;
-  /// Each (state, angle) image is cropped to a window x window region of its rotated frame
-  /// that holds its labelled pixels, placed as the evaluator places its window (corners on
-  /// multiples of 32, the networks' stride, and the labels at least 31 px from the edge where
-  /// the frame allows): the same pixels and features as the whole frame, less the context
-  /// beyond the window. 0: the whole frame. An image whose labels do not fit runs whole.
-  int window = 0;
   uint64_t seed = 1;
   int holdout_every = 10;       ///< scenes with index % holdout_every == 0 are held out (0: none)
   double fraction = 1.0;        ///< train on this share of the training scenes (the data-size ablation)
