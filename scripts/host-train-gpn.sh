@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# The first GPN (round 0, data/models/gpn_r0.pt), trained on the CUDA host (after scripts/cuda-host-build.sh):
+# The GPN of data/models/gpn.pt, trained on the CUDA host (after scripts/cuda-host-build.sh):
 # simulated grasp attempts in generated scenes, training, and the two checks of the Networks
 # issue (best grasp held on fresh scenes; no false "graspable" on the hard cases).
 #   OUT=results CASES=path/to/cases scripts/host-train-gpn.sh
@@ -18,7 +18,7 @@ mkdir -p "$OUT"
 "$B" eval gpn --model "$OUT/gpn.pt" --device cuda --seed 1000 --scenes "${EVAL_SCENES:-60}" \
   --cases "$CASES/hard" --out "$OUT/eval_gpn.json" | tee "$OUT/eval.txt"
 # The cross-version fixture (tests/nets/cross_version_test.cpp): a small untrained PPN made
-# here, and both networks' CPU fp32 outputs on hard/test04 (copy gpn.pt to data/models/gpn_r0.pt,
+# here, and both networks' CPU fp32 outputs on hard/test04 (copy gpn.pt to data/models/gpn.pt,
 # host_ppn.pt and host_prediction.json to tests/nets/data/).
 "$B" nets init --kind ppn --width 0.125 --seed 3 --out "$OUT/host_ppn.pt"
 "$B" nets predict --case "$CASES/hard/test04.txt" --model "$OUT/gpn.pt" --ppn "$OUT/host_ppn.pt" \

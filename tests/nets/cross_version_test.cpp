@@ -1,6 +1,6 @@
 // Checkpoints written on the CUDA host (LibTorch 2.11) load in this build and give the outputs
 // the host computed (CPU, fp32) on the same observation, within 1e-4. The fixture is made by
-// scripts/host-train-gpn.sh (data/models/gpn_r0.pt, tests/nets/data/host_ppn.pt and
+// scripts/host-train-gpn.sh (data/models/gpn.pt, tests/nets/data/host_ppn.pt and
 // tests/nets/data/host_prediction.json); regenerate all three together.
 #include <gtest/gtest.h>
 
@@ -22,7 +22,7 @@ TEST(CrossVersion, HostCheckpointsGiveTheHostOutputs) {
   std::ifstream in(ref_file);
   ASSERT_TRUE(in) << ref_file;
   const Prediction ref = Prediction::fromJson(nlohmann::json::parse(in), ref_file);
-  auto gpn = std::make_shared<nets::Network>(nets::Network::load(src + "/data/models/gpn_r0.pt"));
+  auto gpn = std::make_shared<nets::Network>(nets::Network::load(src + "/data/models/gpn.pt"));
   auto ppn = std::make_shared<nets::Network>(nets::Network::load(src + "/tests/nets/data/host_ppn.pt"));
   for (const auto* n : {gpn.get(), ppn.get()}) EXPECT_EQ(n->writtenBy().rfind("2.", 0), 0u) << n->writtenBy();
 

@@ -1,7 +1,6 @@
-// nets.window: the GPN sees only a window of each rotated frame around the target. With a GPN
-// trained on the whole frame (data/models/gpn_r0.pt; the shipped one has been trained on the
-// windows themselves since round 1) on the published hard cases, its grasp values stay within
-// 0.02 of the whole frame's; a batch whose target does not fit runs in the whole frame and gives exactly its
+// nets.window: the GPN sees only a window of each rotated frame around the target. With the
+// shipped GPN on the published hard cases, its grasp values stay within 0.02 of the whole
+// frame's; a batch whose target does not fit runs in the whole frame and gives exactly its
 // results.
 #include <gtest/gtest.h>
 
@@ -20,7 +19,7 @@ namespace {
 TEST(GraspWindow, TheWindowAroundTheTargetGivesTheWholeFramesValues) {
   const std::string hard = testing_paths::sharedCases("hard");
   if (hard.empty()) GTEST_SKIP() << "the published cases are not beside the checkout";
-  auto gpn = std::make_shared<Network>(Network::load(testing_paths::sourceDir() + "/data/models/gpn_r0.pt"));
+  auto gpn = std::make_shared<Network>(Network::load(testing_paths::sourceDir() + "/data/models/gpn.pt"));
   const experiments::Config cfg = experiments::loadConfig("", {});
   sim::World world(cfg.sim);
   const sim::Renderer renderer(cfg.sim.workspace);
