@@ -112,6 +112,14 @@ std::vector<nbexport::Figure> studyFigures(const std::vector<EpisodeRow>& eps) {
   return figs;
 }
 
+// Each figure into `out` (PNG, SVG, CSV, gnuplot script), a line per figure.
+void writeFigures(const std::vector<nbexport::Figure>& figs, const std::string& out, const std::string& gnuplot) {
+  for (const nbexport::Figure& f : figs) {
+    nbexport::writeFigure(f, out, gnuplot);
+    std::printf("%s/%s.png, .svg, .csv, .gp\n", out.c_str(), f.id.c_str());
+  }
+}
+
 std::vector<EpisodeRow> openStudy(const cxxopts::ParseResult& args) {
   const std::string path = requireExistingFile(args, "db");
   std::vector<EpisodeRow> eps = StudyDb(path).episodes();
@@ -129,10 +137,7 @@ int exportFigures(int argc, char** argv) {
   if (!parseOrHelp(opts, argc, argv, args)) return 0;
   const std::vector<EpisodeRow> eps = openStudy(args);
   const std::string out = args["out"].as<std::string>();
-  for (const nbexport::Figure& f : studyFigures(eps)) {
-    nbexport::writeFigure(f, out, args["gnuplot"].as<std::string>());
-    std::printf("%s/%s.png, .svg, .csv, .gp\n", out.c_str(), f.id.c_str());
-  }
+  writeFigures(studyFigures(eps), out, args["gnuplot"].as<std::string>());
   return 0;
 }
 
@@ -176,14 +181,20 @@ struct CurveRow {
   double train_loss = 0, val_loss = 0, val_mae = 0, val_top1 = 0;
 };
 
+std::vector<std::string> splitCommas(const std::string& line) {
+  std::vector<std::string> f;
+  std::string field;
+  for (std::stringstream ss(line); std::getline(ss, field, ',');) f.push_back(field);
+  return f;
+}
+
 std::vector<CurveRow> readCurve(const std::string& path) {
   std::ifstream in(path);
   if (!in) throw std::invalid_argument("--csv " + path + ": no such file");
   const std::vector<std::string> want = {"stage", "epoch", "train_loss", "val_loss", "val_mae", "val_top1"};
   std::string line;
   std::getline(in, line);
-  std::vector<std::string> head;
-  for (std::stringstream ss(line); std::getline(ss, line, ',');) head.push_back(line);
+  const std::vector<std::string> head = splitCommas(line);
   std::map<std::string, size_t> col;
   for (size_t i = 0; i < head.size(); ++i) col[head[i]] = i;
   for (const std::string& w : want)
@@ -191,8 +202,7 @@ std::vector<CurveRow> readCurve(const std::string& path) {
   std::vector<CurveRow> rows;
   for (int ln = 2; std::getline(in, line); ++ln) {
     if (line.empty()) continue;
-    std::vector<std::string> f;
-    for (std::stringstream ss(line); std::getline(ss, line, ',');) f.push_back(line);
+    const std::vector<std::string> f = splitCommas(line);
     if (f.size() != head.size())
       throw std::invalid_argument(path + ":" + std::to_string(ln) + ": " + std::to_string(f.size()) + " fields, the header has " +
                                   std::to_string(head.size()));
@@ -255,10 +265,7 @@ int exportCurve(int argc, char** argv) {
   const std::string path = requireExistingFile(args, "csv");
   const std::vector<CurveRow> rows = readCurve(path);
   const std::string out = args["out"].as<std::string>();
-  for (const nbexport::Figure& f : curveFigures(rows, fs::path(path).stem().string())) {
-    nbexport::writeFigure(f, out, args["gnuplot"].as<std::string>());
-    std::printf("%s/%s.png, .svg, .csv, .gp\n", out.c_str(), f.id.c_str());
-  }
+  writeFigures(curveFigures(rows, fs::path(path).stem().string()), out, args["gnuplot"].as<std::string>());
   std::printf("export curve: %zu epochs from %s\n", rows.size(), path.c_str());
   return 0;
 }

@@ -47,4 +47,16 @@ std::vector<float> rotateImage(const std::vector<float>& img, int size, double p
   return std::vector<float>(y.data_ptr<float>(), y.data_ptr<float>() + y.numel());
 }
 
+int64_t alignedWindowStart(double need0, double need1, double mid, int64_t w, int64_t big) {
+  constexpr int64_t kAlign = 32;
+  int64_t best = -1;
+  double best_off = 0;
+  for (int64_t p = 0; p + w <= big; p += kAlign) {
+    if ((p > 0 && need0 < p) || (p + w < big && need1 > p + w - 1)) continue;
+    const double off = std::abs(p + 0.5 * (w - 1) - mid);
+    if (best < 0 || off < best_off) best = p, best_off = off;
+  }
+  return best;
+}
+
 }  // namespace nets

@@ -9,6 +9,8 @@
 // "+x of the image" of the paper).
 #pragma once
 
+#include <cstdint>
+
 #include <vector>
 
 namespace nets {
@@ -18,6 +20,12 @@ double rotationToColumns(double direction);
 
 /// Where pixel (row, col) of a size x size image lands after rotating by phi.
 void rotatedPixel(double row, double col, int size, double phi, double& out_row, double& out_col);
+
+/// Where a w x w window of a big x big frame starts along one axis: a multiple of 32 (the
+/// networks' total stride, so the window's features line up with the whole frame's) such that
+/// [need0, need1] lies inside it, except beyond the frame's edges (which both see as zeros), as
+/// centred on `mid` as the alignment allows; -1 if none does.
+int64_t alignedWindowStart(double need0, double need1, double mid, int64_t w, int64_t big);
 
 /// Rotates a single-channel size x size image (bilinear, or nearest for masks; zeros outside).
 std::vector<float> rotateImage(const std::vector<float>& img, int size, double phi, bool nearest);

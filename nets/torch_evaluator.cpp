@@ -369,9 +369,8 @@ void setBest(GraspResult& r, float value, int64_t row, int64_t col, int64_t angl
 // when some state's target does not fit: that batch runs in the full frame.
 bool windowCorners(const std::vector<std::array<int64_t, 4>>& boxes, int64_t pad, int64_t big,
                    int64_t w, int64_t reach_rows, std::vector<std::array<int64_t, 2>>& corners) {
-  constexpr int64_t kAlign = 32;
   corners.clear();
-  const int64_t middle = (big - w) / 2 / kAlign * kAlign;  // for a state without a target
+  const int64_t middle = (big - w) / 2 / 32 * 32;  // aligned as alignedWindowStart aligns  // for a state without a target
   for (const auto& bx : boxes)
     for (int64_t a = 0; a < kGraspAngles; ++a) {
       std::array<int64_t, 2> corner{middle, middle};
@@ -387,14 +386,7 @@ bool windowCorners(const std::vector<std::array<int64_t, 4>>& boxes, int64_t pad
         for (int d = 0; d < 2; ++d) {
           const double reach = d == 0 ? static_cast<double>(reach_rows) : 31.0;
           const double need0 = std::floor(lo[d]) - reach, need1 = std::ceil(hi[d]) + reach;
-          const double mid = 0.5 * (lo[d] + hi[d]);
-          int64_t best = -1;
-          double best_off = 0;
-          for (int64_t p = 0; p + w <= big; p += kAlign) {
-            if ((p > 0 && need0 < p) || (p + w < big && need1 > p + w - 1)) continue;
-            const double off = std::abs(p + 0.5 * (w - 1) - mid);
-            if (best < 0 || off < best_off) best = p, best_off = off;
-          }
+          const int64_t best = alignedWindowStart(need0, need1, 0.5 * (lo[d] + hi[d]), w, big);
           if (best < 0) return false;
           corner[d] = best;
         }

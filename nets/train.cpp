@@ -38,22 +38,6 @@ struct Item {
   int64_t row0 = 0, col0 = 0;
 };
 
-// The corner of a w x w window of a big x big frame on multiples of 32 that holds [lo, hi]
-// with `reach` pixels to spare on each side (less where the frame ends), as centred on the
-// span as the alignment allows; -1 if none does.
-int64_t windowCorner(int64_t lo, int64_t hi, int64_t reach, int64_t w, int64_t big) {
-  constexpr int64_t kAlign = 32;
-  int64_t best = -1;
-  double best_off = 0;
-  for (int64_t p = 0; p + w <= big; p += kAlign) {
-    const int64_t need0 = std::max<int64_t>(0, lo - reach), need1 = std::min(big - 1, hi + reach);
-    if (need0 < p || need1 > p + w - 1) continue;
-    const double off = std::abs(p + 0.5 * (w - 1) - 0.5 * (lo + hi));
-    if (best < 0 || off < best_off) best = p, best_off = off;
-  }
-  return best;
-}
-
 struct Confusion {
   long long tp = 0, fp = 0, fn = 0, tn = 0;
 };
@@ -162,8 +146,8 @@ TrainReport trainGpn(Network& net, const std::vector<GraspSample>& samples, cons
         constexpr int64_t kReach = 31;  // the finger check's reach along the closing axis
         const auto [r_lo, r_hi] = std::minmax_element(rows.begin(), rows.end());
         const auto [c_lo, c_hi] = std::minmax_element(cols.begin(), cols.end());
-        it.row0 = windowCorner(*r_lo, *r_hi, kReach, w, big);
-        it.col0 = windowCorner(*c_lo, *c_hi, kReach, w, big);
+        it.row0 = alignedWindowStart(*r_lo - kReach, *r_hi + kReach, 0.5 * (*r_lo + *r_hi), w, big);
+        it.col0 = alignedWindowStart(*c_lo - kReach, *c_hi + kReach, 0.5 * (*c_lo + *c_hi), w, big);
         it.windowed = it.row0 >= 0 && it.col0 >= 0;
         if (!it.windowed) it.row0 = it.col0 = 0;
       }
