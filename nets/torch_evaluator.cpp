@@ -370,7 +370,7 @@ void setBest(GraspResult& r, float value, int64_t row, int64_t col, int64_t angl
 bool windowCorners(const std::vector<std::array<int64_t, 4>>& boxes, int64_t pad, int64_t big,
                    int64_t w, int64_t reach_rows, std::vector<std::array<int64_t, 2>>& corners) {
   corners.clear();
-  const int64_t middle = (big - w) / 2 / 32 * 32;  // aligned as alignedWindowStart aligns  // for a state without a target
+  const int64_t middle = (big - w) / 2 / 32 * 32;  // a state without a target: the middle, aligned to 32
   for (const auto& bx : boxes)
     for (int64_t a = 0; a < kGraspAngles; ++a) {
       std::array<int64_t, 2> corner{middle, middle};
