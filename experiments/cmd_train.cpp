@@ -93,7 +93,6 @@ int trainGpn(int argc, char** argv) {
   if (net.spec().kind != "gpn") throw std::invalid_argument("--init: " + args["init"].as<std::string>() + " is not a GPN");
   net.setCommand(commandLine("train", argc, argv));
   std::printf("train gpn: %zu observations from %zu shards\n", samples.size(), files.size());
-  std::fflush(stdout);  // the first step's line comes log_every steps later
   const nets::TrainReport r = nets::trainGpn(net, samples, tc, [](const std::string& l) {
     std::printf("  %s\n", l.c_str());
     std::fflush(stdout);

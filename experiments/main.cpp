@@ -47,6 +47,9 @@ void usage() {
 }  // namespace
 
 int main(int argc, char** argv) {
+  // Line-buffered even into a file or pipe, so that a long command's status lines (collect,
+  // train, bench) reach its log as they are printed, not at exit.
+  std::setvbuf(stdout, nullptr, _IOLBF, 0);
   if (argc < 2 || !std::strcmp(argv[1], "--help") || !std::strcmp(argv[1], "-h")) {
     usage();
     return argc < 2 ? 2 : 0;
