@@ -128,8 +128,16 @@ int collectMcts(int argc, char** argv) {
   auto elapsed = [&] {
     return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   };
+  // With a network, one evaluator behind the batching server serves every worker: the workers'
+  // leaves share its batches, and the replica is warmed up (tuned, its passes captured) once.
+  // Sixteen replicas on one GPU took 276 s to warm up side by side on the H200 (session 17), and
+  // their concurrent graph captures aborted the run. The stand-ins are answered on each worker's
+  // own thread.
+  auto shared = std::make_shared<EvalStack>(cfg, eo);
+  if (!shared->server()) shared.reset();
   const int skipped = forEachMissingShard(scenes, workers, out, "scene", [&]() -> SceneWork {
-    auto evals = std::make_shared<EvalStack>(cfg, eo);
+    std::shared_ptr<EvalStack> evals = shared;
+    if (!evals) evals = std::make_shared<EvalStack>(cfg, eo);
     auto solver = std::make_shared<Solver>(cfg, *evals);
     return [&, evals, solver](int i, const std::string& path) {
         sim::Scene scene = sim::generateCase(cfg.seed, i, cfg.cases, cfg.sim).scene;
@@ -172,9 +180,9 @@ int collectMcts(int argc, char** argv) {
                          {"seconds", elapsed()}};
   writeText(out + "/manifest.json", manifest.dump(2) + "\n");
   std::printf("collect mcts: %d scenes (%d already there), %lld episodes (%lld retrieved), %lld "
-              "new transitions in %.1f s with %d workers; shards in %s\n",
-              scenes, skipped, episodes.load(), retrieved.load(), records.load(), elapsed(),
-              workers, out.c_str());
+              "new transitions in %.1f s with %d workers (%s); shards in %s\n",
+              scenes, skipped, episodes.load(), retrieved.load(), records.load(), elapsed(), workers,
+              shared ? "one served evaluator shared" : "an evaluator each", out.c_str());
   return 0;
 }
 

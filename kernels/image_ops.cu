@@ -21,40 +21,55 @@ void check(const char* what) {
 
 unsigned blocksFor(int64_t n, unsigned threads) { return static_cast<unsigned>((n + threads - 1) / threads); }
 
-// One thread per output pixel of every frame and channel.
+// The rotations' grid: a block of 32 x 8 output pixels (columns x rows) of one frame, the frames
+// along z (strided where there are more than the grid's 65,535). Row, column and frame come
+// from the block and thread indices, with no 64-bit division per pixel (session 17 on the H200:
+// the flat-index version spent 70 us a state in rotate_pad, 375 GB/s of writes).
+constexpr unsigned kTileCols = 32, kTileRows = 8, kMaxFramesZ = 65535;
+
+dim3 tileGrid(int64_t size, int64_t frames) {
+  return dim3(static_cast<unsigned>((size + kTileCols - 1) / kTileCols),
+              static_cast<unsigned>((size + kTileRows - 1) / kTileRows),
+              static_cast<unsigned>(frames < kMaxFramesZ ? frames : kMaxFramesZ));
+}
+
+// One thread per output pixel of a frame; the source point is computed once and sampled in
+// every channel.
 __global__ void rotateFramesKernel(const float* __restrict__ x, int64_t C, int64_t n, const int64_t* __restrict__ src,
                                    const float* __restrict__ cs, int64_t M, int64_t pad, uint64_t nearest,
                                    const int64_t* __restrict__ corners, int64_t frame, float* __restrict__ out) {
   const int64_t big = n + 2 * pad, per = frame * frame;
-  const int64_t idx = static_cast<int64_t>(blockIdx.x) * blockDim.x + threadIdx.x;
-  if (idx >= M * C * per) return;
-  const int64_t p = idx % per, ch = (idx / per) % C, j = idx / (per * C);
-  const int64_t r0 = corners ? corners[2 * j] : 0, c0 = corners ? corners[2 * j + 1] : 0;
-  float sr, sc;
-  sourceOf(p / frame + r0, p % frame + c0, big, cs[2 * j], cs[2 * j + 1], sr, sc);
-  const float* img = x + (src[j] * C + ch) * n * n;
-  float v;
-  if ((nearest >> ch) & 1u) {
+  const int64_t col = static_cast<int64_t>(blockIdx.x) * kTileCols + threadIdx.x;
+  const int64_t row = static_cast<int64_t>(blockIdx.y) * kTileRows + threadIdx.y;
+  if (col >= frame || row >= frame) return;
+  for (int64_t j = blockIdx.z; j < M; j += gridDim.z) {
+    const int64_t r0 = corners ? corners[2 * j] : 0, c0 = corners ? corners[2 * j + 1] : 0;
+    float sr, sc;
+    sourceOf(row + r0, col + c0, big, cs[2 * j], cs[2 * j + 1], sr, sc);
     const int64_t at = nearestIndex(n, pad, sr, sc);
-    v = at < 0 ? 0.0f : img[at];
-  } else {
-    v = bilinear(img, n, pad, sr, sc);
+    const float* img = x + src[j] * C * n * n;
+    float* o = out + j * C * per + row * frame + col;
+    for (int64_t ch = 0; ch < C; ++ch, img += n * n, o += per)
+      *o = ((nearest >> ch) & 1u) ? (at < 0 ? 0.0f : img[at]) : bilinear(img, n, pad, sr, sc);
   }
-  out[idx] = v;
 }
 
+// One thread per output pixel of a map; the frames (state b, orientation a) along z.
 __global__ void unrotateCropKernel(const float* __restrict__ maps, int64_t B, int64_t k, int64_t big, int64_t w,
                                    int64_t pad, const int64_t* __restrict__ corners, const float* __restrict__ cs,
                                    float* __restrict__ out) {
   const int64_t n = big - 2 * pad, per = n * n;
-  const int64_t idx = static_cast<int64_t>(blockIdx.x) * blockDim.x + threadIdx.x;
-  if (idx >= B * k * per) return;
-  const int64_t p = idx % per, a = (idx / per) % k, f = idx / per;  // f = b * k + a
-  const float r0 = corners ? static_cast<float>(corners[2 * f]) : 0.0f;
-  const float c0 = corners ? static_cast<float>(corners[2 * f + 1]) : 0.0f;
-  float sr, sc;
-  sourceOf(p / n + pad, p % n + pad, big, cs[2 * a], cs[2 * a + 1], sr, sc);
-  out[idx] = bilinear(maps + f * w * w, w, 0, sr - r0, sc - c0);
+  const int64_t col = static_cast<int64_t>(blockIdx.x) * kTileCols + threadIdx.x;
+  const int64_t row = static_cast<int64_t>(blockIdx.y) * kTileRows + threadIdx.y;
+  if (col >= n || row >= n) return;
+  for (int64_t f = blockIdx.z; f < B * k; f += gridDim.z) {  // f = b * k + a
+    const int64_t a = f % k;
+    const float r0 = corners ? static_cast<float>(corners[2 * f]) : 0.0f;
+    const float c0 = corners ? static_cast<float>(corners[2 * f + 1]) : 0.0f;
+    float sr, sc;
+    sourceOf(row + pad, col + pad, big, cs[2 * a], cs[2 * a + 1], sr, sc);
+    out[f * per + row * n + col] = bilinear(maps + f * w * w, w, 0, sr - r0, sc - c0);
+  }
 }
 
 // One thread per pixel and orientation: the target's pixels are gated and folded into their
@@ -179,7 +194,7 @@ void rotateFrames(const float* x, int64_t C, int64_t n, const int64_t* src, cons
                   uint64_t nearest_channels, const int64_t* corners, int64_t frame, float* out, void* stream) {
   const int64_t total = M * C * frame * frame;
   if (total == 0) return;
-  rotateFramesKernel<<<blocksFor(total, kThreads), kThreads, 0, static_cast<cudaStream_t>(stream)>>>(
+  rotateFramesKernel<<<tileGrid(frame, M), dim3(kTileCols, kTileRows), 0, static_cast<cudaStream_t>(stream)>>>(
       x, C, n, src, cs, M, pad, nearest_channels, corners, frame, out);
   check("rotate_pad kernel");
 }
@@ -188,7 +203,8 @@ void unrotateCrop(const float* maps, int64_t B, int64_t k, int64_t big, int64_t 
                   const int64_t* corners, const float* cs, float* out, void* stream) {
   const int64_t total = B * k * (big - 2 * pad) * (big - 2 * pad);
   if (total == 0) return;
-  unrotateCropKernel<<<blocksFor(total, kThreads), kThreads, 0, static_cast<cudaStream_t>(stream)>>>(
+  unrotateCropKernel<<<tileGrid(big - 2 * pad, B * k), dim3(kTileCols, kTileRows), 0,
+                       static_cast<cudaStream_t>(stream)>>>(
       maps, B, k, big, w, pad, corners, cs, out);
   check("unrotate_crop kernel");
 }

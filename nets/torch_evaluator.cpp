@@ -16,6 +16,7 @@
 #include <cstring>
 #include <functional>
 #include <map>
+#include <mutex>
 #include <stdexcept>
 #include <tuple>
 
@@ -35,6 +36,16 @@ using detail::rotationGrid;
 namespace {
 
 constexpr double kPi = 3.14159265358979323846;
+
+#ifdef MORE_TORCH_CUDA
+// One capture at a time in the process: evaluators warmed up side by side (the replicas of
+// several server threads, or of a collection's workers) must not capture into each other's
+// graphs or invalidate them.
+std::mutex& captureMutex() {
+  static std::mutex m;
+  return m;
+}
+#endif
 
 }  // namespace
 
@@ -165,6 +176,7 @@ struct TorchEvaluator::Impl {
   // after another on one stream, so all its graphs share one memory pool.
   template <class Pass>
   std::unique_ptr<at::cuda::CUDAGraph> captureGraph(const Pass& pass) {
+    std::lock_guard<std::mutex> one_at_a_time(captureMutex());
     auto graph = std::make_unique<at::cuda::CUDAGraph>();
     torch::cuda::synchronize();
     {
@@ -172,7 +184,9 @@ struct TorchEvaluator::Impl {
       for (int i = 0; i < 2; ++i) pass();
       c10::cuda::getCurrentCUDAStream().synchronize();
       if (!have_pool) pool = at::cuda::graph_pool_handle(), have_pool = true;
-      graph->capture_begin(pool);
+      // Thread-local: another thread's eager work (a replica already serving) does not end
+      // this capture.
+      graph->capture_begin(pool, cudaStreamCaptureModeThreadLocal);
       pass();
       graph->capture_end();
     }

@@ -145,11 +145,17 @@ if(MORE_JUPYTER)
            ${RUNS}/study/report.ipynb --output executed.ipynb)
   set_tests_properties(cli.study_notebook_executes PROPERTIES FIXTURES_REQUIRED notebook)
 endif()
-add_test(NAME cli.collect_clean COMMAND ${CMAKE_COMMAND} -E remove_directory ${RUNS}/collect)
+add_test(NAME cli.collect_clean COMMAND ${CMAKE_COMMAND} -E remove_directory ${RUNS}/collect ${RUNS}/collect_gpn)
 add_test(NAME cli.collect_mcts COMMAND ${MT} collect mcts --scenes 2 --budget 20 --targets 2 --out ${RUNS}/collect)
 set_tests_properties(cli.collect_mcts PROPERTIES DEPENDS cli.collect_clean PASS_REGULAR_EXPRESSION "2 scenes \\(0 already there\\)")
 add_test(NAME cli.collect_mcts_resume COMMAND ${MT} collect mcts --scenes 3 --budget 20 --targets 2 --out ${RUNS}/collect)
 set_tests_properties(cli.collect_mcts_resume PROPERTIES DEPENDS cli.collect_mcts PASS_REGULAR_EXPRESSION "3 scenes \\(2 already there\\)")
+# With a network the workers share one evaluator behind the batching server (on the H200 one
+# replica per worker took 276 s to warm up, and their CUDA graph captures aborted the run).
+add_test(NAME cli.collect_mcts_gpn COMMAND ${MT} collect mcts --scenes 2 --workers 2 --budget 8 --targets 1
+         --gpn ${PROJECT_SOURCE_DIR}/data/models/gpn.pt --out ${RUNS}/collect_gpn)
+set_tests_properties(cli.collect_mcts_gpn PROPERTIES DEPENDS cli.collect_clean PASS_REGULAR_EXPRESSION
+                     "2 scenes \\(0 already there\\).* with 2 workers \\(one served evaluator shared\\)")
 # The PPN trained on those shards (scene 0 held out), the curve written; a folder without push
 # shards is an error naming it, and so is a bad per-stage list.
 add_test(NAME cli.train_ppn COMMAND ${MT} train ppn --data ${RUNS}/collect --out ${RUNS}/ppn_trained.pt --width 0.125
