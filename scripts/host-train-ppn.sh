@@ -5,16 +5,22 @@
 # `train ppn` with the paper's two stages, ended cleanly before MINUTES and resumed by the next
 # run (the checkpoint, its .adam and .train.json in OUT). Chain runs across the host's 10-minute
 # commands: carry runs/mcts and OUT back and forth (or keep the machine warm) and rerun.
-#   OUT=dir [SCENES=300] [CAP=300] [MINUTES=3] [FRACTION=1] [WIDTH=0.25] scripts/host-train-ppn.sh
+#   OUT=dir [SCENES=300] [CAP=300] [MINUTES=3 (0: collect only)] [FRACTION=1] [WIDTH=0.25] scripts/host-train-ppn.sh
 set -uo pipefail
 cd "$(dirname "$0")/.."
 B=${BIN:-build-cuda/moretree}
 DATA=${DATA:-runs/mcts}
 T0=$(date +%s)
 stamp() { echo "== $1 at $(( $(date +%s) - T0 )) s"; }
+# Its log (the progress bar, warnings, and an abort's message) goes to /tmp/collect_mcts.log;
+# a failure other than the cap prints the log's end.
 timeout "${CAP:-300}" $B collect mcts --scenes "${SCENES:-300}" --budget 300 --targets 2 --seed 7 \
-  --gpn data/models/gpn.pt --device cuda --precision fp16 --out "$DATA" 2>/dev/null | tail -1
+  --gpn data/models/gpn.pt --device cuda --precision fp16 --out "$DATA" 2>/tmp/collect_mcts.log | tail -1
+rc=${PIPESTATUS[0]}
+[ "$rc" = 0 ] || [ "$rc" = 124 ] || { echo "collect mcts: rc=$rc"; tr '\r' '\n' < /tmp/collect_mcts.log | tail -5; }
+tr '\r' '\n' < /tmp/collect_mcts.log | grep "scenes," | tail -1
 stamp collect
+[ "${MINUTES:-3}" = 0 ] && exit 0  # collection only
 RESUME=(); [ -f "$OUT/ppn.pt.train.json" ] && RESUME=(--resume)
 $B train ppn --data "$DATA" --out "$OUT/ppn.pt" "${RESUME[@]}" --width "${WIDTH:-0.25}" --fraction "${FRACTION:-1}" \
   --device cuda --stop-after "${MINUTES:-3}" --curve "$OUT/ppn_curve.csv" | grep -v "^  stage . step"
