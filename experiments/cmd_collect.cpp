@@ -130,9 +130,9 @@ int collectMcts(int argc, char** argv) {
   };
   // With a network, one evaluator behind the batching server serves every worker: the workers'
   // leaves share its batches, and the replica is warmed up (tuned, its passes captured) once.
-  // Sixteen replicas on one GPU took 276 s to warm up side by side on the H200 (session 17), and
-  // their concurrent graph captures aborted the run. The stand-ins are answered on each worker's
-  // own thread.
+  // With a replica per worker (session 17, an H200), two workers aborted the run while capturing
+  // CUDA graphs (c10::AcceleratorError), and without graphs sixteen took 276 s to warm up side
+  // by side. The stand-ins are answered on each worker's own thread.
   auto shared = std::make_shared<EvalStack>(cfg, eo);
   if (!shared->server()) shared.reset();
   const int skipped = forEachMissingShard(scenes, workers, out, "scene", [&]() -> SceneWork {
