@@ -17,6 +17,7 @@ PACKAGES=(
   libxdmcp6 libbsd0 libmd0
   libpng-dev libpng16-16 zlib1g-dev libsqlite3-dev libsqlite3-0
   libgtest-dev googletest
+  libjemalloc2
 )
 apt-get download "${PACKAGES[@]}"
 echo "bundle: $(ls *.deb | wc -l) packages, $(du -sh . | cut -f1) in offline/debs"

@@ -18,7 +18,8 @@
 # the evaluator's kernel path); ksan: compute-sanitizer memcheck and racecheck over the CUDA
 # test; kbench: bench kernels at batches 1, 16, 64, 256; t16k / t1k: t16 / t1 with
 # nets.image_kernels=true (the end-to-end effect); t16kr / t1kr: also with nets.render_states=true
-# (the leaves drawn by the server with the rasterize kernel).
+# (the leaves drawn by the server with the rasterize kernel); t16kje / t1kje: t16k / t1k with
+# jemalloc preloaded (is the per-push physics slowdown at 16 threads the allocator's?).
 # Needs offline/ (carry it). SET="--set k=v ..." goes to every search step.
 #   SHA=<commit> [LIMIT=cases] [TMO=seconds per step] OUT=dir scripts/host-gpn-bench.sh t1 t16 nets25 nets1
 set -uo pipefail
@@ -64,6 +65,8 @@ for spec in "${@}"; do
     t16k) timeout ${TMO:-200} $B bench search "${G[@]}" --set nets.image_kernels=true --method mcts,more --threads 16 --server on --out $OUT/gpn_t16k.json -v 2>&1 | tee $OUT/gpn_t16k.txt | grep -v " trial " ;;
     t16kr) timeout ${TMO:-200} $B bench search "${G[@]}" --set nets.image_kernels=true --set nets.render_states=true --method mcts,more --threads 16 --server on --out $OUT/gpn_t16kr.json -v 2>&1 | tee $OUT/gpn_t16kr.txt | grep -v " trial " ;;
     t1kr) timeout ${TMO:-200} $B bench search "${G[@]}" --set nets.image_kernels=true --set nets.render_states=true --method mcts,more --threads 1 --server off --out $OUT/gpn_t1kr.json -v 2>&1 | grep -v " trial " | tee $OUT/gpn_t1kr.txt ;;
+    t16kje) LD_PRELOAD=${PREFIX:-/tmp/more-prefix}/usr/lib/x86_64-linux-gnu/libjemalloc.so.2 timeout ${TMO:-200} $B bench search "${G[@]}" --set nets.image_kernels=true --method mcts,more --threads 16 --server on --out $OUT/gpn_t16kje.json -v 2>&1 | tee $OUT/gpn_t16kje.txt | grep -v " trial " ;;
+    t1kje) LD_PRELOAD=${PREFIX:-/tmp/more-prefix}/usr/lib/x86_64-linux-gnu/libjemalloc.so.2 timeout ${TMO:-200} $B bench search "${G[@]}" --set nets.image_kernels=true --method mcts,more --threads 1 --server off --out $OUT/gpn_t1kje.json -v 2>&1 | grep -v " trial " | tee $OUT/gpn_t1kje.txt ;;
     t1k) timeout ${TMO:-200} $B bench search "${G[@]}" --set nets.image_kernels=true --method mcts,more --threads 1 --server off --out $OUT/gpn_t1k.json -v 2>&1 | grep -v " trial " | tee $OUT/gpn_t1k.txt ;;
     nets1) timeout 150 $B bench nets --device cuda --width 1.0 --batch 1,4,16,64,256 --precision fp16,bf16 --out $OUT/nets1.json 2>&1 | tail -14 ;;
   esac
