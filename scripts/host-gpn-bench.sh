@@ -31,6 +31,7 @@ echo "built in $(( $(date +%s) - T0 )) s"; nvidia-smi --query-gpu=name --format=
 lscpu | grep -E "^(Model name|CPU\(s\)|Thread\(s\) per core|Core\(s\) per socket|Socket\(s\))"
 B=build-cuda/moretree
 CL=(--set nets.channels_last=1)
+JE=${PREFIX:-/tmp/more-prefix}/usr/lib/x86_64-linux-gnu/libjemalloc.so.2  # from offline/debs (t16kje, t1kje)
 W0=(--set nets.window=0 --set nets.cuda_graphs=false)  # session 6's defaults: the whole frame, eager passes
 G=(${SET:-} --gpn data/models/gpn.pt --device cuda --precision fp16 --budget 50 --trials 1 --cases offline/cases/hard --limit ${LIMIT:-0})
 for spec in "${@}"; do
@@ -65,8 +66,8 @@ for spec in "${@}"; do
     t16k) timeout ${TMO:-200} $B bench search "${G[@]}" --set nets.image_kernels=true --method mcts,more --threads 16 --server on --out $OUT/gpn_t16k.json -v 2>&1 | tee $OUT/gpn_t16k.txt | grep -v " trial " ;;
     t16kr) timeout ${TMO:-200} $B bench search "${G[@]}" --set nets.image_kernels=true --set nets.render_states=true --method mcts,more --threads 16 --server on --out $OUT/gpn_t16kr.json -v 2>&1 | tee $OUT/gpn_t16kr.txt | grep -v " trial " ;;
     t1kr) timeout ${TMO:-200} $B bench search "${G[@]}" --set nets.image_kernels=true --set nets.render_states=true --method mcts,more --threads 1 --server off --out $OUT/gpn_t1kr.json -v 2>&1 | grep -v " trial " | tee $OUT/gpn_t1kr.txt ;;
-    t16kje) LD_PRELOAD=${PREFIX:-/tmp/more-prefix}/usr/lib/x86_64-linux-gnu/libjemalloc.so.2 timeout ${TMO:-200} $B bench search "${G[@]}" --set nets.image_kernels=true --method mcts,more --threads 16 --server on --out $OUT/gpn_t16kje.json -v 2>&1 | tee $OUT/gpn_t16kje.txt | grep -v " trial " ;;
-    t1kje) LD_PRELOAD=${PREFIX:-/tmp/more-prefix}/usr/lib/x86_64-linux-gnu/libjemalloc.so.2 timeout ${TMO:-200} $B bench search "${G[@]}" --set nets.image_kernels=true --method mcts,more --threads 1 --server off --out $OUT/gpn_t1kje.json -v 2>&1 | grep -v " trial " | tee $OUT/gpn_t1kje.txt ;;
+    t16kje) LD_PRELOAD=$JE timeout ${TMO:-200} $B bench search "${G[@]}" --set nets.image_kernels=true --method mcts,more --threads 16 --server on --out $OUT/gpn_t16kje.json -v 2>&1 | tee $OUT/gpn_t16kje.txt | grep -v " trial " ;;
+    t1kje) LD_PRELOAD=$JE timeout ${TMO:-200} $B bench search "${G[@]}" --set nets.image_kernels=true --method mcts,more --threads 1 --server off --out $OUT/gpn_t1kje.json -v 2>&1 | grep -v " trial " | tee $OUT/gpn_t1kje.txt ;;
     t1k) timeout ${TMO:-200} $B bench search "${G[@]}" --set nets.image_kernels=true --method mcts,more --threads 1 --server off --out $OUT/gpn_t1k.json -v 2>&1 | grep -v " trial " | tee $OUT/gpn_t1k.txt ;;
     nets1) timeout 150 $B bench nets --device cuda --width 1.0 --batch 1,4,16,64,256 --precision fp16,bf16 --out $OUT/nets1.json 2>&1 | tail -14 ;;
   esac

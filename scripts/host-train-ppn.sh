@@ -17,8 +17,9 @@ stamp() { echo "== $1 at $(( $(date +%s) - T0 )) s"; }
 timeout "${CAP:-300}" $B collect mcts --scenes "${SCENES:-300}" --budget 300 --targets 2 --seed 7 \
   --gpn data/models/gpn.pt --device cuda --precision fp16 --out "$DATA" 2>/tmp/collect_mcts.log | tail -1
 rc=${PIPESTATUS[0]}
-[ "$rc" = 0 ] || [ "$rc" = 124 ] || { echo "collect mcts: rc=$rc"; tr '\r' '\n' < /tmp/collect_mcts.log | tail -5; }
-tr '\r' '\n' < /tmp/collect_mcts.log | grep "scenes," | tail -1
+LOG=$(tr '\r' '\n' < /tmp/collect_mcts.log)
+[ "$rc" = 0 ] || [ "$rc" = 124 ] || { echo "collect mcts: rc=$rc"; tail -5 <<< "$LOG"; }
+grep "scenes," <<< "$LOG" | tail -1
 stamp collect
 [ "${MINUTES:-3}" = 0 ] && exit 0  # collection only
 RESUME=(); [ -f "$OUT/ppn.pt.train.json" ] && RESUME=(--resume)
