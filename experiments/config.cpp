@@ -143,11 +143,12 @@ std::vector<Field> fields(Config& c) {
   i("nets.bucket_shapes", n.bucket_shapes, 0, 2, "pad passes to a few sizes: 0 never, 1 on CUDA, 2 always");
   i("nets.channels_last", n.channels_last, 0, 2, "NHWC weights and inputs: 0 never, 1 on CUDA, 2 always");
   i("nets.window", n.window, 0, 4096, "GPN: only a window of this size around the target in each rotated frame (0: all; a multiple of 32)");
-  f.push_back({"nets.image_kernels", Field::Bool, &n.image_kernels, 0, 1, false, {},
-               "rotations, gating and reduction through the image kernels (CUDA kernels on CUDA, the CPU "
-               "references on the CPU); the gate follows the rotation back"});
+  i("nets.image_kernels", n.image_kernels, 0, 2,
+    "rotations, gating and reduction through the image kernels: 0 never, 1 on CUDA (fused kernels; the "
+    "composed ops where the gate is not the published one), 2 always (the CPU references on the CPU); "
+    "the gate follows the rotation back");
   f.push_back({"nets.render_states", Field::Bool, &n.render_states, 0, 1, false, {},
-               "with nets.image_kernels: the GPN's server draws the search's leaf states itself (one rasterize "
+               "with the image kernels in use (nets.image_kernels): the GPN's server draws the search's leaf states itself (one rasterize "
                "kernel per batch on CUDA) instead of the tree threads rendering them on the CPU"});
   f.push_back({"nets.cuda_graphs", Field::Bool, &n.cuda_graphs, 0, 1, false, {},
                "CUDA: capture each pass size's forward pass as a CUDA graph at the warm-up"});

@@ -56,8 +56,10 @@ struct TorchEvalConfig {
   /// location in the rotated frame, from the whole frame's ids), the grasp call's own graph is
   /// not captured (the networks' forward graphs stay), and only finger_check "published"
   /// exists. The window (above) is placed as on the default path.
-  bool image_kernels = false;
-  /// With image_kernels: grasp queries may carry a state instead of an observation
+  /// 0 never; 1 on CUDA (the fused kernels) where the gate is the published one, else the
+  /// composed ops; 2 always (on the CPU the kernels' references; another gate is an error).
+  int image_kernels = 1;
+  /// With the image kernels in use: grasp queries may carry a state instead of an observation
   /// (GraspQuery::state), and the evaluator draws the batch's states itself with
   /// kernels::rasterize (on CUDA one kernel for the whole batch, no upload of images), so that
   /// the search's leaves are not rendered on the tree threads' CPUs.
@@ -82,8 +84,11 @@ class TorchEvaluator : public Evaluator {
   std::vector<GraspResult> evaluateGrasps(const std::vector<GraspQuery>& batch) override;
   std::vector<std::vector<float>> evaluatePushes(const std::vector<PushQuery>& batch) override;
   std::string name() const override;
-  /// cfg.render_states (with cfg.image_kernels) and a grasp network.
+  /// cfg.render_states (with the image kernels in use) and a grasp network.
   bool rendersStates() const override;
+  /// Whether the passes go through kernels/image_ops (cfg.image_kernels resolved for the device
+  /// and the gate).
+  bool usesImageKernels() const;
 
   /// The push values (windowed and clipped as configured) of pushes in direction `angle`
   /// (as PushPoint::angle) starting at every pixel of `obs`, in the observation's frame: [H*W].

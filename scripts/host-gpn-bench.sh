@@ -14,12 +14,15 @@
 # and eager passes (nets.window=0, nets.cuda_graphs=false); t16ppn: MORE-50 with a PPN
 # checkpoint (tests/nets/data/host_ppn.pt), whose passes are captured too; t16mw25 / t16mw0: t16
 # with the server waiting at most 0.25 ms / not at all for a fuller batch. The image kernels
-# (issue 5): kgtest: their tests on the device (every CUDA kernel against its CPU reference, and
-# the evaluator's kernel path); ksan: compute-sanitizer memcheck and racecheck over the CUDA
-# test; kbench: bench kernels at batches 1, 16, 64, 256; t16k / t1k: t16 / t1 with
-# nets.image_kernels=true (the end-to-end effect); t16kr / t1kr: also with nets.render_states=true
-# (the leaves drawn by the server with the rasterize kernel); t16kje / t1kje: t16k / t1k with
-# jemalloc preloaded (is the per-push physics slowdown at 16 threads the allocator's?).
+# (issue 5; since session 18 the default on CUDA, nets.image_kernels=1): kgtest: their tests on
+# the device (every CUDA kernel against its CPU reference, the evaluator's kernel path, the
+# default on CUDA, and the CUDA graphs of both paths); ksan: compute-sanitizer memcheck and
+# racecheck over the CUDA test; kbench: bench kernels at batches 1, 16, 64, 256; t16k / t1k: t16
+# / t1 with nets.image_kernels=2 (on CUDA the same as the default); t16c / t1c: t16 / t1 on the
+# composed torch ops (nets.image_kernels=0: the end-to-end effect of the kernels); t16kr / t1kr:
+# also with nets.render_states=true (the leaves drawn by the server with the rasterize kernel);
+# t16je / t1je: t16 / t1 with jemalloc preloaded (is the per-push physics slowdown at 16
+# threads the allocator's?).
 # Needs offline/ (carry it). SET="--set k=v ..." goes to every search step.
 #   SHA=<commit> [LIMIT=cases] [TMO=seconds per step] OUT=dir scripts/host-gpn-bench.sh t1 t16 nets25 nets1
 set -uo pipefail
@@ -31,7 +34,7 @@ echo "built in $(( $(date +%s) - T0 )) s"; nvidia-smi --query-gpu=name --format=
 lscpu | grep -E "^(Model name|CPU\(s\)|Thread\(s\) per core|Core\(s\) per socket|Socket\(s\))"
 B=build-cuda/moretree
 CL=(--set nets.channels_last=1)
-JE=${PREFIX:-/tmp/more-prefix}/usr/lib/x86_64-linux-gnu/libjemalloc.so.2  # from offline/debs (t16kje, t1kje)
+JE=${PREFIX:-/tmp/more-prefix}/usr/lib/x86_64-linux-gnu/libjemalloc.so.2  # from offline/debs (t16je, t1je)
 W0=(--set nets.window=0 --set nets.cuda_graphs=false)  # session 6's defaults: the whole frame, eager passes
 G=(${SET:-} --gpn data/models/gpn.pt --device cuda --precision fp16 --budget 50 --trials 1 --cases offline/cases/hard --limit ${LIMIT:-0})
 for spec in "${@}"; do
@@ -59,16 +62,18 @@ for spec in "${@}"; do
     prof25) for cl in 0 1; do timeout 100 $B bench nets --device cuda --width 0.25 --batch 1,8,32 --precision fp16 --profile --set nets.channels_last=$cl --out $OUT/prof25_cl$cl.json 2>&1 | tail -8; done ;;
     nets1cl) timeout 150 $B bench nets --device cuda --width 1.0 --batch 16,64,256 --precision fp16 --set nets.channels_last=1 --out $OUT/nets1cl.json 2>&1 | tail -8 ;;
     nets25) timeout 120 $B bench nets --device cuda --width 0.25 --batch 1,4,16,64 --precision fp16 --out $OUT/nets25.json 2>&1 | tail -8 ;;
-    kgtest) timeout 200 build-cuda/tests/moretree_tests --gtest_filter='ImageOps*:*GatingPaths*:*ImageKernels*' 2>&1 | tee $OUT/kgtest.txt | tail -25 ;;
+    kgtest) timeout 200 build-cuda/tests/moretree_tests --gtest_filter='ImageOps*:*GatingPaths*:*ImageKernels*:CudaGraphs*' 2>&1 | tee $OUT/kgtest.txt | tail -25 ;;
     ksan) CS=$(command -v compute-sanitizer || echo /usr/local/cuda/bin/compute-sanitizer)
           for tool in memcheck racecheck; do timeout ${KSAN_TMO:-150} $CS --tool $tool --error-exitcode 9 build-cuda/tests/moretree_tests --gtest_filter='ImageOpsCuda*' > $OUT/ksan_$tool.txt 2>&1; echo "compute-sanitizer $tool: rc=$?"; tail -4 $OUT/ksan_$tool.txt; done ;;
     kbench) timeout 200 $B bench kernels --device cuda --batch 1,16,64,256 --out $OUT/kbench.json 2>&1 | tee $OUT/kbench.txt ;;
-    t16k) timeout ${TMO:-200} $B bench search "${G[@]}" --set nets.image_kernels=true --method mcts,more --threads 16 --server on --out $OUT/gpn_t16k.json -v 2>&1 | tee $OUT/gpn_t16k.txt | grep -v " trial " ;;
-    t16kr) timeout ${TMO:-200} $B bench search "${G[@]}" --set nets.image_kernels=true --set nets.render_states=true --method mcts,more --threads 16 --server on --out $OUT/gpn_t16kr.json -v 2>&1 | tee $OUT/gpn_t16kr.txt | grep -v " trial " ;;
-    t1kr) timeout ${TMO:-200} $B bench search "${G[@]}" --set nets.image_kernels=true --set nets.render_states=true --method mcts,more --threads 1 --server off --out $OUT/gpn_t1kr.json -v 2>&1 | grep -v " trial " | tee $OUT/gpn_t1kr.txt ;;
-    t16kje) LD_PRELOAD=$JE timeout ${TMO:-200} $B bench search "${G[@]}" --set nets.image_kernels=true --method mcts,more --threads 16 --server on --out $OUT/gpn_t16kje.json -v 2>&1 | tee $OUT/gpn_t16kje.txt | grep -v " trial " ;;
-    t1kje) LD_PRELOAD=$JE timeout ${TMO:-200} $B bench search "${G[@]}" --set nets.image_kernels=true --method mcts,more --threads 1 --server off --out $OUT/gpn_t1kje.json -v 2>&1 | grep -v " trial " | tee $OUT/gpn_t1kje.txt ;;
-    t1k) timeout ${TMO:-200} $B bench search "${G[@]}" --set nets.image_kernels=true --method mcts,more --threads 1 --server off --out $OUT/gpn_t1k.json -v 2>&1 | grep -v " trial " | tee $OUT/gpn_t1k.txt ;;
+    t16k) timeout ${TMO:-200} $B bench search "${G[@]}" --set nets.image_kernels=2 --method mcts,more --threads 16 --server on --out $OUT/gpn_t16k.json -v 2>&1 | tee $OUT/gpn_t16k.txt | grep -v " trial " ;;
+    t16kr) timeout ${TMO:-200} $B bench search "${G[@]}" --set nets.image_kernels=2 --set nets.render_states=true --method mcts,more --threads 16 --server on --out $OUT/gpn_t16kr.json -v 2>&1 | tee $OUT/gpn_t16kr.txt | grep -v " trial " ;;
+    t1kr) timeout ${TMO:-200} $B bench search "${G[@]}" --set nets.image_kernels=2 --set nets.render_states=true --method mcts,more --threads 1 --server off --out $OUT/gpn_t1kr.json -v 2>&1 | grep -v " trial " | tee $OUT/gpn_t1kr.txt ;;
+    t16je) LD_PRELOAD=$JE timeout ${TMO:-200} $B bench search "${G[@]}" --method mcts,more --threads 16 --server on --out $OUT/gpn_t16je.json -v 2>&1 | tee $OUT/gpn_t16je.txt | grep -v " trial " ;;
+    t1je) LD_PRELOAD=$JE timeout ${TMO:-200} $B bench search "${G[@]}" --method mcts,more --threads 1 --server off --out $OUT/gpn_t1je.json -v 2>&1 | grep -v " trial " | tee $OUT/gpn_t1je.txt ;;
+    t16c) timeout ${TMO:-200} $B bench search "${G[@]}" --set nets.image_kernels=0 --method mcts,more --threads 16 --server on --out $OUT/gpn_t16c.json -v 2>&1 | tee $OUT/gpn_t16c.txt | grep -v " trial " ;;
+    t1c) timeout ${TMO:-200} $B bench search "${G[@]}" --set nets.image_kernels=0 --method mcts,more --threads 1 --server off --out $OUT/gpn_t1c.json -v 2>&1 | grep -v " trial " | tee $OUT/gpn_t1c.txt ;;
+    t1k) timeout ${TMO:-200} $B bench search "${G[@]}" --set nets.image_kernels=2 --method mcts,more --threads 1 --server off --out $OUT/gpn_t1k.json -v 2>&1 | grep -v " trial " | tee $OUT/gpn_t1k.txt ;;
     nets1) timeout 150 $B bench nets --device cuda --width 1.0 --batch 1,4,16,64,256 --precision fp16,bf16 --out $OUT/nets1.json 2>&1 | tail -14 ;;
   esac
   echo "== $spec done at $(( $(date +%s) - T0 )) s"

@@ -26,10 +26,15 @@ TEST(CudaGraphs, CapturedGraspPassesGiveTheEagerResults) {
     world.load(std::make_shared<const sim::Scene>(sim::generateCase(cfg.seed, i, cfg.cases, cfg.sim).scene));
     qs.push_back({std::make_shared<const sim::Observation>(renderer.render(world.state())), i == 2});
   }
+  // The composed path's whole grasp calls as graphs (image_kernels 0, and the heightmap check
+  // of the default 1), and the kernel path's forward graphs (the default on CUDA).
+  for (int kernels : {0, 1})
   for (const char* check : {"published", "heightmap"})
     for (int window : {160, 0}) {
+      if (kernels == 1 && std::string(check) == "heightmap") continue;
       TorchEvalConfig eager = experiments::torchEvalConfig(cfg);
       eager.device = "cuda";
+      eager.image_kernels = kernels;
       eager.finger_check = check;
       eager.window = window;
       eager.cuda_graphs = false;
@@ -44,7 +49,7 @@ TEST(CudaGraphs, CapturedGraspPassesGiveTheEagerResults) {
           const std::vector<GraspQuery> batch(qs.begin(), qs.begin() + count);
           const auto ra = a.evaluateGrasps(batch), rb = b.evaluateGrasps(batch);
           for (size_t i = 0; i < count; ++i) {
-            const std::string where = std::string(check) + " window " + std::to_string(window) + " state " + std::to_string(i);
+            const std::string where = "kernels " + std::to_string(kernels) + " " + std::string(check) + " window " + std::to_string(window) + " state " + std::to_string(i);
             EXPECT_NEAR(ra[i].value, rb[i].value, 1e-4) << where;
             if (ra[i].value > 1e-3) {
               EXPECT_EQ(ra[i].angle, rb[i].angle) << where;

@@ -214,7 +214,7 @@ struct GateCounts {
 GateCounts checkGate(bool kernels, double halve, double zero) {
   TorchEvalConfig on, off;
   on.pad = off.pad = 16;
-  on.image_kernels = off.image_kernels = kernels;
+  on.image_kernels = off.image_kernels = kernels ? 2 : 0;
   on.window_halve = halve;
   on.window_zero = zero;
   off.gating = false;
@@ -285,9 +285,11 @@ TEST(TorchEvaluator, TheWindowSharesAreSettings) {
   const GateCounts strict = checkGate(false, 0.02, 0.04);
   EXPECT_GT(strict.window_only, checkGate(false, 0.05, 0.1).window_only);
   TorchEvalConfig cfg;
-  cfg.image_kernels = true;
+  cfg.image_kernels = 2;
   cfg.window_zero = 1.0;
   EXPECT_THROW(tiny(cfg), std::invalid_argument);
+  cfg.image_kernels = 1;  // on CUDA where the gate allows: here the composed ops
+  EXPECT_FALSE(tiny(cfg).usesImageKernels());
   cfg = {};
   cfg.window_halve = -0.1;
   EXPECT_THROW(tiny(cfg), std::invalid_argument);
@@ -298,23 +300,28 @@ INSTANTIATE_TEST_SUITE_P(TorchEvaluator, GatingPaths, ::testing::Values(false, t
 
 // nets.image_kernels: the same network outputs through kernels/image_ops. Ungated maps and push
 // values agree with the composed path; gated, the best grasps agree where the gate does.
-TEST(TorchEvaluator, TheImageKernelsGiveTheComposedPathsResults) {
-  TorchEvalConfig a, b;
+// `tol` is the agreement of values (fp32 on the CPU; on CUDA cudnn may pick other algorithms
+// for the two evaluators, TF32 among them), `same_pixel` whether the best grasps must share
+// their pixel and angle.
+void expectTheComposedPathsResults(TorchEvalConfig a, TorchEvalConfig b, double tol, bool same_pixel) {
   a.pad = b.pad = 16;
-  b.image_kernels = true;
+  a.image_kernels = 0;
   const auto full = clutter();
   const auto o1 = crop(*full), o2 = crop(*full, 64, 6, -4);
   for (bool gating : {false, true}) {
     a.gating = b.gating = gating;
     TorchEvaluator ea = tiny(a), eb = tiny(b);
+    ASSERT_FALSE(ea.usesImageKernels());
+    ASSERT_TRUE(eb.usesImageKernels());
     const auto ra = ea.evaluateGrasps({{o1, true}, {o2, true}}), rb = eb.evaluateGrasps({{o1, true}, {o2, false}});
     ASSERT_EQ(rb[0].map.size(), ra[0].map.size());
     if (!gating) {
       double worst = 0;
       for (size_t i = 0; i < ra[0].map.size(); ++i) worst = std::max(worst, double(std::abs(ra[0].map[i] - rb[0].map[i])));
-      EXPECT_LT(worst, 1e-4);
+      EXPECT_LT(worst, tol);
       for (int i = 0; i < 2; ++i) {
-        EXPECT_NEAR(ra[i].value, rb[i].value, 1e-4);
+        EXPECT_NEAR(ra[i].value, rb[i].value, tol);
+        if (!same_pixel) continue;
         EXPECT_EQ(ra[i].angle, rb[i].angle);
         EXPECT_EQ(ra[i].row, rb[i].row);
         EXPECT_EQ(ra[i].col, rb[i].col);
@@ -326,17 +333,38 @@ TEST(TorchEvaluator, TheImageKernelsGiveTheComposedPathsResults) {
       for (size_t i = 0; i < ra[0].map.size(); ++i) {
         if (o1->mask[i % (64 * 64)] != 1) continue;
         ++on;
-        same += std::abs(ra[0].map[i] - rb[0].map[i]) < 1e-3;
+        same += std::abs(ra[0].map[i] - rb[0].map[i]) < std::max(1e-3, tol);
       }
       EXPECT_GT(static_cast<double>(same) / on, 0.9) << same << " of " << on;
     }
     const PushQuery q{o1, {{10, 12, 0.0}, {40, 30, 1.0}, {50, 20, -2.0}, {33, 33, 2.5}}};
     const auto pa = ea.evaluatePushes({q}), pb = eb.evaluatePushes({q});
-    for (size_t i = 0; i < 4; ++i) EXPECT_NEAR(pa[0][i], pb[0][i], 1e-5);
+    for (size_t i = 0; i < 4; ++i) EXPECT_NEAR(pa[0][i], pb[0][i], std::min(tol, 1e-5 + tol / 10));
   }
+}
+
+TEST(TorchEvaluator, TheImageKernelsGiveTheComposedPathsResults) {
+  TorchEvalConfig b;
+  EXPECT_FALSE(tiny(b).usesImageKernels());  // the default, on the CPU: the composed ops
+  b.image_kernels = 2;
+  expectTheComposedPathsResults({}, b, 1e-4, true);
   TorchEvalConfig bad = b;
   bad.finger_check = "heightmap";
   EXPECT_THROW(tiny(bad), std::invalid_argument);
+  bad.image_kernels = 3;
+  bad.finger_check = "published";
+  EXPECT_THROW(tiny(bad), std::invalid_argument);
+}
+
+// On CUDA the default evaluator runs the fused kernels (nets.image_kernels 1), and the composed
+// path is there with image_kernels 0; another gate falls back to the composed path.
+TEST(TorchEvaluator, TheDefaultOnCudaIsTheImageKernels) {
+  if (!torch::cuda::is_available()) GTEST_SKIP() << "no GPU";
+  TorchEvalConfig a, b;
+  a.device = b.device = "cuda";
+  expectTheComposedPathsResults(a, b, 2e-3, false);
+  b.finger_check = "heightmap";
+  EXPECT_FALSE(tiny(b).usesImageKernels());
 }
 
 // With the window (the whole 224 x 224 observation, nets.window 160 of 320): the kernel path
@@ -344,7 +372,7 @@ TEST(TorchEvaluator, TheImageKernelsGiveTheComposedPathsResults) {
 TEST(TorchEvaluator, TheImageKernelsSeeTheSameWindow) {
   TorchEvalConfig a, b;
   a.gating = b.gating = false;
-  b.image_kernels = true;
+  b.image_kernels = 2;
   TorchEvaluator ea = tiny(a), eb = tiny(b);
   const auto obs = clutter();
   const auto ra = ea.evaluateGrasps({{obs, true}})[0], rb = eb.evaluateGrasps({{obs, true}})[0];
@@ -376,7 +404,8 @@ TEST(TorchEvaluator, TheImageKernelsDrawTheStatesTheRendererDraws) {
   const auto o1 = std::make_shared<const sim::Observation>(renderer.render(s1));
   const auto o2 = std::make_shared<const sim::Observation>(renderer.render(s2));
   TorchEvalConfig cfg;
-  cfg.image_kernels = cfg.render_states = true;
+  cfg.image_kernels = 2;
+  cfg.render_states = true;
   TorchEvaluator ev = tiny(cfg);
   ASSERT_TRUE(ev.rendersStates());
   GraspQuery d1, d2;
@@ -410,7 +439,7 @@ TEST(TorchEvaluator, TheImageKernelsDrawTheStatesTheRendererDraws) {
   EXPECT_NEAR(all[1].value, seen[0].value, 1e-4);
   // A state needs render_states; render_states needs the image kernels; a query needs one or the other.
   TorchEvalConfig plain;
-  plain.image_kernels = true;
+  plain.image_kernels = 2;
   TorchEvaluator ep = tiny(plain);
   EXPECT_FALSE(ep.rendersStates());
   EXPECT_THROW(ep.evaluateGrasps({d1}), std::invalid_argument);
