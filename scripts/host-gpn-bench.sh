@@ -22,7 +22,8 @@
 # composed torch ops (nets.image_kernels=0: the end-to-end effect of the kernels); t16kr / t1kr:
 # also with nets.render_states=true (the leaves drawn by the server with the rasterize kernel);
 # t16je / t1je: t16 / t1 with jemalloc preloaded (is the per-push physics slowdown at 16
-# threads the allocator's?).
+# threads the allocator's?); t16gt / t1gt: t16 / t1 with glibc's allocator tuned not to give
+# memory back (GLIBC_TUNABLES, no mmap'd chunks or trims).
 # Needs offline/ (carry it). SET="--set k=v ..." goes to every search step.
 #   SHA=<commit> [LIMIT=cases] [TMO=seconds per step] OUT=dir scripts/host-gpn-bench.sh t1 t16 nets25 nets1
 set -uo pipefail
@@ -35,6 +36,9 @@ lscpu | grep -E "^(Model name|CPU\(s\)|Thread\(s\) per core|Core\(s\) per socket
 B=build-cuda/moretree
 CL=(--set nets.channels_last=1)
 JE=${PREFIX:-/tmp/more-prefix}/usr/lib/x86_64-linux-gnu/libjemalloc.so.2  # from offline/debs (t16je, t1je)
+# glibc's allocator kept from giving memory back (no mmap'd chunks, no trimming): each munmap or
+# trim of a multi-threaded process flushes the other cores' TLBs (t16gt, t1gt).
+GT=glibc.malloc.mmap_threshold=33554432:glibc.malloc.trim_threshold=4294967295:glibc.malloc.top_pad=67108864
 W0=(--set nets.window=0 --set nets.cuda_graphs=false)  # session 6's defaults: the whole frame, eager passes
 G=(${SET:-} --gpn data/models/gpn.pt --device cuda --precision fp16 --budget 50 --trials 1 --cases offline/cases/hard --limit ${LIMIT:-0})
 for spec in "${@}"; do
@@ -71,6 +75,8 @@ for spec in "${@}"; do
     t1kr) timeout ${TMO:-200} $B bench search "${G[@]}" --set nets.image_kernels=2 --set nets.render_states=true --method mcts,more --threads 1 --server off --out $OUT/gpn_t1kr.json -v 2>&1 | grep -v " trial " | tee $OUT/gpn_t1kr.txt ;;
     t16je) LD_PRELOAD=$JE timeout ${TMO:-200} $B bench search "${G[@]}" --method mcts,more --threads 16 --server on --out $OUT/gpn_t16je.json -v 2>&1 | tee $OUT/gpn_t16je.txt | grep -v " trial " ;;
     t1je) LD_PRELOAD=$JE timeout ${TMO:-200} $B bench search "${G[@]}" --method mcts,more --threads 1 --server off --out $OUT/gpn_t1je.json -v 2>&1 | grep -v " trial " | tee $OUT/gpn_t1je.txt ;;
+    t16gt|t1gt) n=$([ $spec = t16gt ] && echo 16 || echo 1); sv=$([ $n = 16 ] && echo on || echo off)
+          GLIBC_TUNABLES=$GT timeout ${TMO:-200} $B bench search "${G[@]}" --method mcts,more --threads $n --server $sv --out $OUT/gpn_$spec.json -v 2>&1 | tee $OUT/gpn_$spec.txt | grep -v " trial " ;;
     t16c) timeout ${TMO:-200} $B bench search "${G[@]}" --set nets.image_kernels=0 --method mcts,more --threads 16 --server on --out $OUT/gpn_t16c.json -v 2>&1 | tee $OUT/gpn_t16c.txt | grep -v " trial " ;;
     t1c) timeout ${TMO:-200} $B bench search "${G[@]}" --set nets.image_kernels=0 --method mcts,more --threads 1 --server off --out $OUT/gpn_t1c.json -v 2>&1 | grep -v " trial " | tee $OUT/gpn_t1c.txt ;;
     t1k) timeout ${TMO:-200} $B bench search "${G[@]}" --set nets.image_kernels=2 --method mcts,more --threads 1 --server off --out $OUT/gpn_t1k.json -v 2>&1 | grep -v " trial " | tee $OUT/gpn_t1k.txt ;;
