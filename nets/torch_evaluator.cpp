@@ -102,7 +102,7 @@ struct TorchEvaluator::Impl {
   /// States per grasp pass: each is 16 images.
   int64_t chunkStates() const { return std::max<int64_t>(1, cfg.max_images / kGraspAngles); }
   /// Grasp queries may carry states (cfg.render_states through the image kernels).
-  bool drawsStates() const { return gpn && cfg.render_states && kernels; }
+  bool drawsStates() const { return gpn && cfg.render_states && use_kernels; }
   // One forward pass of n as it is, in the evaluator's precision and layout; float32 out.
   torch::Tensor netForward(Network& n, const torch::Tensor& x) {
     torch::Tensor in = x.to(dtype);
@@ -125,7 +125,7 @@ struct TorchEvaluator::Impl {
   int64_t windowed_states = 0;      // of those, the ones seen through cfg.window
   bool channels_last = false;
   /// The passes go through kernels/image_ops (cfg.image_kernels resolved for this device).
-  bool kernels = false;
+  bool use_kernels = false;
   // In passes of at most max_images; with bucketing each pass is padded (zero images, results
   // dropped) to the next of a few sizes, so that cudnn's benchmark mode tunes its kernels for
   // about 2 log2(max_images) shapes instead of every batch size the server happens to gather.
@@ -289,8 +289,8 @@ TorchEvaluator::TorchEvaluator(std::shared_ptr<Network> gpn, std::shared_ptr<Net
                                 "published window shares (1/20, 1/10); got finger_check '" + cfg.finger_check +
                                 "', window_halve " + std::to_string(cfg.window_halve) + ", window_zero " +
                                 std::to_string(cfg.window_zero) + " (use image_kernels=0 or 1)");
-  impl_->kernels = cfg.image_kernels == 2 || (cfg.image_kernels == 1 && impl_->device.is_cuda() && published_gate);
-  if (cfg.render_states && !impl_->kernels)
+  impl_->use_kernels = cfg.image_kernels == 2 || (cfg.image_kernels == 1 && impl_->device.is_cuda() && published_gate);
+  if (cfg.render_states && !impl_->use_kernels)
     throw std::invalid_argument("render_states: needs the image kernels (the states are drawn by kernels::rasterize): "
                                 "image_kernels=2, or 1 on CUDA with the published gate");
   if (cfg.render_states && (cfg.raster.size < 1 || !(cfg.raster.resolution > 0)))
@@ -319,10 +319,10 @@ std::string TorchEvaluator::name() const {
   std::string s;
   if (impl_->gpn) s += "gpn resnet" + std::to_string(impl_->gpn->spec().depth) + " w" + std::to_string(impl_->gpn->spec().width).substr(0, 5);
   if (impl_->ppn) s += std::string(s.empty() ? "" : " + ") + "ppn resnet" + std::to_string(impl_->ppn->spec().depth) + " w" + std::to_string(impl_->ppn->spec().width).substr(0, 5);
-  return s + " " + impl_->cfg.device + " " + impl_->cfg.precision + (impl_->kernels ? " image-kernels" : "");
+  return s + " " + impl_->cfg.device + " " + impl_->cfg.precision + (impl_->use_kernels ? " image-kernels" : "");
 }
 
-bool TorchEvaluator::usesImageKernels() const { return impl_->kernels; }
+bool TorchEvaluator::usesImageKernels() const { return impl_->use_kernels; }
 
 bool TorchEvaluator::rendersStates() const {
   return impl_->drawsStates();
@@ -586,7 +586,7 @@ std::vector<GraspResult> TorchEvaluator::Impl::graspChunk(const std::vector<Gras
     }
     boxes.push_back(box);
   }
-  if (m.kernels) return m.graspChunkKernels(batch, boxes, rgb_h, height_h, mask_h, drawn, any_map, mark);
+  if (m.use_kernels) return m.graspChunkKernels(batch, boxes, rgb_h, height_h, mask_h, drawn, any_map, mark);
   // Rotation a turns the closing axis (cos theta, sin theta) of (row, col) onto +column. The
   // network sees each whole rotated frame (big x big), or with cfg.window only a window of it
   // around the target (windowCorners): the full frame's grid at (p0 + u, q0 + v) is its grid at
@@ -860,7 +860,7 @@ void TorchEvaluator::warmup(int max_states) {
   // graphs each grasp call's whole device part is captured, per (bucketed) number of states.
   std::vector<int64_t> gpn_frames{big};
   if (m.cfg.window > 0 && m.cfg.window < big) gpn_frames.push_back(m.cfg.window);
-  if (m.gpn && m.cfg.cuda_graphs && !m.kernels) {
+  if (m.gpn && m.cfg.cuda_graphs && !m.use_kernels) {
     const int64_t most = std::min<int64_t>(std::max(1, max_states), m.chunkStates());
     std::vector<int64_t> done;
     for (int64_t states = 1; states <= most; ++states) {
@@ -913,7 +913,7 @@ torch::Tensor TorchEvaluator::Impl::pushOutputs(const std::vector<PushQuery>& ba
   const torch::Tensor ids = mask_h.to(torch::TensorOptions().device(device), /*non_blocking=*/true);
   const torch::Tensor dev = torch::stack({ids > 0, ids == 1}, 1).to(torch::kFloat32);  // all objects, target
   torch::Tensor xr;
-  if (kernels) {
+  if (use_kernels) {
     // Each push's frame straight from its state's image (nearest: the channels are binary);
     // the frames' sources and angles go as host tensors (the kernel's launcher uploads them).
     xr = kernels::rotateFrames(((dev - ppn_mean) / ppn_stdev).contiguous(), torch::tensor(of_push, torch::kInt64),
