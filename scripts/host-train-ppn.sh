@@ -10,6 +10,10 @@ set -uo pipefail
 cd "$(dirname "$0")/.."
 B=${BIN:-build-cuda/moretree}
 DATA=${DATA:-runs/mcts}
+# Session 18's shards travel as offline/mcts.tgz (carry offline/): unpacked once per machine.
+if [ ! -d "$DATA" ] && [ "$DATA" = runs/mcts ] && [ -f offline/mcts.tgz ]; then
+  mkdir -p runs && tar xzf offline/mcts.tgz -C runs && echo "unpacked offline/mcts.tgz: $(ls runs/mcts | grep -c shard) shards"
+fi
 T0=$(date +%s)
 stamp() { echo "== $1 at $(( $(date +%s) - T0 )) s"; }
 # Its log (the progress bar, warnings, and an abort's message) goes to /tmp/collect_mcts.log;
