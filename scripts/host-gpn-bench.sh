@@ -41,12 +41,23 @@ JE=${PREFIX:-/tmp/more-prefix}/usr/lib/x86_64-linux-gnu/libjemalloc.so.2  # from
 GT=glibc.malloc.mmap_threshold=33554432:glibc.malloc.trim_threshold=4294967295:glibc.malloc.top_pad=67108864
 W0=(--set nets.window=0 --set nets.cuda_graphs=false)  # session 6's defaults: the whole frame, eager passes
 G=(${SET:-} --gpn data/models/gpn.pt --device cuda --precision fp16 --budget 50 --trials 1 --cases offline/cases/hard --limit ${LIMIT:-0})
+# One bench search step: NAME THREADS [flags]. 16 threads go through the batching server (the
+# text file keeps the per-trial lines), 1 thread is answered directly. An environment given
+# before the call (LD_PRELOAD, GLIBC_TUNABLES) applies to the step.
+srch() {
+  local name=$1 n=$2; shift 2
+  if [ "$n" = 1 ]; then
+    timeout ${TMO:-200} $B bench search "${G[@]}" "$@" --method mcts,more --threads 1 --server off --out $OUT/gpn_$name.json -v 2>&1 | grep -v " trial " | tee $OUT/gpn_$name.txt
+  else
+    timeout ${TMO:-200} $B bench search "${G[@]}" "$@" --method mcts,more --threads $n --server on --out $OUT/gpn_$name.json -v 2>&1 | tee $OUT/gpn_$name.txt | grep -v " trial "
+  fi
+}
 for spec in "${@}"; do
   case $spec in
-    t1) timeout ${TMO:-200} $B bench search "${G[@]}" --method mcts,more --threads 1 --server off --out $OUT/gpn_t1.json -v 2>&1 | grep -v " trial " | tee $OUT/gpn_t1.txt ;;
-    t16) timeout ${TMO:-200} $B bench search "${G[@]}" --method mcts,more --threads 16 --server on --out $OUT/gpn_t16.json -v 2>&1 | tee $OUT/gpn_t16.txt | grep -v " trial " ;;
-    t16st) timeout ${TMO:-200} $B bench search "${G[@]}" --set search.budget_counts=started --method mcts,more --threads 16 --server on --out $OUT/gpn_t16st.json -v 2>&1 | tee $OUT/gpn_t16st.txt | grep -v " trial " ;;
-    t16bs) timeout ${TMO:-200} $B bench search "${G[@]}" --set nets.blocking_sync=true --method mcts,more --threads 16 --server on --out $OUT/gpn_t16bs.json -v 2>&1 | tee $OUT/gpn_t16bs.txt | grep -v " trial " ;;
+    t1) srch t1 1 ;;
+    t16) srch t16 16 ;;
+    t16st) srch t16st 16 --set search.budget_counts=started ;;
+    t16bs) srch t16bs 16 --set nets.blocking_sync=true ;;
     gtest) timeout 120 build-cuda/tests/moretree_tests --gtest_filter='CudaGraphs*:CrossVersion*:GraspWindow*' 2>&1 | tail -12 ;;
     t16ra0) timeout ${TMO:-200} $B bench search "${G[@]}" --set search.rollout_ahead=0 --method mcts --threads 16 --server on --pending 2 --out $OUT/gpn_t16ra0.json -v 2>&1 | tee $OUT/gpn_t16ra0.txt | grep -v " trial " ;;
     t16p1) timeout ${TMO:-200} $B bench search "${G[@]}" "${CL[@]}" --method mcts,more --threads 16 --server on --pending 1 --out $OUT/gpn_t16p1.json -v 2>&1 | tee $OUT/gpn_t16p1.txt | grep -v " trial " ;;
@@ -70,16 +81,16 @@ for spec in "${@}"; do
     ksan) CS=$(command -v compute-sanitizer || echo /usr/local/cuda/bin/compute-sanitizer)
           for tool in memcheck racecheck; do timeout ${KSAN_TMO:-150} $CS --tool $tool --error-exitcode 9 build-cuda/tests/moretree_tests --gtest_filter='ImageOpsCuda*' > $OUT/ksan_$tool.txt 2>&1; echo "compute-sanitizer $tool: rc=$?"; tail -4 $OUT/ksan_$tool.txt; done ;;
     kbench) timeout 200 $B bench kernels --device cuda --batch 1,16,64,256 --out $OUT/kbench.json 2>&1 | tee $OUT/kbench.txt ;;
-    t16k) timeout ${TMO:-200} $B bench search "${G[@]}" --set nets.image_kernels=2 --method mcts,more --threads 16 --server on --out $OUT/gpn_t16k.json -v 2>&1 | tee $OUT/gpn_t16k.txt | grep -v " trial " ;;
-    t16kr) timeout ${TMO:-200} $B bench search "${G[@]}" --set nets.image_kernels=2 --set nets.render_states=true --method mcts,more --threads 16 --server on --out $OUT/gpn_t16kr.json -v 2>&1 | tee $OUT/gpn_t16kr.txt | grep -v " trial " ;;
-    t1kr) timeout ${TMO:-200} $B bench search "${G[@]}" --set nets.image_kernels=2 --set nets.render_states=true --method mcts,more --threads 1 --server off --out $OUT/gpn_t1kr.json -v 2>&1 | grep -v " trial " | tee $OUT/gpn_t1kr.txt ;;
-    t16je) LD_PRELOAD=$JE timeout ${TMO:-200} $B bench search "${G[@]}" --method mcts,more --threads 16 --server on --out $OUT/gpn_t16je.json -v 2>&1 | tee $OUT/gpn_t16je.txt | grep -v " trial " ;;
-    t1je) LD_PRELOAD=$JE timeout ${TMO:-200} $B bench search "${G[@]}" --method mcts,more --threads 1 --server off --out $OUT/gpn_t1je.json -v 2>&1 | grep -v " trial " | tee $OUT/gpn_t1je.txt ;;
-    t16gt|t1gt) n=$([ $spec = t16gt ] && echo 16 || echo 1); sv=$([ $n = 16 ] && echo on || echo off)
-          GLIBC_TUNABLES=$GT timeout ${TMO:-200} $B bench search "${G[@]}" --method mcts,more --threads $n --server $sv --out $OUT/gpn_$spec.json -v 2>&1 | tee $OUT/gpn_$spec.txt | grep -v " trial " ;;
-    t16c) timeout ${TMO:-200} $B bench search "${G[@]}" --set nets.image_kernels=0 --method mcts,more --threads 16 --server on --out $OUT/gpn_t16c.json -v 2>&1 | tee $OUT/gpn_t16c.txt | grep -v " trial " ;;
-    t1c) timeout ${TMO:-200} $B bench search "${G[@]}" --set nets.image_kernels=0 --method mcts,more --threads 1 --server off --out $OUT/gpn_t1c.json -v 2>&1 | grep -v " trial " | tee $OUT/gpn_t1c.txt ;;
-    t1k) timeout ${TMO:-200} $B bench search "${G[@]}" --set nets.image_kernels=2 --method mcts,more --threads 1 --server off --out $OUT/gpn_t1k.json -v 2>&1 | grep -v " trial " | tee $OUT/gpn_t1k.txt ;;
+    t16kr) srch t16kr 16 --set nets.image_kernels=2 --set nets.render_states=true ;;
+    t1kr) srch t1kr 1 --set nets.image_kernels=2 --set nets.render_states=true ;;
+    t16k) srch t16k 16 --set nets.image_kernels=2 ;;
+    t1k) srch t1k 1 --set nets.image_kernels=2 ;;
+    t16c) srch t16c 16 --set nets.image_kernels=0 ;;
+    t1c) srch t1c 1 --set nets.image_kernels=0 ;;
+    t16je) LD_PRELOAD=$JE srch t16je 16 ;;
+    t1je) LD_PRELOAD=$JE srch t1je 1 ;;
+    t16gt) GLIBC_TUNABLES=$GT srch t16gt 16 ;;
+    t1gt) GLIBC_TUNABLES=$GT srch t1gt 1 ;;
     nets1) timeout 150 $B bench nets --device cuda --width 1.0 --batch 1,4,16,64,256 --precision fp16,bf16 --out $OUT/nets1.json 2>&1 | tail -14 ;;
   esac
   echo "== $spec done at $(( $(date +%s) - T0 )) s"
