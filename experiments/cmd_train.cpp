@@ -154,11 +154,15 @@ int trainPpn(int argc, char** argv) {
       ("stop-after", "end cleanly before an epoch that would end after this many minutes, leaving the "
                      "schedule to a --resume (0: no limit)", cxxopts::value<double>()->default_value("0"))
       ("device", "cpu | cuda", cxxopts::value<std::string>()->default_value("cpu"))
+      ("adam", "on CUDA: fused (one multi-tensor kernel a step) | loop (torch::optim::Adam's own step)",
+       cxxopts::value<std::string>()->default_value("fused"))
       ("holdout", "scenes with index % N == 0 are held out (0: none)", cxxopts::value<int>()->default_value("10"));
   addCommonOptions(opts);
   cxxopts::ParseResult args;
   if (!parseOrHelp(opts, argc, argv, args)) return 0;
   if (!args.count("data") || !args.count("out")) throw std::invalid_argument("--data and --out are required");
+  const std::string adam = args["adam"].as<std::string>();
+  if (adam != "fused" && adam != "loop") throw std::invalid_argument("--adam: expected fused or loop, got '" + adam + "'");
   const Config cfg = resolveConfig(args);
   const std::vector<std::string> files = shardFiles(args["data"].as<std::string>(), "scene_");
   std::vector<nets::PushRecord> records;
@@ -237,6 +241,7 @@ int trainPpn(int argc, char** argv) {
     tc.subset_seed = cfg.seed;
     tc.max_seconds = 60.0 * args["minutes"].as<double>() * tc.epochs / epochs_all;
     tc.log_every = 500;
+    tc.fused_adam = adam == "fused";
     // A later stage, or a resumed run, keeps the normalisation it started with.
     tc.keep_normalisation = k > 0 || args.count("init") > 0 || resume;
     tc.first_epoch = k == first_stage ? first_epoch : 0;

@@ -97,6 +97,8 @@ struct PpnTrainConfig {
   /// End cleanly before an epoch that would end past this many seconds (0: no limit); unlike
   /// max_seconds, the schedule is not shortened, so a later run can resume it.
   double stop_seconds = 0;
+  /// On CUDA, each Adam step as one fused multi-tensor kernel (false: torch::optim::Adam's loop).
+  bool fused_adam = true;
 };
 
 /// Per epoch: the mean training loss and the held-out figures. val_mae: mean |value - Q| over

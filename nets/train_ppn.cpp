@@ -147,37 +147,54 @@ PpnTrainReport trainPpn(Network& net, const std::vector<PushRecord>& records, co
   const auto spread = !device.is_cuda() || kernels::kernelsOnCuda() ? &kernels::spreadLabels
                                                                     : &kernels::composed::spreadLabels;
 
-  // One batch: the pushes' states rotated as the evaluator rotates them (normalised, padded with
-  // zeros, nearest), the network's raw output, and the spread labels and weights.
+  // The labels as tensors on the device, once: a batch is then a few gathers by its indices, and
+  // the host never waits for the device between steps.
+  struct Table {
+    torch::Tensor state, phi, start, value, visits, kind;
+  };
+  auto toTable = [&](const std::vector<Label>& ls) {
+    std::vector<int64_t> st, starts, kinds;
+    std::vector<double> phis;
+    std::vector<float> values, visits;
+    for (const Label& l : ls) {
+      st.push_back(l.state);
+      phis.push_back(l.phi);
+      starts.push_back(l.row);
+      starts.push_back(l.col);
+      values.push_back(l.value);
+      visits.push_back(l.visits);
+      kinds.push_back(l.kind);
+    }
+    const int64_t m = static_cast<int64_t>(ls.size());
+    return Table{torch::tensor(st).to(device), torch::tensor(phis, torch::kFloat64).to(device),
+                 torch::tensor(starts).view({m, 2}).to(device), torch::tensor(values).to(device),
+                 torch::tensor(visits).to(device), torch::tensor(kinds).to(device)};
+  };
+  const Table train_table = toTable(train), test_table = toTable(test);
+  // Indices on the device, from pinned memory without waiting.
+  auto upload = [&](const std::vector<int64_t>& v) {
+    torch::Tensor t = torch::tensor(v);
+    return device.is_cuda() ? t.pin_memory().to(device, /*non_blocking=*/true) : t;
+  };
+
+  // One batch (the labels at `idx` of `t`): the pushes' states rotated as the evaluator rotates
+  // them (normalised, padded with zeros, nearest), the network's raw output, and the spread
+  // labels and weights.
   struct Batch {
     torch::Tensor out, label, weight;
   };
-  auto forward = [&](const std::vector<Label>& ls, size_t b, size_t e) {
-    std::vector<int64_t> st, starts;
-    std::vector<double> phis;
-    std::vector<float> values, visits;
-    std::vector<int64_t> kinds;
-    for (size_t i = b; i < e; ++i) {
-      st.push_back(ls[i].state);
-      phis.push_back(ls[i].phi);
-      starts.push_back(ls[i].row);
-      starts.push_back(ls[i].col);
-      values.push_back(ls[i].value);
-      visits.push_back(ls[i].visits);
-      kinds.push_back(ls[i].kind);
-    }
-    const int64_t m = static_cast<int64_t>(e - b);
-    const torch::Tensor ids = masks.index_select(0, torch::tensor(st).to(device));
+  auto forward = [&](const Table& t, const torch::Tensor& idx) {
+    const torch::Tensor ids = masks.index_select(0, t.state.index_select(0, idx));
     const torch::Tensor x = F::pad((channels(ids) - mean) / stdev, F::PadFuncOptions({cfg.pad, cfg.pad, cfg.pad, cfg.pad}));
     const torch::Tensor objects = F::pad((ids > 0).to(torch::kFloat32).unsqueeze(1),
                                          F::PadFuncOptions({cfg.pad, cfg.pad, cfg.pad, cfg.pad}));
     const torch::Tensor r = detail::rotate(torch::cat({x, objects}, 1),
-                                           detail::rotationGrid(torch::tensor(phis, torch::kFloat64), big, fo), true);
+                                           detail::rotationGrid(t.phi.index_select(0, idx), big, fo), true);
     Batch out;
     out.out = model->forward(r.narrow(1, 0, 2).contiguous()).squeeze(1);  // [m, big, big]
     const torch::Tensor obj = (r.select(1, 2) > 0.5).to(torch::kUInt8).contiguous();
-    const torch::Tensor lab = spread(obj, torch::tensor(starts).view({m, 2}).to(device), torch::tensor(values).to(device),
-                                     torch::tensor(visits).to(device), torch::tensor(kinds).to(device));
+    const torch::Tensor lab = spread(obj, t.start.index_select(0, idx).contiguous(), t.value.index_select(0, idx),
+                                     t.visits.index_select(0, idx), t.kind.index_select(0, idx));
     out.label = lab[0];
     out.weight = lab[1];
     return out;
@@ -198,6 +215,7 @@ PpnTrainReport trainPpn(Network& net, const std::vector<PushRecord>& records, co
   const int64_t per_epoch = (static_cast<int64_t>(train.size()) + cfg.batch - 1) / cfg.batch;
   detail::TrainSteps steps(static_cast<double>(cfg.epochs) * per_epoch, cfg.max_steps, cfg.max_seconds, cfg.log_every, log);
   steps.skip(static_cast<int>(cfg.first_epoch * per_epoch));
+  steps.setFusedAdam(cfg.fused_adam);
   rep.epochs_done = cfg.first_epoch;
   std::vector<size_t> order(train.size());
   bool stop = false;
@@ -209,14 +227,13 @@ PpnTrainReport trainPpn(Network& net, const std::vector<PushRecord>& records, co
     std::iota(order.begin(), order.end(), size_t{0});
     std::mt19937_64 rng(cfg.seed * 1000003ULL + static_cast<uint64_t>(epoch));
     std::shuffle(order.begin(), order.end(), rng);
-    std::vector<Label> shuffled;
-    shuffled.reserve(train.size());
-    for (size_t i : order) shuffled.push_back(train[i]);
+    const torch::Tensor shuffled = upload(std::vector<int64_t>(order.begin(), order.end()));
+    const int64_t count = static_cast<int64_t>(order.size());
     steps.newEpoch();
     double lr = cfg.lr;
-    for (size_t b = 0; b < shuffled.size() && !stop; b += cfg.batch) {
+    for (int64_t b = 0; b < count && !stop; b += cfg.batch) {
       lr = steps.setCosineRate(opt, cfg.lr, cfg.lr_final);
-      stop = steps.step(opt, lossOf(forward(shuffled, b, std::min(shuffled.size(), b + cfg.batch))));
+      stop = steps.step(opt, lossOf(forward(train_table, shuffled.narrow(0, b, std::min<int64_t>(cfg.batch, count - b)))));
     }
     PpnEpoch ep;
     ep.epoch = epoch + 1;
@@ -232,7 +249,8 @@ PpnTrainReport trainPpn(Network& net, const std::vector<PushRecord>& records, co
       std::map<int, std::vector<std::pair<float, float>>> per_state;  // (predicted, Q) of searched pushes
       for (size_t b = 0; b < test.size(); b += 32) {
         const size_t e = std::min(test.size(), b + 32);
-        const Batch bt = forward(test, b, e);
+        const Batch bt = forward(test_table, torch::arange(static_cast<int64_t>(b), static_cast<int64_t>(e),
+                                                           torch::TensorOptions().dtype(torch::kInt64).device(device)));
         vloss += lossOf(bt).item<double>() * static_cast<double>(e - b);
         const torch::Tensor win = F::max_pool2d(bt.out.unsqueeze(1), F::MaxPool2dFuncOptions(7).stride(1).padding(3)).squeeze(1);
         std::vector<int64_t> flat;

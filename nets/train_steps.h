@@ -13,6 +13,12 @@
 
 namespace nets::detail {
 
+/// One step of `opt` (Adam, no amsgrad) as a single multi-tensor kernel over all its CUDA
+/// parameters (at::_fused_adam_), instead of the loop of several kernels a parameter that
+/// torch::optim::Adam::step runs. The moments and step counts are the optimiser's own state, so
+/// torch::save / torch::load of `opt` and a later opt.step() carry on from it.
+void fusedAdamStep(torch::optim::Adam& opt);
+
 inline double secondsSince(std::chrono::steady_clock::time_point t0) {
   return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
 }
@@ -36,14 +42,19 @@ class TrainSteps {
     for (auto& group : opt.param_groups()) static_cast<torch::optim::AdamOptions&>(group.options()).lr(r);
     return r;
   }
-  /// One optimiser step on `loss`; true when a cap says stop.
+  /// One optimiser step on `loss`; true when a cap says stop. The loss stays on its device: it is
+  /// read back only for the progress line and the figures below, so a CUDA run never waits on
+  /// its own steps. On CUDA an Adam step is one fused multi-tensor kernel (fusedAdamStep).
   bool step(torch::optim::Optimizer& opt, const torch::Tensor& loss) {
     opt.zero_grad();
     loss.backward();
-    opt.step();
-    const double l = loss.item<double>();
-    epoch_total_ += l, ++epoch_steps_, ++steps_;
-    if (first_n_ < 10) first_ += l, ++first_n_;
+    auto* adam = dynamic_cast<torch::optim::Adam*>(&opt);
+    if (adam && loss.is_cuda() && fused_adam_) fusedAdamStep(*adam);
+    else opt.step();
+    const torch::Tensor l = loss.detach().to(torch::kFloat64);
+    epoch_total_ = epoch_total_.defined() ? epoch_total_ + l : l;
+    ++epoch_steps_, ++steps_;
+    if (first_n_ < 10) first_ = first_.defined() ? first_ + l : l, ++first_n_;
     recent_.push_back(l);
     if (recent_.size() > 10) recent_.pop_front();
     if (log_ && log_every_ > 0 && steps_ % log_every_ == 0)
@@ -51,14 +62,20 @@ class TrainSteps {
            std::to_string(static_cast<int>(seconds())) + " s");
     return (max_steps_ > 0 && steps_ >= max_steps_) || (max_seconds_ > 0 && seconds() > max_seconds_);
   }
-  void newEpoch() { epoch_total_ = 0, epoch_steps_ = 0; }
+  /// Off: every Adam step is torch::optim::Adam's own loop over the parameters (several kernels
+  /// each), as on the CPU.
+  void setFusedAdam(bool on) { fused_adam_ = on; }
+  void newEpoch() { epoch_total_ = torch::Tensor(), epoch_steps_ = 0; }
   /// Counts steps done by an earlier run (a resumed schedule).
   void skip(int steps) { steps_ += steps; }
-  double epochMean() const { return epoch_total_ / std::max(1, epoch_steps_); }
+  double epochMean() const { return epoch_steps_ ? epoch_total_.item<double>() / epoch_steps_ : 0.0; }
   int steps() const { return steps_; }
-  double firstLoss() const { return first_n_ ? first_ / first_n_ : 0.0; }
+  double firstLoss() const { return first_n_ ? first_.item<double>() / first_n_ : 0.0; }
   double lastLoss() const {
-    return recent_.empty() ? 0.0 : std::accumulate(recent_.begin(), recent_.end(), 0.0) / recent_.size();
+    if (recent_.empty()) return 0.0;
+    double total = 0;
+    for (const torch::Tensor& l : recent_) total += l.item<double>();
+    return total / static_cast<double>(recent_.size());
   }
   double seconds() const { return secondsSince(t0_); }
 
@@ -70,8 +87,9 @@ class TrainSteps {
   int log_every_;
   std::function<void(const std::string&)> log_;
   int steps_ = 0, epoch_steps_ = 0, first_n_ = 0;
-  double first_ = 0, epoch_total_ = 0;
-  std::deque<double> recent_;
+  torch::Tensor first_, epoch_total_;  // sums of the losses, on the loss's device
+  std::deque<torch::Tensor> recent_;
+  bool fused_adam_ = true;
 };
 
 }  // namespace nets::detail

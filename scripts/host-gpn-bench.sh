@@ -23,7 +23,8 @@
 # also with nets.render_states=true (the leaves drawn by the server with the rasterize kernel);
 # t16je / t1je: t16 / t1 with jemalloc preloaded (is the per-push physics slowdown at 16
 # threads the allocator's?); t16gt / t1gt: t16 / t1 with glibc's allocator tuned not to give
-# memory back (GLIBC_TUNABLES, no mmap'd chunks or trims).
+# memory back (GLIBC_TUNABLES, no mmap'd chunks or trims); ppnprobe: train ppn's steps a second
+# with torch::optim::Adam's loop and with the fused Adam step, at batches 8 to 64.
 # Needs offline/ (carry it). SET="--set k=v ..." goes to every search step.
 #   SHA=<commit> [LIMIT=cases] [TMO=seconds per step] OUT=dir scripts/host-gpn-bench.sh t1 t16 nets25 nets1
 set -uo pipefail
@@ -77,7 +78,15 @@ for spec in "${@}"; do
     prof25) for cl in 0 1; do timeout 100 $B bench nets --device cuda --width 0.25 --batch 1,8,32 --precision fp16 --profile --set nets.channels_last=$cl --out $OUT/prof25_cl$cl.json 2>&1 | tail -8; done ;;
     nets1cl) timeout 150 $B bench nets --device cuda --width 1.0 --batch 16,64,256 --precision fp16 --set nets.channels_last=1 --out $OUT/nets1cl.json 2>&1 | tail -8 ;;
     nets25) timeout 120 $B bench nets --device cuda --width 0.25 --batch 1,4,16,64 --precision fp16 --out $OUT/nets25.json 2>&1 | tail -8 ;;
-    kgtest) timeout 200 build-cuda/tests/moretree_tests --gtest_filter='ImageOps*:*GatingPaths*:*ImageKernels*:CudaGraphs*' 2>&1 | tee $OUT/kgtest.txt | tail -25 ;;
+    kgtest) timeout 200 build-cuda/tests/moretree_tests --gtest_filter='ImageOps*:*GatingPaths*:*ImageKernels*:CudaGraphs*:TrainSteps*' 2>&1 | tee $OUT/kgtest.txt | tail -25 ;;
+    ppnprobe) # train ppn's steps a second on session 18's records: torch::optim::Adam's loop at the
+      # paper's batch 8 against the fused step at batches 8, 32 and 64 (stage 1 only, 15 s each,
+      # nothing held out)
+      [ -d runs/mcts ] || { mkdir -p runs && tar xzf offline/mcts.tgz -C runs; }
+      for ab in loop:8 fused:8 fused:32 fused:64; do
+        timeout 120 $B train ppn --data runs/mcts --out /tmp/probe.pt --device cuda --stages 1 --holdout 0 \
+          --minutes 0.25 --adam ${ab%%:*} --batch ${ab##*:} 2>&1 | grep "^train ppn: stage" | sed "s|^|$ab |" | tee -a $OUT/ppnprobe.txt
+      done ;;
     ksan) CS=$(command -v compute-sanitizer || echo /usr/local/cuda/bin/compute-sanitizer)
           for tool in memcheck racecheck; do timeout ${KSAN_TMO:-150} $CS --tool $tool --error-exitcode 9 build-cuda/tests/moretree_tests --gtest_filter='ImageOpsCuda*' > $OUT/ksan_$tool.txt 2>&1; echo "compute-sanitizer $tool: rc=$?"; tail -4 $OUT/ksan_$tool.txt; done ;;
     kbench) timeout 200 $B bench kernels --device cuda --batch 1,16,64,256 --out $OUT/kbench.json 2>&1 | tee $OUT/kbench.txt ;;

@@ -5,7 +5,9 @@
 # `train ppn` with the paper's two stages, ended cleanly before MINUTES and resumed by the next
 # run (the checkpoint, its .adam and .train.json in OUT). Chain runs across the host's 10-minute
 # commands: carry runs/mcts and OUT back and forth (or keep the machine warm) and rerun.
-#   OUT=dir [SCENES=300] [CAP=300] [MINUTES=3 (0: collect only)] [FRACTION=1] [WIDTH=0.25] scripts/host-train-ppn.sh
+# SCHEDULE="--batch 64,224 --lr 2.8e-4,2.8e-5 --epochs 5,2" (train ppn's flags) replaces the paper's
+# schedule; a resumed run must get the same flags.
+#   OUT=dir [SCENES=300] [CAP=300] [MINUTES=3 (0: collect only)] [FRACTION=1] [WIDTH=0.25] [SCHEDULE=flags] scripts/host-train-ppn.sh
 set -uo pipefail
 cd "$(dirname "$0")/.."
 B=${BIN:-build-cuda/moretree}
@@ -28,5 +30,5 @@ stamp collect
 [ "${MINUTES:-3}" = 0 ] && exit 0  # collection only
 RESUME=(); [ -f "$OUT/ppn.pt.train.json" ] && RESUME=(--resume)
 $B train ppn --data "$DATA" --out "$OUT/ppn.pt" "${RESUME[@]}" --width "${WIDTH:-0.25}" --fraction "${FRACTION:-1}" \
-  --device cuda --stop-after "${MINUTES:-3}" --curve "$OUT/ppn_curve.csv" | grep -v "^  stage . step"
+  --device cuda ${SCHEDULE:-} --stop-after "${MINUTES:-3}" --curve "$OUT/ppn_curve.csv" | grep -v "^  stage . step"
 stamp train

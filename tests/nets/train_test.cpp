@@ -7,6 +7,7 @@
 
 #include "nets/network_impl.h"
 #include "nets/torch_evaluator.h"
+#include "nets/train_steps.h"
 #include "sim/renderer.h"
 #include "sim/world.h"
 #include "tests/sim/test_scenes.h"
@@ -229,6 +230,56 @@ TEST(TrainPpn, AResumedRunEndsWithTheWeightsOfAnUnbrokenOne) {
   // Without its optimiser state a resume is refused.
   std::filesystem::remove(cfg.checkpoint + ".adam");
   EXPECT_THROW(trainPpn(resumed, pushes, cfg), std::runtime_error);
+}
+
+// A few Adam steps of one small network on fixed random data, with the optimiser's own loop or
+// the fused kernel.
+struct AdamRun {
+  torch::nn::Sequential net;
+  std::unique_ptr<torch::optim::Adam> opt;
+  std::vector<torch::Tensor> params() const {
+    std::vector<torch::Tensor> out;
+    for (const auto& p : net->parameters()) out.push_back(p.detach().cpu().clone());
+    return out;
+  }
+};
+AdamRun adamSteps(const torch::Device& dev, bool fused, int steps) {
+  torch::manual_seed(3);
+  AdamRun run{torch::nn::Sequential(torch::nn::Conv2d(torch::nn::Conv2dOptions(2, 4, 3).padding(1)),
+                                    torch::nn::BatchNorm2d(4), torch::nn::ReLU(),
+                                    torch::nn::Conv2d(torch::nn::Conv2dOptions(4, 1, 1))),
+              nullptr};
+  run.net->to(dev);
+  const torch::Tensor x = torch::randn({3, 2, 8, 8}).to(dev), y = torch::rand({3, 1, 8, 8}).to(dev);
+  run.opt = std::make_unique<torch::optim::Adam>(run.net->parameters(), torch::optim::AdamOptions(1e-2));
+  for (int i = 0; i < steps; ++i) {
+    for (auto& g : run.opt->param_groups()) static_cast<torch::optim::AdamOptions&>(g.options()).lr(1e-2 / (1 + i));
+    run.opt->zero_grad();
+    torch::mse_loss(run.net->forward(x), y).backward();
+    if (fused) detail::fusedAdamStep(*run.opt);
+    else run.opt->step();
+  }
+  return run;
+}
+
+TEST(TrainSteps, TheFusedAdamStepRefusesAParameterOffCuda) {
+  EXPECT_THROW(adamSteps(torch::kCPU, /*fused=*/true, 1), std::invalid_argument);
+}
+
+TEST(TrainStepsCuda, TheFusedAdamStepIsTheLoopsStep) {
+  if (!torch::cuda::is_available()) GTEST_SKIP() << "no GPU";
+  const torch::Device dev(torch::kCUDA);
+  const auto loop = adamSteps(dev, false, 6).params();
+  const AdamRun fused_run = adamSteps(dev, true, 6);
+  const auto fused = fused_run.params();
+  ASSERT_EQ(loop.size(), fused.size());
+  for (size_t i = 0; i < loop.size(); ++i)
+    EXPECT_TRUE(torch::allclose(loop[i], fused[i], 1e-5, 1e-6)) << "parameter " << i << ": largest difference "
+                                                                 << (loop[i] - fused[i]).abs().max().item<float>();
+  // The counts are the optimiser's own (6 steps each), so torch::save keeps them.
+  EXPECT_EQ(fused_run.opt->state().size(), loop.size());
+  for (const auto& kv : fused_run.opt->state())
+    EXPECT_EQ(static_cast<const torch::optim::AdamParamState&>(*kv.second).step(), 6);
 }
 
 TEST(GraspData, ShardRoundTripAndBadFiles) {
