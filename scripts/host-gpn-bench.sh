@@ -83,9 +83,9 @@ for spec in "${@}"; do
       # paper's batch 8 against the fused step at batches 8, 32 and 64 (stage 1 only, 15 s each,
       # nothing held out)
       [ -d runs/mcts ] || { mkdir -p runs && tar xzf offline/mcts.tgz -C runs; }
-      for ab in loop:8 fused:8 fused:32 fused:64; do
+      for ab in ${PROBE:-loop:8 fused:8 fused:32 fused:64}; do
         timeout 120 $B train ppn --data runs/mcts --out /tmp/probe.pt --device cuda --stages 1 --holdout 0 \
-          --minutes 0.25 --adam ${ab%%:*} --batch ${ab##*:} 2>&1 | grep "^train ppn: stage" | sed "s|^|$ab |" | tee -a $OUT/ppnprobe.txt
+          --minutes ${PROBE_MIN:-0.25} --adam ${ab%%:*} --batch ${ab##*:} 2>&1 | grep "^train ppn: stage" | sed "s|^|$ab |" | tee -a $OUT/ppnprobe.txt
       done ;;
     ksan) CS=$(command -v compute-sanitizer || echo /usr/local/cuda/bin/compute-sanitizer)
           for tool in memcheck racecheck; do timeout ${KSAN_TMO:-150} $CS --tool $tool --error-exitcode 9 build-cuda/tests/moretree_tests --gtest_filter='ImageOpsCuda*' > $OUT/ksan_$tool.txt 2>&1; echo "compute-sanitizer $tool: rc=$?"; tail -4 $OUT/ksan_$tool.txt; done ;;
