@@ -3,6 +3,7 @@
 
 #include <ATen/ops/_fused_adam.h>
 
+#include <sstream>
 #include <stdexcept>
 #include <type_traits>
 
@@ -10,15 +11,26 @@ namespace nets::detail {
 
 namespace {
 
-// The optimiser's state is keyed by the parameter's TensorImpl: as its address printed in
-// LibTorch 1.13, as the address itself in 2.x.
+// The optimiser's state is keyed by the parameter's TensorImpl: in LibTorch 1.13 by its address
+// as an ostream prints it (c10::guts::to_string), in 2.x by the address itself.
 template <typename Key>
 Key stateKey(const torch::Tensor& p) {
-  if constexpr (std::is_same_v<Key, std::string>) return c10::guts::to_string(p.unsafeGetTensorImpl());
-  else return p.unsafeGetTensorImpl();
+  if constexpr (std::is_same_v<Key, std::string>) {
+    std::ostringstream os;
+    os << static_cast<const void*>(p.unsafeGetTensorImpl());
+    return os.str();
+  } else {
+    return p.unsafeGetTensorImpl();
+  }
 }
 
 }  // namespace
+
+torch::optim::AdamParamState* adamState(torch::optim::Adam& opt, const torch::Tensor& p) {
+  using Key = typename std::decay_t<decltype(opt.state())>::key_type;
+  auto it = opt.state().find(stateKey<Key>(p));
+  return it == opt.state().end() ? nullptr : static_cast<torch::optim::AdamParamState*>(it->second.get());
+}
 
 void fusedAdamStep(torch::optim::Adam& opt) {
   torch::NoGradGuard ng;

@@ -19,6 +19,10 @@ namespace nets::detail {
 /// torch::save / torch::load of `opt` and a later opt.step() carry on from it.
 void fusedAdamStep(torch::optim::Adam& opt);
 
+/// The state torch::optim::Adam keeps for parameter `p` (nullptr before its first step): the
+/// entry fusedAdamStep reads and writes.
+torch::optim::AdamParamState* adamState(torch::optim::Adam& opt, const torch::Tensor& p);
+
 inline double secondsSince(std::chrono::steady_clock::time_point t0) {
   return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
 }

@@ -266,6 +266,20 @@ TEST(TrainSteps, TheFusedAdamStepRefusesAParameterOffCuda) {
   EXPECT_THROW(adamSteps(torch::kCPU, /*fused=*/true, 1), std::invalid_argument);
 }
 
+TEST(TrainSteps, TheFusedStepFindsTheStateTheLoopKeeps) {
+  // The fused step reads and writes torch::optim::Adam's own entries (keyed differently in
+  // LibTorch 1.13 and 2.x): after the loop's steps, each parameter's entry is found.
+  const AdamRun run = adamSteps(torch::kCPU, /*fused=*/false, 3);
+  ASSERT_EQ(run.opt->state().size(), run.net->parameters().size());
+  for (const auto& p : run.net->parameters()) {
+    const torch::optim::AdamParamState* st = detail::adamState(*run.opt, p);
+    ASSERT_NE(st, nullptr);
+    EXPECT_EQ(st->step(), 3);
+    EXPECT_EQ(st->exp_avg().sizes(), p.sizes());
+  }
+  EXPECT_EQ(detail::adamState(*run.opt, torch::zeros({2})), nullptr);
+}
+
 TEST(TrainStepsCuda, TheFusedAdamStepIsTheLoopsStep) {
   if (!torch::cuda::is_available()) GTEST_SKIP() << "no GPU";
   const torch::Device dev(torch::kCUDA);
@@ -276,10 +290,14 @@ TEST(TrainStepsCuda, TheFusedAdamStepIsTheLoopsStep) {
   for (size_t i = 0; i < loop.size(); ++i)
     EXPECT_TRUE(torch::allclose(loop[i], fused[i], 1e-5, 1e-6)) << "parameter " << i << ": largest difference "
                                                                  << (loop[i] - fused[i]).abs().max().item<float>();
-  // The counts are the optimiser's own (6 steps each), so torch::save keeps them.
+  // The moments and counts are the optimiser's own entries (6 steps each), where its own step
+  // and torch::save look for them.
   EXPECT_EQ(fused_run.opt->state().size(), loop.size());
-  for (const auto& kv : fused_run.opt->state())
-    EXPECT_EQ(static_cast<const torch::optim::AdamParamState&>(*kv.second).step(), 6);
+  for (const auto& p : fused_run.net->parameters()) {
+    const torch::optim::AdamParamState* st = detail::adamState(*fused_run.opt, p);
+    ASSERT_NE(st, nullptr);
+    EXPECT_EQ(st->step(), 6);
+  }
 }
 
 TEST(GraspData, ShardRoundTripAndBadFiles) {
