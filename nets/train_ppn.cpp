@@ -217,17 +217,17 @@ PpnTrainReport trainPpn(Network& net, const std::vector<PushRecord>& records, co
   steps.skip(static_cast<int>(cfg.first_epoch * per_epoch));
   steps.setFusedAdam(cfg.fused_adam);
   rep.epochs_done = cfg.first_epoch;
-  std::vector<size_t> order(train.size());
+  std::vector<int64_t> order(train.size());
   bool stop = false;
   for (int epoch = cfg.first_epoch; epoch < cfg.epochs && !stop; ++epoch) {
     const double run = detail::secondsSince(t0), per = epoch > cfg.first_epoch ? run / (epoch - cfg.first_epoch) : 0.0;
     if (cfg.stop_seconds > 0 && per > 0 && run + per > cfg.stop_seconds) break;
     model->train();
     // Each epoch's order from its own seed: a resumed run sees the same batches.
-    std::iota(order.begin(), order.end(), size_t{0});
+    std::iota(order.begin(), order.end(), int64_t{0});
     std::mt19937_64 rng(cfg.seed * 1000003ULL + static_cast<uint64_t>(epoch));
     std::shuffle(order.begin(), order.end(), rng);
-    const torch::Tensor shuffled = upload(std::vector<int64_t>(order.begin(), order.end()));
+    const torch::Tensor shuffled = upload(order);
     const int64_t count = static_cast<int64_t>(order.size());
     steps.newEpoch();
     double lr = cfg.lr;

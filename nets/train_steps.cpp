@@ -24,17 +24,20 @@ Key stateKey(const torch::Tensor& p) {
   }
 }
 
+// The key of `p`'s entry in `opt`'s state map.
+auto keyOf(torch::optim::Adam& opt, const torch::Tensor& p) {
+  return stateKey<typename std::decay_t<decltype(opt.state())>::key_type>(p);
+}
+
 }  // namespace
 
 torch::optim::AdamParamState* adamState(torch::optim::Adam& opt, const torch::Tensor& p) {
-  using Key = typename std::decay_t<decltype(opt.state())>::key_type;
-  auto it = opt.state().find(stateKey<Key>(p));
+  auto it = opt.state().find(keyOf(opt, p));
   return it == opt.state().end() ? nullptr : static_cast<torch::optim::AdamParamState*>(it->second.get());
 }
 
 void fusedAdamStep(torch::optim::Adam& opt) {
   torch::NoGradGuard ng;
-  using Key = typename std::decay_t<decltype(opt.state())>::key_type;
   for (auto& group : opt.param_groups()) {
     const auto& o = static_cast<const torch::optim::AdamOptions&>(group.options());
     if (o.amsgrad()) throw std::invalid_argument("fusedAdamStep: amsgrad is not supported");
@@ -44,7 +47,7 @@ void fusedAdamStep(torch::optim::Adam& opt) {
     for (auto& p : group.params()) {
       if (!p.grad().defined()) continue;
       if (!p.is_cuda()) throw std::invalid_argument("fusedAdamStep: a parameter is not on a CUDA device");
-      auto& slot = opt.state()[stateKey<Key>(p)];
+      auto& slot = opt.state()[keyOf(opt, p)];
       if (!slot) {
         auto st = std::make_unique<torch::optim::AdamParamState>();
         st->exp_avg(torch::zeros_like(p, torch::MemoryFormat::Preserve));

@@ -44,13 +44,14 @@ W0=(--set nets.window=0 --set nets.cuda_graphs=false)  # session 6's defaults: t
 G=(${SET:-} --gpn data/models/gpn.pt --device cuda --precision fp16 --budget 50 --trials 1 --cases offline/cases/hard --limit ${LIMIT:-0})
 # One bench search step: NAME THREADS [flags]. 16 threads go through the batching server (the
 # text file keeps the per-trial lines), 1 thread is answered directly. An environment given
-# before the call (LD_PRELOAD, GLIBC_TUNABLES) applies to the step.
+# before the call (LD_PRELOAD, GLIBC_TUNABLES, TMO) applies to the step; SRCH_METHOD picks the
+# planners (default both).
 srch() {
   local name=$1 n=$2; shift 2
   if [ "$n" = 1 ]; then
-    timeout ${TMO:-200} $B bench search "${G[@]}" "$@" --method mcts,more --threads 1 --server off --out $OUT/gpn_$name.json -v 2>&1 | grep -v " trial " | tee $OUT/gpn_$name.txt
+    timeout ${TMO:-200} $B bench search "${G[@]}" "$@" --method ${SRCH_METHOD:-mcts,more} --threads 1 --server off --out $OUT/gpn_$name.json -v 2>&1 | grep -v " trial " | tee $OUT/gpn_$name.txt
   else
-    timeout ${TMO:-200} $B bench search "${G[@]}" "$@" --method mcts,more --threads $n --server on --out $OUT/gpn_$name.json -v 2>&1 | tee $OUT/gpn_$name.txt | grep -v " trial "
+    timeout ${TMO:-200} $B bench search "${G[@]}" "$@" --method ${SRCH_METHOD:-mcts,more} --threads $n --server on --out $OUT/gpn_$name.json -v 2>&1 | tee $OUT/gpn_$name.txt | grep -v " trial "
   fi
 }
 for spec in "${@}"; do
@@ -60,21 +61,21 @@ for spec in "${@}"; do
     t16st) srch t16st 16 --set search.budget_counts=started ;;
     t16bs) srch t16bs 16 --set nets.blocking_sync=true ;;
     gtest) timeout 120 build-cuda/tests/moretree_tests --gtest_filter='CudaGraphs*:CrossVersion*:GraspWindow*' 2>&1 | tail -12 ;;
-    t16ra0) timeout ${TMO:-200} $B bench search "${G[@]}" --set search.rollout_ahead=0 --method mcts --threads 16 --server on --pending 2 --out $OUT/gpn_t16ra0.json -v 2>&1 | tee $OUT/gpn_t16ra0.txt | grep -v " trial " ;;
-    t16p1) timeout ${TMO:-200} $B bench search "${G[@]}" "${CL[@]}" --method mcts,more --threads 16 --server on --pending 1 --out $OUT/gpn_t16p1.json -v 2>&1 | tee $OUT/gpn_t16p1.txt | grep -v " trial " ;;
-    t16p4) timeout 150 $B bench search "${G[@]}" --method mcts,more --threads 16 --server on --pending 4 --out $OUT/gpn_t16p4.json -v 2>&1 | tee $OUT/gpn_t16p4.txt | grep -v " trial " ;;
-    t16cl) timeout ${TMO:-200} $B bench search "${G[@]}" "${CL[@]}" --method mcts,more --threads 16 --server on --pending 2 --out $OUT/gpn_t16cl.json -v 2>&1 | tee $OUT/gpn_t16cl.txt | grep -v " trial " ;;
-    t16s2) timeout ${TMO:-200} $B bench search "${G[@]}" "${CL[@]}" --method mcts,more --threads 16 --server on --server-threads 2 --out $OUT/gpn_t16s2.json -v 2>&1 | tee $OUT/gpn_t16s2.txt | grep -v " trial " ;;
-    t16prof) timeout ${TMO:-200} $B bench search "${G[@]}" --set nets.profile=true --method ${METHOD:-mcts,more} --threads 16 --server on --pending 2 --out $OUT/gpn_t16prof.json -v 2>&1 | tee $OUT/gpn_t16prof.txt | grep -v " trial " ;;
-    t1prof) timeout ${TMO:-200} $B bench search "${G[@]}" --set nets.profile=true --method mcts,more --threads 1 --server off --out $OUT/gpn_t1prof.json -v 2>&1 | grep -v " trial " | tee $OUT/gpn_t1prof.txt ;;
-    t16w0) timeout ${TMO:-200} $B bench search "${G[@]}" "${W0[@]}" --method mcts,more --threads 16 --server on --pending 2 --out $OUT/gpn_t16w0.json -v 2>&1 | tee $OUT/gpn_t16w0.txt | grep -v " trial " ;;
-    t1w0) timeout ${TMO:-200} $B bench search "${G[@]}" "${W0[@]}" --method mcts,more --threads 1 --server off --out $OUT/gpn_t1w0.json -v 2>&1 | grep -v " trial " | tee $OUT/gpn_t1w0.txt ;;
-    t16ppn) timeout ${TMO:-200} $B bench search "${G[@]}" --ppn tests/nets/data/host_ppn.pt --method more --threads 16 --server on --pending 2 --out $OUT/gpn_t16ppn.json -v 2>&1 | tee $OUT/gpn_t16ppn.txt | grep -v " trial " ;;
-    t16mw25|t16mw0) mw=$([ $spec = t16mw25 ] && echo 0.25 || echo 0); timeout ${TMO:-200} $B bench search "${G[@]}" --set server.max_wait_ms=$mw --method mcts,more --threads 16 --server on --pending 2 --out $OUT/gpn_$spec.json -v 2>&1 | tee $OUT/gpn_$spec.txt | grep -v " trial " ;;
-    t16g) timeout ${TMO:-200} $B bench search "${G[@]}" --set nets.cuda_graphs=true --method mcts,more --threads 16 --server on --pending 2 --out $OUT/gpn_t16g.json -v 2>&1 | tee $OUT/gpn_t16g.txt | grep -v " trial " ;;
-    t1g) timeout ${TMO:-200} $B bench search "${G[@]}" --set nets.cuda_graphs=true --method mcts,more --threads 1 --server off --out $OUT/gpn_t1g.json -v 2>&1 | grep -v " trial " | tee $OUT/gpn_t1g.txt ;;
+    t16ra0) SRCH_METHOD=mcts srch t16ra0 16 --set search.rollout_ahead=0 --pending 2 ;;
+    t16p1) srch t16p1 16 "${CL[@]}" --pending 1 ;;
+    t16p4) TMO=150 srch t16p4 16 --pending 4 ;;
+    t16cl) srch t16cl 16 "${CL[@]}" --pending 2 ;;
+    t16s2) srch t16s2 16 "${CL[@]}" --server-threads 2 ;;
+    t16prof) SRCH_METHOD=${METHOD:-mcts,more} srch t16prof 16 --set nets.profile=true --pending 2 ;;
+    t1prof) srch t1prof 1 --set nets.profile=true ;;
+    t16w0) srch t16w0 16 "${W0[@]}" --pending 2 ;;
+    t1w0) srch t1w0 1 "${W0[@]}" ;;
+    t16ppn) SRCH_METHOD=more srch t16ppn 16 --ppn tests/nets/data/host_ppn.pt --pending 2 ;;
+    t16mw25|t16mw0) mw=$([ $spec = t16mw25 ] && echo 0.25 || echo 0); srch $spec 16 --set server.max_wait_ms=$mw --pending 2 ;;
+    t16g) srch t16g 16 --set nets.cuda_graphs=true --pending 2 ;;
+    t1g) srch t1g 1 --set nets.cuda_graphs=true ;;
     prof25g) timeout 100 $B bench nets --device cuda --width 0.25 --batch 1,8,32 --precision fp16 --profile --set nets.cuda_graphs=true --out $OUT/prof25g.json 2>&1 | tail -8 ;;
-    t1cl) timeout ${TMO:-200} $B bench search "${G[@]}" "${CL[@]}" --method mcts,more --threads 1 --server off --out $OUT/gpn_t1cl.json -v 2>&1 | grep -v " trial " | tee $OUT/gpn_t1cl.txt ;;
+    t1cl) srch t1cl 1 "${CL[@]}" ;;
     prof25) for cl in 0 1; do timeout 100 $B bench nets --device cuda --width 0.25 --batch 1,8,32 --precision fp16 --profile --set nets.channels_last=$cl --out $OUT/prof25_cl$cl.json 2>&1 | tail -8; done ;;
     nets1cl) timeout 150 $B bench nets --device cuda --width 1.0 --batch 16,64,256 --precision fp16 --set nets.channels_last=1 --out $OUT/nets1cl.json 2>&1 | tail -8 ;;
     nets25) timeout 120 $B bench nets --device cuda --width 0.25 --batch 1,4,16,64 --precision fp16 --out $OUT/nets25.json 2>&1 | tail -8 ;;
