@@ -179,6 +179,15 @@ int trainPpn(int argc, char** argv) {
     stages.push_back(s);
   }
   const std::string out = args["out"].as<std::string>(), curve = args["curve"].as<std::string>();
+  // The flags that shape the batches and the steps, kept in .train.json for a --resume to check.
+  const json schedule = {{"epochs", epochs},
+                         {"batch", batch},
+                         {"lr", lr},
+                         {"lr-final", args["lr-final"].as<double>()},
+                         {"fraction", args["fraction"].as<double>()},
+                         {"holdout", args["holdout"].as<int>()},
+                         {"minutes", args["minutes"].as<double>()},
+                         {"seed", cfg.seed}};
   const std::string state_path = out + ".train.json";
   // --resume: the checkpoint, Adam's state and the progress that the last run wrote after its
   // last finished epoch.
@@ -195,6 +204,13 @@ int trainPpn(int argc, char** argv) {
       st = json::parse(in);
       if (st.at("stages").get<std::vector<int>>() != stages)
         throw std::invalid_argument("it was started with --stages " + st.at("stages").dump());
+      // The rest of the schedule must match too, or the resumed run would not be the run it
+      // continues: the flag that differs is named with the value it was started with.
+      const json started = st.value("schedule", json::object());
+      for (const auto& [flag, value] : schedule.items())
+        if (started.contains(flag) && started.at(flag) != value)
+          throw std::invalid_argument("it was started with --" + flag + " " + started.at(flag).dump() + ", not " +
+                                      value.dump());
       first_stage = st.at("stage_index").get<size_t>();
       first_epoch = st.at("epochs_done").get<int>();
       csv = st.value("curve", csv);
@@ -209,7 +225,7 @@ int trainPpn(int argc, char** argv) {
   if (!resume) net.setCommand(commandLine("train", argc, argv));
   auto saveState = [&](size_t stage_index, int epochs_done) {
     const json st = {{"stages", stages}, {"stage_index", stage_index}, {"epochs_done", epochs_done},
-                     {"finished", stage_index >= stages.size()}, {"curve", csv}};
+                     {"finished", stage_index >= stages.size()}, {"schedule", schedule}, {"curve", csv}};
     writeText(state_path, st.dump(2) + "\n");
   };
   if (first_stage >= stages.size()) {

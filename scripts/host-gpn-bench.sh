@@ -25,7 +25,8 @@
 # threads the allocator's?); t16gt / t1gt: t16 / t1 with glibc's allocator tuned not to give
 # memory back (GLIBC_TUNABLES, no mmap'd chunks or trims); ppnprobe: train ppn's steps a second
 # with torch::optim::Adam's loop and with the fused Adam step, at batches 8 to 64.
-# Needs offline/ (carry it). SET="--set k=v ..." goes to every search step.
+# Needs offline/ (carry it). SET="--set k=v ..." (or "--seed N") goes to every search step; TRIALS=n
+# episodes per case (seeds seed .. seed + n - 1).
 #   SHA=<commit> [LIMIT=cases] [TMO=seconds per step] OUT=dir scripts/host-gpn-bench.sh t1 t16 nets25 nets1
 set -uo pipefail
 cd "$(dirname "$0")/.."
@@ -41,7 +42,7 @@ JE=${PREFIX:-/tmp/more-prefix}/usr/lib/x86_64-linux-gnu/libjemalloc.so.2  # from
 # trim of a multi-threaded process flushes the other cores' TLBs (t16gt, t1gt).
 GT=glibc.malloc.mmap_threshold=33554432:glibc.malloc.trim_threshold=4294967295:glibc.malloc.top_pad=67108864
 W0=(--set nets.window=0 --set nets.cuda_graphs=false)  # session 6's defaults: the whole frame, eager passes
-G=(${SET:-} --gpn data/models/gpn.pt --device cuda --precision fp16 --budget 50 --trials 1 --cases offline/cases/hard --limit ${LIMIT:-0})
+G=(${SET:-} --gpn data/models/gpn.pt --device cuda --precision fp16 --budget 50 --trials ${TRIALS:-1} --cases offline/cases/hard --limit ${LIMIT:-0})
 # One bench search step: NAME THREADS [flags]. 16 threads go through the batching server (the
 # text file keeps the per-trial lines), 1 thread is answered directly. An environment given
 # before the call (LD_PRELOAD, GLIBC_TUNABLES, TMO) applies to the step; SRCH_METHOD picks the

@@ -167,9 +167,14 @@ add_test(NAME cli.train_ppn_stop COMMAND ${MT} train ppn --data ${RUNS}/collect 
          --epochs 2,1 --holdout 3 --stop-after 0.00001)
 set_tests_properties(cli.train_ppn_stop PROPERTIES DEPENDS cli.collect_mcts_resume
                      PASS_REGULAR_EXPRESSION "1 of 2 epochs done.*stopped in stage 1; `--resume` with the same flags goes on")
+# A resume with another schedule is refused, naming the flag and the value it was started with.
+add_test(NAME cli.train_ppn_resume_mismatch COMMAND ${MT} train ppn --data ${RUNS}/collect --out ${RUNS}/ppn_resumed.pt
+         --epochs 2,1 --holdout 3 --batch 16 --resume)
+set_tests_properties(cli.train_ppn_resume_mismatch PROPERTIES DEPENDS cli.train_ppn_stop
+                     PASS_REGULAR_EXPRESSION "ppn_resumed.pt.train.json: it was started with --batch \\[8,28\\], not \\[16,16\\]")
 add_test(NAME cli.train_ppn_resume COMMAND ${MT} train ppn --data ${RUNS}/collect --out ${RUNS}/ppn_resumed.pt
          --epochs 2,1 --holdout 3 --resume)
-set_tests_properties(cli.train_ppn_resume PROPERTIES DEPENDS cli.train_ppn_stop
+set_tests_properties(cli.train_ppn_resume PROPERTIES DEPENDS "cli.train_ppn_stop;cli.train_ppn_resume_mismatch"
                      PASS_REGULAR_EXPRESSION "resuming stage 1 after 1 epochs.*stage 1 .*2 of 2 epochs done.*stage 2 .*1 of 1 epochs done")
 add_test(NAME cli.train_ppn_resume_done COMMAND ${MT} train ppn --data ${RUNS}/collect --out ${RUNS}/ppn_resumed.pt
          --epochs 2,1 --holdout 3 --resume)
