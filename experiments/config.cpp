@@ -136,9 +136,6 @@ std::vector<Field> fields(Config& c) {
   i("nets.finger_free_px", n.finger_free_px, 0, 61, "finger check: free middle of its 63 columns (published 40)");
   d("nets.window_halve", n.window_halve, 0, 1, false, "GPN gate: halve a grasp when more than this share of the 13 x 40 window across the fingers is other objects (published 0.05; 1 never)");
   d("nets.window_zero", n.window_zero, 0, 1, false, "GPN gate: zero a grasp above this share of other objects in the window (published 0.1; 1 never)");
-  f.push_back({"nets.symmetric_grasps", Field::Bool, &n.symmetric_grasps, 0, 1, false, {},
-               "GPN: each grasp's value the mean of its predictions at angle k and k + 8 (the same two-finger "
-               "grasp); on the composed path needs nets.window=0"});
   f.push_back({"nets.max_window", Field::Bool, &n.max_window, 0, 1, false, {},
                "PPN: a push's value is the max of a 7 x 7 window (else its pixel)"});
   i("nets.max_images", n.max_images, 1, 65536, "images per forward pass");

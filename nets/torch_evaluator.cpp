@@ -290,10 +290,6 @@ TorchEvaluator::TorchEvaluator(std::shared_ptr<Network> gpn, std::shared_ptr<Net
                                 "', window_halve " + std::to_string(cfg.window_halve) + ", window_zero " +
                                 std::to_string(cfg.window_zero) + " (use image_kernels=0 or 1)");
   impl_->use_kernels = cfg.image_kernels == 2 || (cfg.image_kernels == 1 && impl_->device.is_cuda() && published_gate);
-  if (cfg.symmetric_grasps && !impl_->use_kernels && cfg.window != 0)
-    throw std::invalid_argument("symmetric_grasps: on the composed path (image_kernels " +
-                                std::to_string(cfg.image_kernels) + ", finger_check '" + cfg.finger_check +
-                                "') it needs window 0, got window " + std::to_string(cfg.window));
   if (cfg.render_states && !impl_->use_kernels)
     throw std::invalid_argument("render_states: needs the image kernels (the states are drawn by kernels::rasterize): "
                                 "image_kernels=2, or 1 on CUDA with the published gate");
@@ -486,11 +482,6 @@ std::pair<torch::Tensor, torch::Tensor> TorchEvaluator::Impl::gatedMaps(
   const torch::Tensor xr = rotate(perAngle(x), grid, false);
   mark(1);
   torch::Tensor out = torch::sigmoid(direct ? m.netForward(*m.gpn, xr) : m.forward(*m.gpn, xr));  // [B*16, 1, frame, frame]
-  if (m.cfg.symmetric_grasps) {
-    // The whole frame rotated by angle k + 8 is frame k turned half a turn about its centre.
-    const torch::Tensor o = out.view({b, k, 1, frame, frame});
-    out = (0.5 * (o + o.roll(k / 2, 1).flip({3, 4}))).view_as(out);
-  }
   mark(2);
   if (m.cfg.gating) {
     // In the rotated frame the fingers close along the columns: a 13 x 40 window across them
@@ -810,8 +801,7 @@ std::vector<GraspResult> TorchEvaluator::Impl::graspChunkKernels(const std::vect
   mark(1);
   const torch::Tensor out = torch::sigmoid(m.forward(*m.gpn, xr)).to(torch::kFloat32);  // [B*16, 1, frame, frame]
   mark(2);
-  torch::Tensor maps = kernels::unrotateCrop(out, k, pad, cw, big).clamp(0.0, 1.0);  // [B, 16, n, n]
-  if (m.cfg.symmetric_grasps) maps = 0.5 * (maps + maps.roll(k / 2, 1));  // angle k and k + 8: one grasp
+  const torch::Tensor maps = kernels::unrotateCrop(out, k, pad, cw, big).clamp(0.0, 1.0);  // [B, 16, n, n]
   torch::Tensor gated;
   const torch::Tensor best = kernels::graspReduce(maps, ids, gateSpec(m.cfg), any_map ? &gated : nullptr);
   mark(3);

@@ -30,11 +30,6 @@ struct TorchEvalConfig {
   /// higher than the fingertips (the target's top minus grasp_depth).
   std::string finger_check = "published";
   double grasp_depth = 0.04;       ///< m, for finger_check heightmap (sim.grasp_depth)
-  /// A two-finger grasp at angle k and at k + 8 (half a turn later) is the same grasp: each
-  /// (pixel, angle) value becomes the mean of the network's two predictions of it, made from the
-  /// image rotated both ways. On the composed path it needs window 0 (the whole frame, where the
-  /// two rotated frames are each other's point reflection).
-  bool symmetric_grasps = false;
   bool max_window = true;          ///< a push's value: max of the 7x7 window (else its pixel)
   double eta = 1.2;                ///< push values are clipped to [0, eta]
   bool clip_pushes = true;         ///< false: raw push values (inspection and tests only)
