@@ -3,7 +3,8 @@
 # Needs offline/debs from scripts/bundle-offline.sh and a Python with PyTorch (its LibTorch).
 #   scripts/cuda-host-build.sh [ctest flags...]
 # Environment: PREFIX (default /tmp/more-prefix), BUILD (default build-cuda), CMAKE_ARGS
-# (extra configure flags, e.g. -DMORE_SHARED_CASES=/path/to/cases), SKIP_TESTS (set: build only).
+# (extra configure flags, e.g. -DMORE_SHARED_CASES=/path/to/cases), SKIP_TESTS (set: build only),
+# TARGETS (build only these targets).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 PREFIX=${PREFIX:-/tmp/more-prefix}
@@ -26,6 +27,12 @@ cmake -S . -B "$BUILD" "${GEN[@]}" -DCMAKE_BUILD_TYPE=Release -DMORE_CUDA=ON \
   -DCMAKE_PREFIX_PATH="$TORCH;$PREFIX/usr" \
   -DCMAKE_LIBRARY_PATH="$LIB" \
   -DCMAKE_EXE_LINKER_FLAGS="-Wl,-rpath-link,$LIB -Wl,--disable-new-dtags -Wl,-rpath,$LIB" ${CMAKE_ARGS:-}
+if [ -n "${TARGETS:-}" ]; then
+  # Only these targets (ninja's names, e.g. nets/CMakeFiles/more_nets.dir/train_steps.cpp.o: one
+  # file compiled against the host's LibTorch), no tests.
+  cmake --build "$BUILD" --parallel "$(nproc)" --target $TARGETS
+  exit 0
+fi
 cmake --build "$BUILD" --parallel "$(nproc)"
 "$BUILD/moretree" info
 [ -n "${SKIP_TESTS:-}" ] || ctest --test-dir "$BUILD" --output-on-failure --parallel "$(nproc)" "$@"
