@@ -180,7 +180,8 @@ int trainPpn(int argc, char** argv) {
   }
   const std::string out = args["out"].as<std::string>(), curve = args["curve"].as<std::string>();
   // The flags that shape the batches and the steps, kept in .train.json for a --resume to check.
-  const json schedule = {{"epochs", epochs},
+  const json schedule = {{"stages", stages},
+                         {"epochs", epochs},
                          {"batch", batch},
                          {"lr", lr},
                          {"lr-final", args["lr-final"].as<double>()},
@@ -202,13 +203,11 @@ int trainPpn(int argc, char** argv) {
     try {
       std::ifstream in(state_path);
       st = json::parse(in);
-      if (st.at("stages").get<std::vector<int>>() != stages)
-        throw std::invalid_argument("it was started with --stages " + st.at("stages").dump());
-      // The rest of the schedule must match too, or the resumed run would not be the run it
-      // continues: the flag that differs is named with the value it was started with.
-      const json started = st.value("schedule", json::object());
+      // The schedule must match, or the resumed run would not be the run it continues: the flag
+      // that differs is named with the value it was started with.
+      const json& started = st.at("schedule");
       for (const auto& [flag, value] : schedule.items())
-        if (started.contains(flag) && started.at(flag) != value)
+        if (started.at(flag) != value)
           throw std::invalid_argument("it was started with --" + flag + " " + started.at(flag).dump() + ", not " +
                                       value.dump());
       first_stage = st.at("stage_index").get<size_t>();
@@ -224,7 +223,7 @@ int trainPpn(int argc, char** argv) {
   if (net.spec().kind != "ppn") throw std::invalid_argument("--init: " + args["init"].as<std::string>() + " is not a PPN");
   if (!resume) net.setCommand(commandLine("train", argc, argv));
   auto saveState = [&](size_t stage_index, int epochs_done) {
-    const json st = {{"stages", stages}, {"stage_index", stage_index}, {"epochs_done", epochs_done},
+    const json st = {{"stage_index", stage_index}, {"epochs_done", epochs_done},
                      {"finished", stage_index >= stages.size()}, {"schedule", schedule}, {"curve", csv}};
     writeText(state_path, st.dump(2) + "\n");
   };
