@@ -233,7 +233,10 @@ TEST(TrainPpn, AResumedRunEndsWithTheWeightsOfAnUnbrokenOne) {
 }
 
 // A few Adam steps of one small network on fixed random data, with the optimiser's own loop or
-// the fused kernel.
+// the fused kernel. The first convolution has no bias: the batch norm after it takes the mean
+// out, so that bias's gradient is rounding noise, which Adam scales up to steps of about lr
+// whose signs depend on the order of the sums (on the first H100 run, 2.11, the loop and the
+// fused kernel differed by 0.0045 there and agreed on every other parameter).
 struct AdamRun {
   torch::nn::Sequential net;
   std::unique_ptr<torch::optim::Adam> opt;
@@ -245,7 +248,7 @@ struct AdamRun {
 };
 AdamRun adamSteps(const torch::Device& dev, bool fused, int steps) {
   torch::manual_seed(3);
-  AdamRun run{torch::nn::Sequential(torch::nn::Conv2d(torch::nn::Conv2dOptions(2, 4, 3).padding(1)),
+  AdamRun run{torch::nn::Sequential(torch::nn::Conv2d(torch::nn::Conv2dOptions(2, 4, 3).padding(1).bias(false)),
                                     torch::nn::BatchNorm2d(4), torch::nn::ReLU(),
                                     torch::nn::Conv2d(torch::nn::Conv2dOptions(4, 1, 1))),
               nullptr};
