@@ -60,7 +60,7 @@ int evalGrid(int argc, char** argv) {
   for (const GridItem& it : grid) already += done.count(it.key) ? 1 : 0;
   spdlog::info("eval: {} episodes in the grid, {} already in {}", grid.size(), already, db_path);
   runGrid(grid, done, base, eo, db, commandLine("eval", argc, argv), args["workers"].as<int>());
-  const std::vector<std::string> group = {"method", "budget", "data"};
+  const std::vector<std::string> group = {"set", "method", "budget", "data"};
   std::cout << formatTable(summarize(db.episodes(), group), group, "md");
   std::printf("eval: %zu episodes in the grid (%d were already there); study %s\n", grid.size(), already,
               db_path.c_str());
@@ -74,8 +74,9 @@ int tablesCommand(int argc, char** argv) {
                         "paper's numbers beside groups that hold its cases");
   opts.add_options()("db", "the study database", cxxopts::value<std::string>())
       ("format", "md | latex | csv", cxxopts::value<std::string>()->default_value("md"))
-      ("group", "fields to group by: method, budget, data, threads, case (case: the per-case tables of Fig. 6 and 7)",
-       cxxopts::value<std::string>()->default_value("method,budget,data"))
+      ("group", "fields to group by: set (the case's folder), method, budget, data, threads, case (case: the "
+       "per-case tables of Fig. 6 and 7)",
+       cxxopts::value<std::string>()->default_value("set,method,budget,data"))
       ("no-reference", "leave the paper's rows out");
   cxxopts::ParseResult args;
   if (!parseOrHelp(opts, argc, argv, args)) return 0;

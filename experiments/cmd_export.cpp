@@ -64,18 +64,21 @@ std::vector<nbexport::Figure> studyFigures(const std::vector<EpisodeRow>& eps) {
     figs.push_back(a);
     figs.push_back(t);
   }
-  // Fig. 8: actions against budget, one series per method and data size.
+  // Fig. 8: actions against budget, one series per method and data size (and case set, where the
+  // study holds several: Table II's simple cases are not Fig. 8's).
   {
-    const auto g = summarize(eps, {"method", "data", "budget"});
+    const auto g = summarize(eps, {"set", "method", "data", "budget"});
+    std::set<std::string> sets;
+    for (const auto& s : g) sets.insert(s.key[0]);
     nbexport::Figure f{"fig8_actions_vs_budget", "Actions against budget (Fig. 8)", "budget (rollouts per decision)",
                        "actions per retrieval", {}, true, {}};
     std::map<std::string, size_t> at;
     for (const auto& s : g) {
-      if (s.key[0] == "ppn") continue;
-      const std::string name = seriesLabel(s.key[0], "-", s.key[1]);
+      if (s.key[1] == "ppn") continue;
+      const std::string name = seriesLabel(s.key[1], "-", s.key[2]) + (sets.size() > 1 ? ", " + s.key[0] : "");
       if (!at.count(name)) at[name] = f.series.size(), f.series.push_back({name, {}, {}, {}});
       auto& se = f.series[at[name]];
-      se.x.push_back(std::stod(s.key[2])), se.y.push_back(s.actions.mean), se.err.push_back(bar(s.actions));
+      se.x.push_back(std::stod(s.key[3])), se.y.push_back(s.actions.mean), se.err.push_back(bar(s.actions));
     }
     if (!f.series.empty()) figs.push_back(f);
   }
@@ -156,7 +159,7 @@ int exportNotebook(int argc, char** argv) {
   const std::string data_rel = nb.stem().string() + "_data";
   const fs::path data = nb.parent_path() / data_rel;
   fs::create_directories(data);
-  const std::vector<std::string> main_group = {"method", "budget", "data"}, case_group = {"method", "budget", "data", "case"};
+  const std::vector<std::string> main_group = {"set", "method", "budget", "data"}, case_group = {"method", "budget", "data", "case"};
   std::vector<std::string> sections;
   sections.push_back("Study `" + args["db"].as<std::string>() + "`: " + std::to_string(eps.size()) +
                      " episodes. Made by `" + commandLine("export notebook", argc, argv) + "`.");

@@ -28,6 +28,10 @@ std::string fieldValue(const EpisodeRow& e, const std::string& f) {
   if (f == "data") return e.key.data_size.empty() ? "-" : e.key.data_size;
   if (f == "threads") return std::to_string(e.key.threads);
   if (f == "case") return e.key.case_name;
+  if (f == "set") {
+    const size_t slash = e.key.case_name.rfind('/');
+    return slash == std::string::npos ? "-" : e.key.case_name.substr(0, slash);
+  }
   throw std::invalid_argument("--group: unknown field '" + f + "'");
 }
 
@@ -78,8 +82,8 @@ std::vector<std::string> parseGroup(const std::string& text) {
   std::vector<std::string> out = splitList(text);
   if (out.empty()) throw std::invalid_argument("--group: no field named");
   for (const std::string& f : out)
-    if (f != "method" && f != "budget" && f != "data" && f != "threads" && f != "case")
-      throw std::invalid_argument("--group: unknown field '" + f + "' (method, budget, data, threads, case)");
+    if (f != "set" && f != "method" && f != "budget" && f != "data" && f != "threads" && f != "case")
+      throw std::invalid_argument("--group: unknown field '" + f + "' (set, method, budget, data, threads, case)");
   return out;
 }
 

@@ -21,7 +21,8 @@ struct Interval {
 /// Interval of `xs` (NaNs skipped).
 Interval interval95(const std::vector<double>& xs);
 
-/// The fields a table may group by: method, budget, data, threads, case.
+/// The fields a table may group by: set (the case's folder, e.g. hard), method, budget, data,
+/// threads, case.
 std::vector<std::string> parseGroup(const std::string& text);
 
 struct GroupSummary {

@@ -154,6 +154,27 @@ TEST(Tables, MetricsMatchHandComputedValues) {
   EXPECT_DOUBLE_EQ(one.half, 0.0);
 }
 
+// The case set is the case's folder: Table I's hard cases and Table II's simple ones are two
+// rows of one method and budget, never one mixed row.
+TEST(Tables, TheSetFieldKeepsTheCaseFoldersApart) {
+  const std::vector<EpisodeRow> eps = {
+      episode("hard/test01.txt", "mcts", 50, 0, 3, true, 1, 1.0, 1.0),
+      episode("hard/test02.txt", "mcts", 50, 0, 5, true, 1, 1.0, 1.0),
+      episode("simple/testo01.txt", "mcts", 50, 0, 1, true, 1, 1.0, 1.0),
+      episode("loose.txt", "mcts", 50, 0, 2, false, 1, 1.0, 1.0),
+  };
+  const auto g = summarize(eps, {"set", "method", "budget"});
+  ASSERT_EQ(g.size(), 3u);
+  EXPECT_EQ(g[0].key, (std::vector<std::string>{"-", "mcts", "50"}));
+  EXPECT_EQ(g[1].key, (std::vector<std::string>{"hard", "mcts", "50"}));
+  EXPECT_DOUBLE_EQ(g[1].actions.mean, 4.0);
+  EXPECT_EQ(g[2].key, (std::vector<std::string>{"simple", "mcts", "50"}));
+  EXPECT_DOUBLE_EQ(g[2].actions.mean, 1.0);
+  EXPECT_EQ(summarize(eps, {"method", "budget"}).size(), 1u);
+  EXPECT_EQ(parseGroup("set,method"), (std::vector<std::string>{"set", "method"}));
+  EXPECT_THROW(parseGroup("sets"), std::invalid_argument);
+}
+
 TEST(Tables, OutputMatchesTheGoldenTables) {
   std::vector<EpisodeRow> eps;
   for (int t = 0; t < 2; ++t)
