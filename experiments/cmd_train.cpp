@@ -240,7 +240,15 @@ int trainPpn(int argc, char** argv) {
   if (args["device"].as<std::string>() == "cpu") nets::setCpuThreads(cfg.nets.cpu_threads);
   const auto t0 = std::chrono::steady_clock::now();
   const double stop_after = 60.0 * args["stop-after"].as<double>();
+  // A resumed run's curve goes on from the seconds its last row reached.
   double seconds = 0;
+  if (const size_t end = csv.find_last_not_of('\n'), comma = csv.rfind(',', end);
+      resume && end != std::string::npos && comma != std::string::npos && csv.rfind('\n', end) < comma) {
+    try {
+      seconds = std::stod(csv.substr(comma + 1, end - comma));
+    } catch (const std::exception&) {  // the header alone: nothing trained yet
+    }
+  }
   for (size_t k = first_stage; k < stages.size(); ++k) {
     const int s = stages[k];
     nets::PpnTrainConfig tc;

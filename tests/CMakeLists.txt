@@ -164,7 +164,7 @@ set_tests_properties(cli.train_ppn PROPERTIES DEPENDS cli.collect_mcts_resume
                      PASS_REGULAR_EXPRESSION "train ppn: stage 1 \\(batch 8, lr 0.0001\\): [0-9]+ training labels of [0-9]+ states in 2 scenes, [0-9]+ held-out labels")
 # Stopped after its first epoch, then resumed to the end of the schedule.
 add_test(NAME cli.train_ppn_stop COMMAND ${MT} train ppn --data ${RUNS}/collect --out ${RUNS}/ppn_resumed.pt --width 0.125
-         --epochs 2,1 --holdout 3 --stop-after 0.00001)
+         --epochs 2,1 --holdout 3 --stop-after 0.00001 --curve ${RUNS}/ppn_resumed_curve.csv)
 set_tests_properties(cli.train_ppn_stop PROPERTIES DEPENDS cli.collect_mcts_resume
                      PASS_REGULAR_EXPRESSION "1 of 2 epochs done.*stopped in stage 1; `--resume` with the same flags goes on")
 # A resume with another schedule is refused, naming the flag and the value it was started with.
@@ -173,13 +173,17 @@ add_test(NAME cli.train_ppn_resume_mismatch COMMAND ${MT} train ppn --data ${RUN
 set_tests_properties(cli.train_ppn_resume_mismatch PROPERTIES DEPENDS cli.train_ppn_stop
                      PASS_REGULAR_EXPRESSION "ppn_resumed.pt.train.json: it was started with --batch \\[8,28\\], not \\[16,16\\]")
 add_test(NAME cli.train_ppn_resume COMMAND ${MT} train ppn --data ${RUNS}/collect --out ${RUNS}/ppn_resumed.pt
-         --epochs 2,1 --holdout 3 --resume)
+         --epochs 2,1 --holdout 3 --resume --curve ${RUNS}/ppn_resumed_curve.csv)
 set_tests_properties(cli.train_ppn_resume PROPERTIES DEPENDS "cli.train_ppn_stop;cli.train_ppn_resume_mismatch"
                      PASS_REGULAR_EXPRESSION "resuming stage 1 after 1 epochs.*stage 1 .*2 of 2 epochs done.*stage 2 .*1 of 1 epochs done")
 add_test(NAME cli.train_ppn_resume_done COMMAND ${MT} train ppn --data ${RUNS}/collect --out ${RUNS}/ppn_resumed.pt
          --epochs 2,1 --holdout 3 --resume)
 set_tests_properties(cli.train_ppn_resume_done PROPERTIES DEPENDS cli.train_ppn_resume
                      PASS_REGULAR_EXPRESSION "ppn_resumed.pt has finished its schedule; nothing to resume")
+# The resumed curve holds all three epochs, its seconds counted on from the first run's.
+add_test(NAME cli.train_ppn_resume_curve COMMAND awk -F, "NR > 1 { if ($8 < t) exit 1; t = $8; n++ } END { exit n != 3 }"
+         ${RUNS}/ppn_resumed_curve.csv)
+set_tests_properties(cli.train_ppn_resume_curve PROPERTIES DEPENDS cli.train_ppn_resume)
 # Its curve as figures; a CSV that is not one names the line and field.
 add_test(NAME cli.export_curve COMMAND ${MT} export curve --csv ${RUNS}/ppn_curve.csv --out ${RUNS}/curve_figures)
 set_tests_properties(cli.export_curve PROPERTIES DEPENDS cli.train_ppn
