@@ -8,6 +8,7 @@
 #include <filesystem>
 #include <fstream>
 #include <random>
+#include <sstream>
 #include <type_traits>
 
 #include "engine/planner.h"
@@ -194,7 +195,8 @@ int trainPpn(int argc, char** argv) {
   // last finished epoch.
   size_t first_stage = 0;
   int first_epoch = 0;
-  std::string csv = "stage,epoch,train_loss,val_loss,val_mae,val_top1,lr,seconds\n";
+  const std::string header = "stage,epoch,train_loss,val_loss,val_mae,val_top1,lr,seconds,top1_chance,regret,regret_chance\n";
+  std::string csv = header;
   const bool resume = args["resume"].as<bool>();
   if (resume) {
     if (args.count("init")) throw std::invalid_argument("--resume continues " + out + ": leave out --init");
@@ -213,6 +215,9 @@ int trainPpn(int argc, char** argv) {
       first_stage = st.at("stage_index").get<size_t>();
       first_epoch = st.at("epochs_done").get<int>();
       csv = st.value("curve", csv);
+      if (csv.compare(0, header.size(), header) != 0)
+        throw std::invalid_argument("its curve has other columns than this build writes (" + header.substr(0, header.size() - 1) +
+                                    "): a run begun by an older moretree");
     } catch (const std::exception& e) {
       throw std::invalid_argument("--resume: " + state_path + ": " + e.what());
     }
@@ -240,12 +245,16 @@ int trainPpn(int argc, char** argv) {
   if (args["device"].as<std::string>() == "cpu") nets::setCpuThreads(cfg.nets.cpu_threads);
   const auto t0 = std::chrono::steady_clock::now();
   const double stop_after = 60.0 * args["stop-after"].as<double>();
-  // A resumed run's curve goes on from the seconds its last row reached.
+  // A resumed run's curve goes on from the seconds (the 8th field) its last row reached.
   double seconds = 0;
-  if (const size_t end = csv.find_last_not_of('\n'), comma = csv.rfind(',', end);
-      resume && end != std::string::npos && comma != std::string::npos && csv.rfind('\n', end) < comma) {
+  if (const size_t end = csv.find_last_not_of('\n'); resume && end != std::string::npos) {
+    const size_t start = csv.rfind('\n', end);
+    std::istringstream row(csv.substr(start == std::string::npos ? 0 : start + 1, end + 1 - (start + 1)));
+    std::string field;
+    for (int i = 0; i < 8 && std::getline(row, field, ','); ++i) {
+    }
     try {
-      seconds = std::stod(csv.substr(comma + 1, end - comma));
+      if (start != std::string::npos) seconds = std::stod(field);
     } catch (const std::exception&) {  // the header alone: nothing trained yet
     }
   }
@@ -277,8 +286,9 @@ int trainPpn(int argc, char** argv) {
         net, records, tc,
         [&](const nets::PpnEpoch& e) {
           char line[256];
-          std::snprintf(line, sizeof line, "%d,%d,%.6g,%.6g,%.6g,%.4f,%.3g,%.1f\n", s, e.epoch, e.train_loss, e.val_loss,
-                        e.val_mae, e.val_top1, e.lr, seconds + e.seconds);
+          std::snprintf(line, sizeof line, "%d,%d,%.6g,%.6g,%.6g,%.4f,%.3g,%.1f,%.4f,%.4f,%.4f\n", s, e.epoch, e.train_loss,
+                        e.val_loss, e.val_mae, e.val_top1, e.lr, seconds + e.seconds, e.top1_chance, e.regret,
+                        e.regret_chance);
           csv += line;
           if (!curve.empty()) writeText(curve, csv);
           if (e.complete) saveState(e.epoch < tc.epochs ? k : k + 1, e.epoch < tc.epochs ? e.epoch : 0);
@@ -292,10 +302,11 @@ int trainPpn(int argc, char** argv) {
     const nets::PpnEpoch last = r.epochs.empty() ? nets::PpnEpoch{} : r.epochs.back();
     std::printf("train ppn: stage %d (batch %d, lr %g): %lld training labels of %lld states in %d scenes, %lld "
                 "held-out labels of %lld states in %d scenes; %d steps, %d of %d epochs done, loss %.4f -> %.4f, "
-                "%.1f s; held out: loss %.4f, |value - Q| %.4f, best push agrees in %.1f%%; %s\n",
+                "%.1f s; held out: loss %.4f, |value - Q| %.4f, best push agrees in %.1f%% (chance %.1f%%), regret %.4f "
+                "(chance %.4f); %s\n",
                 s, tc.batch, tc.lr, r.train_labels, r.train_states, r.train_scenes, r.test_labels, r.test_states,
                 r.test_scenes, r.steps, r.epochs_done, tc.epochs, r.first_loss, r.last_loss, r.seconds, last.val_loss,
-                last.val_mae, 100.0 * last.val_top1, out.c_str());
+                last.val_mae, 100.0 * last.val_top1, 100.0 * last.top1_chance, last.regret, last.regret_chance, out.c_str());
     if (r.epochs_done < tc.epochs) {
       std::printf("train ppn: stopped in stage %d; `--resume` with the same flags goes on\n", s);
       break;

@@ -104,10 +104,14 @@ struct PpnTrainConfig {
 /// Per epoch: the mean training loss and the held-out figures. val_mae: mean |value - Q| over
 /// the held-out searched pushes, the value read as the evaluator reads it (max of the 7 x 7
 /// window at the start pixel, clipped to [0, eta]). val_top1: the share of held-out states with
-/// two or more searched pushes whose best predicted push is the tree's best by Q.
+/// two or more searched pushes whose best predicted push is the tree's best by Q; top1_chance:
+/// the same share for a push picked at random (ties with the best count). regret: the mean
+/// over those states of the best Q less the Q of the best predicted push; regret_chance: the
+/// best Q less the states' mean Q (a random pick's regret).
 struct PpnEpoch {
   int epoch = 0;
   double train_loss = 0, val_loss = 0, val_mae = 0, val_top1 = 0, lr = 0, seconds = 0;
+  double top1_chance = 0, regret = 0, regret_chance = 0;
   bool complete = true;  ///< false: a step or time cap cut it short
 };
 

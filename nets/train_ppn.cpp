@@ -267,15 +267,27 @@ PpnTrainReport trainPpn(Network& net, const std::vector<PushRecord>& records, co
       ep.val_loss = vloss / static_cast<double>(test.size());
       ep.val_mae = searched ? abs_err / static_cast<double>(searched) : 0.0;
       int states = 0, agree = 0;
+      double chance = 0, regret = 0, regret_chance = 0;
       for (const auto& [s, v] : per_state) {
         if (v.size() < 2) continue;
         ++states;
         const auto best_pred = std::max_element(v.begin(), v.end(), [](auto& a, auto& c) { return a.first < c.first; });
         float best_q = 0;
-        for (const auto& pq : v) best_q = std::max(best_q, pq.second);
+        double sum_q = 0;
+        for (const auto& pq : v) best_q = std::max(best_q, pq.second), sum_q += pq.second;
+        int best = 0;
+        for (const auto& pq : v) best += pq.second >= best_q;
         agree += best_pred->second >= best_q;
+        chance += static_cast<double>(best) / static_cast<double>(v.size());
+        regret += best_q - best_pred->second;
+        regret_chance += best_q - sum_q / static_cast<double>(v.size());
       }
-      ep.val_top1 = states ? static_cast<double>(agree) / states : 0.0;
+      if (states) {
+        ep.val_top1 = static_cast<double>(agree) / states;
+        ep.top1_chance = chance / states;
+        ep.regret = regret / states;
+        ep.regret_chance = regret_chance / states;
+      }
     }
     ep.seconds = detail::secondsSince(t0);
     rep.epochs.push_back(ep);
@@ -290,7 +302,8 @@ PpnTrainReport trainPpn(Network& net, const std::vector<PushRecord>& records, co
     if (log)
       log("epoch " + std::to_string(ep.epoch) + ": loss " + std::to_string(ep.train_loss) + ", held out: loss " +
           std::to_string(ep.val_loss) + ", |value - Q| " + std::to_string(ep.val_mae) + ", best push agrees " +
-          std::to_string(ep.val_top1));
+          std::to_string(ep.val_top1) + " (chance " + std::to_string(ep.top1_chance) + "), regret " +
+          std::to_string(ep.regret) + " (chance " + std::to_string(ep.regret_chance) + ")");
   }
   rep.steps = steps.steps() - static_cast<int>(cfg.first_epoch * per_epoch);
   rep.first_loss = steps.firstLoss();

@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # One device session on the CUDA host: build, then the named steps. t1 / t16: the GPN search
 # benchmark (22 hard cases at budget 50, fp16, constant prior) with 1 thread answered directly
-# and with 16 threads through the batching server; t16p4: 16 threads, 4 pending; t16p1: 16
+# and with 16 threads through the batching server; t16p2 / t16p4: 16 threads, 2 / 4 pending; t16p1: 16
 # threads, 1 pending, channels_last; t16st: t16 with the budget counting started iterations
 # (session 8's search: the threads idle at the end of each decision); t16ra0: t16 (MCTS) without rollouts simulated ahead;
 # t16bs: t16 with the server thread asleep while it waits for the device (nets.blocking_sync);
@@ -64,6 +64,7 @@ for spec in "${@}"; do
     gtest) timeout 120 build-cuda/tests/moretree_tests --gtest_filter='CudaGraphs*:CrossVersion*:GraspWindow*' 2>&1 | tail -12 ;;
     t16ra0) SRCH_METHOD=mcts srch t16ra0 16 --set search.rollout_ahead=0 --pending 2 ;;
     t16p1) srch t16p1 16 "${CL[@]}" --pending 1 ;;
+    t16p2) srch t16p2 16 --pending 2 ;;
     t16p4) TMO=150 srch t16p4 16 --pending 4 ;;
     t16cl) srch t16cl 16 "${CL[@]}" --pending 2 ;;
     t16s2) srch t16s2 16 "${CL[@]}" --server-threads 2 ;;

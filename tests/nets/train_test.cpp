@@ -190,6 +190,15 @@ TEST(TrainPpn, FractionAndHoldOutSplitByScene) {
   ASSERT_EQ(r.epochs.size(), 2u);
   EXPECT_GT(r.epochs.back().val_loss, 0.0);
   EXPECT_GE(r.epochs.back().val_top1, 0.0);
+  // The held-out state (the first arrangement) has three searched pushes, Q 0.2, 1.0 and 0.5:
+  // a random pick finds the best one time in three and loses 1.0 - 1.7 / 3 on average; the
+  // network's pick loses 0, 0.5 or 0.8, and 0 exactly when it agrees.
+  const PpnEpoch& last = r.epochs.back();
+  EXPECT_NEAR(last.top1_chance, 1.0 / 3, 1e-9);
+  EXPECT_NEAR(last.regret_chance, 1.0 - 1.7 / 3, 1e-6);
+  EXPECT_TRUE(std::abs(last.regret) < 1e-6 || std::abs(last.regret - 0.5) < 1e-6 || std::abs(last.regret - 0.8) < 1e-6)
+      << last.regret;
+  EXPECT_EQ(last.val_top1 == 1.0, std::abs(last.regret) < 1e-6);
   cfg.fraction = 1.5;
   EXPECT_THROW(trainPpn(net, pushes, cfg), std::invalid_argument);
   Network gpn(gpnSpec(0.125), 7);
