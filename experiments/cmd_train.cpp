@@ -8,7 +8,6 @@
 #include <filesystem>
 #include <fstream>
 #include <random>
-#include <sstream>
 #include <type_traits>
 
 #include "engine/planner.h"
@@ -195,6 +194,7 @@ int trainPpn(int argc, char** argv) {
   // last finished epoch.
   size_t first_stage = 0;
   int first_epoch = 0;
+  double seconds = 0;  // training seconds so far, the curve's clock (a resume goes on from it)
   const std::string header = "stage,epoch,train_loss,val_loss,val_mae,val_top1,lr,seconds,top1_chance,regret,regret_chance\n";
   std::string csv = header;
   const bool resume = args["resume"].as<bool>();
@@ -214,6 +214,7 @@ int trainPpn(int argc, char** argv) {
                                       value.dump());
       first_stage = st.at("stage_index").get<size_t>();
       first_epoch = st.at("epochs_done").get<int>();
+      seconds = st.value("seconds", 0.0);
       csv = st.value("curve", csv);
       if (csv.compare(0, header.size(), header) != 0)
         throw std::invalid_argument("its curve has other columns than this build writes (" + header.substr(0, header.size() - 1) +
@@ -227,8 +228,8 @@ int trainPpn(int argc, char** argv) {
                                            : nets::Network(nets::ppnSpec(args["width"].as<double>()), cfg.seed);
   if (net.spec().kind != "ppn") throw std::invalid_argument("--init: " + args["init"].as<std::string>() + " is not a PPN");
   if (!resume) net.setCommand(commandLine("train", argc, argv));
-  auto saveState = [&](size_t stage_index, int epochs_done) {
-    const json st = {{"stage_index", stage_index}, {"epochs_done", epochs_done},
+  auto saveState = [&](size_t stage_index, int epochs_done, double seconds_done) {
+    const json st = {{"stage_index", stage_index}, {"epochs_done", epochs_done}, {"seconds", seconds_done},
                      {"finished", stage_index >= stages.size()}, {"schedule", schedule}, {"curve", csv}};
     writeText(state_path, st.dump(2) + "\n");
   };
@@ -245,19 +246,6 @@ int trainPpn(int argc, char** argv) {
   if (args["device"].as<std::string>() == "cpu") nets::setCpuThreads(cfg.nets.cpu_threads);
   const auto t0 = std::chrono::steady_clock::now();
   const double stop_after = 60.0 * args["stop-after"].as<double>();
-  // A resumed run's curve goes on from the seconds (the 8th field) its last row reached.
-  double seconds = 0;
-  if (const size_t end = csv.find_last_not_of('\n'); resume && end != std::string::npos) {
-    const size_t start = csv.rfind('\n', end);
-    std::istringstream row(csv.substr(start == std::string::npos ? 0 : start + 1, end + 1 - (start + 1)));
-    std::string field;
-    for (int i = 0; i < 8 && std::getline(row, field, ','); ++i) {
-    }
-    try {
-      if (start != std::string::npos) seconds = std::stod(field);
-    } catch (const std::exception&) {  // the header alone: nothing trained yet
-    }
-  }
   for (size_t k = first_stage; k < stages.size(); ++k) {
     const int s = stages[k];
     nets::PpnTrainConfig tc;
@@ -291,7 +279,7 @@ int trainPpn(int argc, char** argv) {
                         e.regret_chance);
           csv += line;
           if (!curve.empty()) writeText(curve, csv);
-          if (e.complete) saveState(e.epoch < tc.epochs ? k : k + 1, e.epoch < tc.epochs ? e.epoch : 0);
+          if (e.complete) saveState(e.epoch < tc.epochs ? k : k + 1, e.epoch < tc.epochs ? e.epoch : 0, seconds + e.seconds);
         },
         [s](const std::string& l) {
           std::printf("  stage %d %s\n", s, l.c_str());
