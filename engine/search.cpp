@@ -437,8 +437,13 @@ void TreeSearch::worker(int thread, uint64_t seed) {
     return nullptr;
   };
   auto dropped = [&] { return abandon_.load(std::memory_order_relaxed); };
-  const bool ahead = !rules_->greedyRollout() &&
-                     (cfg_.rollout_ahead == 2 || (cfg_.rollout_ahead == 1 && cfg_.threads > 1));
+  const bool greedy = rules_->greedyRollout();
+  // search.leaf_ahead: a fresh leaf's rollout is simulated before the leaf's grasp value is
+  // awaited (both rollout kinds). search.rollout_ahead: a random rollout is simulated whole
+  // before any of its grasp values is awaited.
+  const bool leaf_ahead = cfg_.leaf_ahead == 2 || (cfg_.leaf_ahead == 1 && cfg_.threads > 1);
+  const bool ahead = leaf_ahead ||
+                     (!greedy && (cfg_.rollout_ahead == 2 || (cfg_.rollout_ahead == 1 && cfg_.threads > 1)));
   auto pushPoints = [](const std::vector<PushCandidate>& cands) {
     std::vector<nets::PushPoint> pts;
     for (const PushCandidate& c : cands) pts.push_back({c.start.row, c.start.col, c.angle});
@@ -461,6 +466,73 @@ void TreeSearch::worker(int thread, uint64_t seed) {
     it.cands.clear();
     it.values.clear();
     it.priors = {};
+  };
+  auto valued = [](const Iteration& it) { return it.values.size() == it.cands.size(); };
+  // Push indices in greedy order: by value, ties in candidate order.
+  auto byValue = [](const std::vector<float>& v) {
+    std::vector<int> order(v.size());
+    std::iota(order.begin(), order.end(), 0);
+    std::stable_sort(order.begin(), order.end(), [&](int a, int b) { return v[a] > v[b]; });
+    return order;
+  };
+  auto known = [](GraspTicket& g) {
+    return g.ready || (g.future.valid() && g.future.wait_for(std::chrono::seconds(0)) == std::future_status::ready);
+  };
+  // A rollout from it.state (its candidates, and for a greedy rollout their values, already in
+  // it), simulated to its end with each state's grasp value asked for but not awaited. A
+  // greedy rollout needs each later state's push values to order its pushes: they are asked
+  // for with the state's grasp value and awaited (at once with the constant prior); a state
+  // whose grasp value is back by then and graspable ends the chain. Sets it.abandoned where
+  // dropped.
+  struct Step {
+    int depth;
+    GraspTicket grasp;
+  };
+  auto ask = [&](const std::shared_ptr<const sim::Observation>& obs, const std::vector<PushCandidate>& cands) {
+    ++st.push_evals;
+    st.pushes_valued += cands.size();
+    return ctx_.ppn->submitPushes({obs, pushPoints(cands)});
+  };
+  auto simulateChain = [&](Iteration& it, std::vector<Step>& chain) {
+    sim::State s = it.state;
+    if (it.cands.empty()) observe(it);
+    std::shared_ptr<const sim::Observation> obs = it.obs;
+    std::vector<PushCandidate> cands = it.cands;
+    std::vector<float> values = it.values;
+    std::future<std::vector<float>> asked;  // the push values of s (greedy)
+    for (int depth = it.depth; depth < max_depth; ++depth) {
+      if (dropped()) {
+        it.abandoned = true;
+        return;
+      }
+      if (cands.empty()) cands = candidates(*obs, s);
+      if (greedy && values.size() != cands.size()) {
+        if (!asked.valid()) asked = ask(obs, cands);
+        const Clock::time_point t0 = Clock::now();
+        values = asked.get();
+        st.wait_s += since(t0);
+        if (!chain.empty() && known(chain.back().grasp) && await(chain.back().grasp).value > thr) return;
+      }
+      const std::shared_ptr<const Transition> next =
+          firstValid(s, cands, greedy ? byValue(values) : shuffled(cands.size()));
+      cands.clear();
+      values.clear();
+      if (!next) {
+        it.abandoned = dropped();
+        return;  // no push leads on: the rollout ends at s
+      }
+      ++st.rollout_steps;
+      s = next->next;
+      // The chain's last state is only valued: the evaluator may draw it.
+      const bool last = depth + 1 >= max_depth;
+      obs = obsUnlessDrawn(s, !last);
+      chain.push_back({depth + 1, submit(s, obs, !last)});
+      if (greedy && !last) {
+        cands = candidates(*obs, s);
+        if (cands.empty()) return;  // nothing to push from s: the rollout ends there
+        asked = ask(obs, cands);
+      }
+    }
   };
 
   for (;;) {
@@ -518,6 +590,22 @@ void TreeSearch::worker(int thread, uint64_t seed) {
       if (priors_now) submitPriors(it);
       ++st.expansions;
     }
+    // With leaf_ahead, each fresh leaf below the depth limit gets its rollout now, while its
+    // grasp value is on its way; the chain is read below if the leaf is not terminal.
+    std::vector<std::vector<Step>> chains(wave.size());
+    std::vector<char> chained(wave.size(), 0);
+    if (leaf_ahead)
+      for (size_t w = 0; w < wave.size(); ++w) {
+        Iteration& it = wave[w];
+        if (!it.fresh || it.rejected || it.abandoned || it.depth >= max_depth) continue;
+        if (rules_->usesPriors()) submitPriors(it);  // (asked for already with early_priors)
+        else if (it.cands.empty()) it.cands = candidatesOf(it);
+        if (it.cands.empty()) continue;  // a dead end: terminal below
+        if (greedy && !valued(it)) awaitPriors(it);
+        simulateChain(it, chains[w]);
+        chained[w] = 1;
+        ++st.leaves_ahead;
+      }
     for (Iteration& it : wave) {
       if (!it.fresh || it.rejected || it.abandoned) continue;
       it.leaf_grasp = awaitGrasp(it);
@@ -525,12 +613,17 @@ void TreeSearch::worker(int thread, uint64_t seed) {
       const bool graspable = it.value > thr;
       it.terminal = graspable || it.depth >= max_depth;
       if (it.terminal) dropPriors(it);
-      else if (rules_->usesPriors()) submitPriors(it);  // (asked for already with early_priors)
-      else if (it.cands.empty()) it.cands = candidatesOf(it);
+      else if (rules_->usesPriors()) {
+        if (it.cands.empty() || !valued(it)) submitPriors(it);  // (asked for already with early_priors)
+      } else if (it.cands.empty()) {
+        it.cands = candidatesOf(it);
+      }
     }
-    for (Iteration& it : wave) {
+    for (size_t w = 0; w < wave.size(); ++w) {
+      Iteration& it = wave[w];
       if (!it.fresh || it.rejected || it.abandoned) continue;
-      if (!it.terminal && rules_->usesPriors() && !it.cands.empty()) awaitPriors(it);
+      if (chained[w] && it.terminal) ++st.chains_unused;
+      if (!it.terminal && rules_->usesPriors() && !it.cands.empty() && !valued(it)) awaitPriors(it);
       const std::vector<float>& priors = it.values;
       tl = Clock::now();
       std::lock_guard<std::mutex> lock(mutex_);
@@ -557,39 +650,11 @@ void TreeSearch::worker(int thread, uint64_t seed) {
     }
 
     if (ahead) {
-      // Random rollouts, each simulated to its end first (its grasp values on their way), then
-      // read up to its first graspable state.
-      struct Step {
-        int depth;
-        GraspTicket grasp;
-      };
-      std::vector<std::vector<Step>> chains(wave.size());
+      // Rollouts each simulated to its end first (their grasp values on their way; with
+      // leaf_ahead, before the leaf's came back), then read up to the first graspable state.
       for (size_t w = 0; w < wave.size(); ++w) {
         Iteration& it = wave[w];
-        if (!it.rolling) continue;
-        sim::State s = it.state;
-        if (it.cands.empty()) observe(it);
-        std::shared_ptr<const sim::Observation> obs = it.obs;
-        std::vector<PushCandidate> cands = std::move(it.cands);
-        for (int depth = it.depth; depth < max_depth; ++depth) {
-          if (dropped()) {
-            it.abandoned = true;
-            break;
-          }
-          if (cands.empty()) cands = candidates(*obs, s);
-          const std::shared_ptr<const Transition> next = firstValid(s, cands, shuffled(cands.size()));
-          cands.clear();
-          if (!next) {
-            it.abandoned = dropped();
-            break;  // no push leads on: the rollout ends at s
-          }
-          ++st.rollout_steps;
-          s = next->next;
-          // The chain's last state is only valued: the evaluator may draw it.
-          const bool last = depth + 1 >= max_depth;
-          obs = obsUnlessDrawn(s, !last);
-          chains[w].push_back({depth + 1, submit(s, obs, !last)});
-        }
+        if (it.rolling && !chained[w]) simulateChain(it, chains[w]);
       }
       for (size_t w = 0; w < wave.size(); ++w) {
         Iteration& it = wave[w];
@@ -688,6 +753,8 @@ void TreeSearch::worker(int thread, uint64_t seed) {
   totals_.pushes_valued += st.pushes_valued;
   totals_.stalls += st.stalls;
   totals_.abandoned += st.abandoned;
+  totals_.leaves_ahead += st.leaves_ahead;
+  totals_.chains_unused += st.chains_unused;
   totals_.addTimes(st);  // done_s stays 0 in st: run() adds it after the join
 }
 

@@ -79,6 +79,8 @@ struct SearchStats {
   long long pushes_valued = 0;
   int stalls = 0;            ///< selections that found every path pending
   int abandoned = 0;         ///< iterations in flight dropped when the search stopped (early, or the budget finished)
+  int leaves_ahead = 0;      ///< fresh leaves whose rollout was simulated before their grasp value came back (search.leaf_ahead)
+  int chains_unused = 0;     ///< of those, leaves found terminal: their rollout was simulated for nothing
   int nodes = 0;
   int max_depth = 0;
   bool early_stop = false;

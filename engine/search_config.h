@@ -59,6 +59,16 @@ struct SearchConfig {
   /// was worse (0.133 against 0.117 in one run): each thread then simulates two chains before
   /// it waits.
   int rollout_ahead = 1;
+  /// A fresh leaf's rollout is simulated before the leaf's own grasp value comes back (both
+  /// rollout kinds): the thread then simulates while its leaf is evaluated, instead of waiting
+  /// twice an iteration (once on the leaf, once on the rollout's last state). Where the leaf
+  /// turns out graspable, its rollout's pushes were simulated for nothing (the transitions
+  /// stay cached). A greedy rollout (MORE) orders each state's pushes by their values, so it
+  /// still waits on those: at once with the constant prior; with a PPN they come back with
+  /// the state's grasp value, and a state already known to be graspable ends the chain. The
+  /// rewards are those of the rollouts read step by step (the chain is cut at its first
+  /// graspable state). 0 never, 1 with more than one tree thread (the default), 2 always.
+  int leaf_ahead = 1;
   /// What the budget counts. "started": N_max iterations are started, and the search ends when
   /// the last of them is backed up, so with several threads most of them idle at the end of
   /// every decision. "finished": threads go on starting iterations until N_max are backed up;

@@ -77,7 +77,7 @@ int benchSearch(int argc, char** argv) {
         Solver solver(cfg, evals);
         double plan_s = 0;
         long long decisions = 0, iterations = 0, simulated = 0, evals_n = 0;
-        int actions = 0, successes = 0, early_stops = 0, abandoned = 0;
+        int actions = 0, successes = 0, early_stops = 0, abandoned = 0, leaves_ahead = 0, chains_unused = 0;
         long long drawn = 0, grasp_states = 0;  // grasp states sent, and of them drawn by the evaluator
         double search_s = 0;     // thread-seconds of the searches
         engine::SearchStats tt;  // and where they went
@@ -98,6 +98,8 @@ int benchSearch(int argc, char** argv) {
               tt.addTimes(ss);
               early_stops += ss.early_stop;
               abandoned += ss.abandoned;
+              leaves_ahead += ss.leaves_ahead;
+              chains_unused += ss.chains_unused;
               drawn += ss.device_renders;
               grasp_states += ss.grasp_evals;
             }
@@ -134,6 +136,9 @@ int benchSearch(int argc, char** argv) {
         }
         spdlog::info("{} {} x{}: {} of {} searches stopped early, {} iterations in flight dropped", method,
                      budget, t, early_stops, decisions, abandoned);
+        if (leaves_ahead > 0)
+          spdlog::info("{} {} x{}: {} leaves' rollouts simulated before their grasp value, {} of them for nothing "
+                       "(the leaf was terminal)", method, budget, t, leaves_ahead, chains_unused);
         if (drawn > 0)
           spdlog::info("{} {} x{}: {} of {} grasp states drawn by the evaluator (nets.render_states)", method, budget,
                        t, drawn, grasp_states);
@@ -166,6 +171,8 @@ int benchSearch(int argc, char** argv) {
                     {"thread_time", split},
                     {"early_stops", early_stops},
                     {"abandoned_iterations", abandoned},
+                    {"leaves_ahead", leaves_ahead},
+                    {"leaf_chains_unused", chains_unused},
                     {"per_case", per_case}};
         if (cfg.nets.profile) row["gpn_phases_s"] = phases;
         if (evals.server()) {

@@ -110,6 +110,8 @@ std::vector<Field> fields(Config& c) {
   i("search.rollout_tries", e.rollout_tries, 1, 1000, "candidates tried per rollout step");
   i("search.rollout_ahead", e.rollout_ahead, 0, 2,
     "random rollouts simulated whole before waiting on their grasp values: 0 never, 1 with several threads, 2 always");
+  i("search.leaf_ahead", e.leaf_ahead, 0, 2,
+    "a fresh leaf's rollout simulated before its own grasp value comes back: 0 never, 1 with several threads, 2 always");
   f.push_back({"search.budget_counts", Field::String, &e.budget_counts, 0, 0, false,
                {"auto", "started", "finished"},
                "the budget counts iterations started, or finished (those in flight at the end are dropped); auto: finished for MORE, started for MCTS"});

@@ -117,6 +117,55 @@ TEST(Search, RolloutsSimulatedAheadFreeTheBlockedTarget) {
   EXPECT_GT(rig.oracle.evaluate(exec.observe().image, false).value, 0.8) << "the chosen push did not free the target";
 }
 
+// Leaves' rollouts simulated before the leaves' own grasp values come back (search.leaf_ahead),
+// for both rollout kinds, through the server with pending leaves: the blocked target is still
+// freed, no virtual loss is left, and the speculation is counted.
+TEST(Search, LeafRolloutsAheadFreeTheBlockedTarget) {
+  for (const char* m : {"mcts", "more"}) {
+    SCOPED_TRACE(m);
+    SearchConfig c = config(m, 40, 3);
+    c.leaf_ahead = 1;
+    c.pending = 2;
+    Rig rig(c, true);
+    TreeSearch search(c, rig.ctx);
+    robot::SimExecutor exec(blockedCase(), sim::SimConfig{});
+    const SearchResult r = searchBlocked(search, rig, 5);
+    ASSERT_TRUE(r.found);
+    EXPECT_EQ(search.outstandingVirtualLoss(), 0);
+    EXPECT_GT(r.stats.leaves_ahead, 0);
+    EXPECT_LE(r.stats.chains_unused, r.stats.leaves_ahead);
+    EXPECT_GT(r.stats.rollout_steps, 0);
+    ASSERT_TRUE(exec.execute({robot::Action::Kind::Push, r.push.push, {}}).executed);
+    EXPECT_GT(rig.oracle.evaluate(exec.observe().image, false).value, 0.8) << "the chosen push did not free the target";
+  }
+}
+
+// MORE's greedy rollouts read ahead give the rewards of the step-by-step rollouts, so with one
+// thread the search is the same: the same push, score, iterations and backed-up tree.
+TEST(Search, GreedyRolloutsAheadChangeNoDecision) {
+  for (const int budget : {12, 30}) {
+    SearchConfig a = config("more", budget), b = a;
+    a.leaf_ahead = 0;
+    b.leaf_ahead = 2;
+    Rig ra(a), rb(b);
+    TreeSearch sa(a, ra.ctx), sb(b, rb.ctx);
+    const SearchResult x = searchBlocked(sa, ra, 9), y = searchBlocked(sb, rb, 9);
+    ASSERT_TRUE(x.found);
+    ASSERT_TRUE(y.found);
+    EXPECT_EQ(x.stats.leaves_ahead, 0);
+    EXPECT_GT(y.stats.leaves_ahead, 0);
+    EXPECT_EQ(x.child, y.child) << budget;
+    EXPECT_EQ(x.score, y.score) << budget;
+    EXPECT_EQ(x.stats.iterations, y.stats.iterations) << budget;
+    EXPECT_GE(y.stats.rollout_steps, x.stats.rollout_steps) << budget;  // (chains of leaves found terminal)
+    ASSERT_EQ(sa.tree().size(), sb.tree().size()) << budget;
+    for (int i = 0; i < sa.tree().size(); ++i) {
+      EXPECT_EQ(sa.tree().node(i).visits, sb.tree().node(i).visits) << budget << " node " << i;
+      EXPECT_EQ(static_cast<int>(sa.tree().node(i).status), static_cast<int>(sb.tree().node(i).status)) << i;
+    }
+  }
+}
+
 TEST(Search, VirtualLossReturnsToZero) {
   for (const char* vl : {"visits", "weighted"})
     for (const char* m : {"mcts", "more"}) {
