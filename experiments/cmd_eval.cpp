@@ -60,8 +60,7 @@ int evalGrid(int argc, char** argv) {
   for (const GridItem& it : grid) already += done.count(it.key) ? 1 : 0;
   spdlog::info("eval: {} episodes in the grid, {} already in {}", grid.size(), already, db_path);
   runGrid(grid, done, base, eo, db, commandLine("eval", argc, argv), args["workers"].as<int>());
-  const std::vector<std::string> group = {"set", "method", "budget", "data"};
-  std::cout << formatTable(summarize(db.episodes(), group), group, "md");
+  std::cout << formatTable(summarize(db.episodes(), defaultGroup()), defaultGroup(), "md");
   std::printf("eval: %zu episodes in the grid (%d were already there); study %s\n", grid.size(), already,
               db_path.c_str());
   return 0;
@@ -76,7 +75,7 @@ int tablesCommand(int argc, char** argv) {
       ("format", "md | latex | csv", cxxopts::value<std::string>()->default_value("md"))
       ("group", "fields to group by: set (the case's folder), method, budget, data, threads, case (case: the "
        "per-case tables of Fig. 6 and 7)",
-       cxxopts::value<std::string>()->default_value("set,method,budget,data"))
+       cxxopts::value<std::string>()->default_value(defaultGroupText()))
       ("no-reference", "leave the paper's rows out");
   cxxopts::ParseResult args;
   if (!parseOrHelp(opts, argc, argv, args)) return 0;

@@ -159,7 +159,8 @@ int exportNotebook(int argc, char** argv) {
   const std::string data_rel = nb.stem().string() + "_data";
   const fs::path data = nb.parent_path() / data_rel;
   fs::create_directories(data);
-  const std::vector<std::string> main_group = {"set", "method", "budget", "data"}, case_group = {"method", "budget", "data", "case"};
+  const std::vector<std::string>& main_group = defaultGroup();
+  const std::vector<std::string> case_group = {"method", "budget", "data", "case"};
   std::vector<std::string> sections;
   sections.push_back("Study `" + args["db"].as<std::string>() + "`: " + std::to_string(eps.size()) +
                      " episodes. Made by `" + commandLine("export notebook", argc, argv) + "`.");

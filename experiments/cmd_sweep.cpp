@@ -242,7 +242,8 @@ int sweep(int argc, char** argv) {
         }
         spdlog::info("sweep: merged {} episodes from {} shards into {}", merged, mpi.size(), db_path);
       }
-      const std::vector<std::string> group = {"set", "method", "budget", "data", "threads"};
+      std::vector<std::string> group = defaultGroup();
+      group.push_back("threads");
       std::cout << formatTable(summarize(db.episodes(), group), group, "md");
       std::printf("sweep: %zu episodes in the grid, %zu in %s\n", grid.size(), db.finished().size(), db_path.c_str());
     }

@@ -78,6 +78,12 @@ Interval interval95(const std::vector<double>& xs) {
   return r;
 }
 
+std::string defaultGroupText() {
+  std::string t;
+  for (const std::string& f : defaultGroup()) t += (t.empty() ? "" : ",") + f;
+  return t;
+}
+
 std::vector<std::string> parseGroup(const std::string& text) {
   std::vector<std::string> out = splitList(text);
   if (out.empty()) throw std::invalid_argument("--group: no field named");

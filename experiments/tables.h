@@ -25,6 +25,15 @@ Interval interval95(const std::vector<double>& xs);
 /// threads, case.
 std::vector<std::string> parseGroup(const std::string& text);
 
+/// The main tables' grouping (eval, tables, the export notebook; sweep adds threads): one row per
+/// case set, method, budget and PPN data size.
+inline const std::vector<std::string>& defaultGroup() {
+  static const std::vector<std::string> g = {"set", "method", "budget", "data"};
+  return g;
+}
+/// defaultGroup() as `moretree tables --group` spells it.
+std::string defaultGroupText();
+
 struct GroupSummary {
   std::vector<std::string> key;  ///< the group's values, in the order of the group fields
   std::string method;            ///< and the ones the reference rows need

@@ -4,6 +4,7 @@
 // tests/nets/data/host_prediction.json); regenerate all three together.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <fstream>
 
 #include "experiments/prediction.h"
@@ -55,6 +56,32 @@ TEST(CrossVersion, HostCheckpointsGiveTheHostOutputs) {
     worst = std::max(worst, std::abs(double(got.push_values[i]) - ref.push_values[i]));
   }
   std::printf("largest difference from the host's outputs: %.2g\n", worst);
+}
+
+// The shipped PPN (`--ppn shipped`, written on the host by LibTorch 2.x) loads here with its
+// metadata, and values the pushes of a published case within [0, eta], not all alike.
+TEST(CrossVersion, TheShippedPpnLoadsAndValuesPushes) {
+  const std::string hard = testing_paths::sharedCases("hard");
+  if (hard.empty()) GTEST_SKIP() << "the published cases are not beside the checkout";
+  const std::string src = testing_paths::sourceDir();
+  auto ppn = std::make_shared<nets::Network>(nets::Network::load(src + "/data/models/ppn.pt"));
+  EXPECT_EQ(ppn->spec().kind, "ppn");
+  EXPECT_EQ(ppn->spec().depth, 34);
+  EXPECT_EQ(ppn->spec().channels, 2);
+  EXPECT_EQ(ppn->writtenBy().rfind("2.", 0), 0u) << ppn->writtenBy();
+  EXPECT_NE(ppn->command().find("train ppn"), std::string::npos) << ppn->command();
+  auto gpn = std::make_shared<nets::Network>(nets::Network::load(src + "/data/models/gpn.pt"));
+  const Config cfg = loadConfig("", {});
+  sim::World world(cfg.sim);
+  const sim::State st = world.load(std::make_shared<const sim::Scene>(sim::loadScene(hard + "/test04.txt", cfg.sim.workspace)));
+  const auto obs = std::make_shared<const sim::Observation>(sim::Renderer(cfg.sim.workspace).render(st));
+  nets::TorchEvaluator ev(gpn, ppn, nets::TorchEvalConfig{});
+  const Prediction got = predict(ev, obs, true, true, cfg);
+  ASSERT_GT(got.push_values.size(), 3u);
+  const auto [lo, hi] = std::minmax_element(got.push_values.begin(), got.push_values.end());
+  EXPECT_GE(*lo, 0.0);
+  EXPECT_LE(*hi, cfg.search.eta + 1e-6);
+  EXPECT_GT(*hi - *lo, 1e-4) << "every push got the same value";
 }
 
 TEST(CrossVersion, ABadPredictionFileNamesTheField) {
