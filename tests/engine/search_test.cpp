@@ -99,44 +99,45 @@ TEST(Search, BlockedTargetIsFreedByTheFirstPush) {
   }
 }
 
+// Searches the blocked case through the server and checks that the search leaves no virtual
+// loss behind and that its push frees the target in physics; returns the search's result.
+SearchResult searchAndFree(const SearchConfig& c, uint64_t seed) {
+  Rig rig(c, true);
+  TreeSearch search(c, rig.ctx);
+  robot::SimExecutor exec(blockedCase(), sim::SimConfig{});
+  const SearchResult r = searchBlocked(search, rig, seed);
+  EXPECT_TRUE(r.found);
+  if (!r.found) return r;
+  EXPECT_EQ(search.outstandingVirtualLoss(), 0);
+  EXPECT_LE(r.stats.iterations, c.budget);
+  EXPECT_GT(r.stats.rollout_steps, 0);
+  EXPECT_TRUE(exec.execute({robot::Action::Kind::Push, r.push.push, {}}).executed);
+  EXPECT_GT(rig.oracle.evaluate(exec.observe().image, false).value, 0.8) << "the chosen push did not free the target";
+  return r;
+}
+
 // Random rollouts simulated whole before their grasp values are read (two threads through the
 // server) still free the blocked target, and leave no virtual loss behind.
 TEST(Search, RolloutsSimulatedAheadFreeTheBlockedTarget) {
   SearchConfig c = config("mcts", 50, 2);
   c.rollout_ahead = 1;
+  c.leaf_ahead = 0;
   c.pending = 2;
-  Rig rig(c, true);
-  TreeSearch search(c, rig.ctx);
-  robot::SimExecutor exec(blockedCase(), sim::SimConfig{});
-  const SearchResult r = searchBlocked(search, rig, 3);
-  ASSERT_TRUE(r.found);
-  EXPECT_EQ(search.outstandingVirtualLoss(), 0);
-  EXPECT_GT(r.stats.rollout_steps, 0);
-  EXPECT_LE(r.stats.iterations, c.budget);
-  ASSERT_TRUE(exec.execute({robot::Action::Kind::Push, r.push.push, {}}).executed);
-  EXPECT_GT(rig.oracle.evaluate(exec.observe().image, false).value, 0.8) << "the chosen push did not free the target";
+  EXPECT_EQ(searchAndFree(c, 3).stats.leaves_ahead, 0);
 }
 
 // Leaves' rollouts simulated before the leaves' own grasp values come back (search.leaf_ahead),
-// for both rollout kinds, through the server with pending leaves: the blocked target is still
-// freed, no virtual loss is left, and the speculation is counted.
+// for both rollout kinds, through the server with pending leaves: the same, and the speculation
+// is counted.
 TEST(Search, LeafRolloutsAheadFreeTheBlockedTarget) {
   for (const char* m : {"mcts", "more"}) {
     SCOPED_TRACE(m);
     SearchConfig c = config(m, 40, 3);
     c.leaf_ahead = 1;
     c.pending = 2;
-    Rig rig(c, true);
-    TreeSearch search(c, rig.ctx);
-    robot::SimExecutor exec(blockedCase(), sim::SimConfig{});
-    const SearchResult r = searchBlocked(search, rig, 5);
-    ASSERT_TRUE(r.found);
-    EXPECT_EQ(search.outstandingVirtualLoss(), 0);
+    const SearchResult r = searchAndFree(c, 5);
     EXPECT_GT(r.stats.leaves_ahead, 0);
     EXPECT_LE(r.stats.chains_unused, r.stats.leaves_ahead);
-    EXPECT_GT(r.stats.rollout_steps, 0);
-    ASSERT_TRUE(exec.execute({robot::Action::Kind::Push, r.push.push, {}}).executed);
-    EXPECT_GT(rig.oracle.evaluate(exec.observe().image, false).value, 0.8) << "the chosen push did not free the target";
   }
 }
 
