@@ -120,17 +120,10 @@ int netsPredict(int argc, char** argv) {
   pred.gating = tc.gating;
   pred.window = tc.window;
   pred.clipped = tc.clip_pushes;
-  const uint8_t green[3] = {40, 230, 40}, white[3] = {255, 255, 255};
+  const uint8_t green[3] = {40, 230, 40};
   if (pred.has_grasp) {
     // The maximum over orientations on the target, jet-coloured, with the best grasp drawn.
-    std::vector<float> best(static_cast<size_t>(n) * n, 0.0f);
-    for (int a = 0; a < nets::kGraspAngles; ++a)
-      for (size_t i = 0; i < best.size(); ++i) best[i] = std::max(best[i], g.map[a * best.size() + i]);
-    std::vector<uint8_t> img = obs->color;
-    std::vector<uint8_t> on(obs->mask.size());
-    for (size_t i = 0; i < on.size(); ++i) on[i] = obs->mask[i] == 1;
-    blendJet(img, n, best, 1.0f, on, 0.8f);
-    if (g.angle >= 0) drawGrasp(img, n, cfg.sim, engine::graspFromResult(g, cfg.sim.workspace), white);
+    const std::vector<uint8_t> img = graspPicture(*obs, g, cfg.sim);
     writePng8(out + "/grasp.png", n, n, 3, img.data());
     std::printf("GPN: max R %.4f at pixel (%d, %d), angle %d of 16 (%s)\n", g.value, g.row, g.col,
                 g.angle, g.value > cfg.search.grasp_threshold ? "graspable" : "not graspable");

@@ -13,6 +13,8 @@
 #include "engine/planner.h"
 #include "experiments/cli.h"
 #include "experiments/commands.h"
+#include "experiments/drawing.h"
+#include "experiments/png_io.h"
 #include "experiments/solver.h"
 #include "nets/grasp_data.h"
 #include "nets/torch_evaluator.h"
@@ -316,11 +318,15 @@ int evalGpn(int argc, char** argv) {
       ("gating", "the published finger-window gating of the map (default: nets.gating)", cxxopts::value<bool>())
       ("gate-cap", "also run every collision-free grasp of each feasible state with physics and count the "
        "states where the gate admits a successful one: the most the best grasp can hold under this gate (slow)")
+      ("pictures", "folder for a picture of every feasible state whose best grasp failed: the map on the "
+       "target, the best grasp (white) and a grasp that holds (green)", cxxopts::value<std::string>()->default_value(""))
       ("out", "JSON report", cxxopts::value<std::string>()->default_value("runs/eval_gpn.json"));
   addCommonOptions(opts);
   cxxopts::ParseResult args;
   if (!parseOrHelp(opts, argc, argv, args)) return 0;
   if (!args.count("model")) throw std::invalid_argument("--model is required");
+  const std::string pictures = args["pictures"].as<std::string>();
+  if (!pictures.empty()) std::filesystem::create_directories(pictures);
   const Config cfg = resolveConfig(args);
   nets::TorchEvalConfig tc = torchEvalConfig(cfg);
   tc.device = args["device"].as<std::string>();
@@ -353,10 +359,16 @@ int evalGpn(int argc, char** argv) {
       if (good.empty()) continue;
       ++feasible;
       world.restore(st);
-      const nets::GraspResult g = ev.evaluateGrasps({{obs, gate_cap}}).front();
+      const nets::GraspResult g = ev.evaluateGrasps({{obs, gate_cap || !pictures.empty()}}).front();
       sim::GraspOutcome outcome = sim::GraspOutcome::Empty;
       if (g.angle >= 0) outcome = world.grasp(engine::graspFromResult(g, cfg.sim.workspace)).outcome;
       held += outcome == sim::GraspOutcome::Success;
+      if (!pictures.empty() && outcome != sim::GraspOutcome::Success) {
+        const std::string name = "scene" + std::to_string(i) + "_push" + std::to_string(p) + "_" +
+                                 (g.angle >= 0 ? sim::graspOutcomeName(outcome) : "none") + ".png";
+        const std::vector<uint8_t> img = graspPicture(*obs, g, cfg.sim, {good.front()});
+        writePng8(pictures + "/" + name, obs->size, obs->size, 3, img.data());
+      }
       per_state.push_back({{"scene", i}, {"pushes", p}, {"max_r", g.value}, {"row", g.row}, {"col", g.col},
                            {"angle", g.angle}, {"outcome", g.angle >= 0 ? sim::graspOutcomeName(outcome) : "none"}});
       if (gate_cap) {

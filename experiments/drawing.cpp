@@ -5,6 +5,8 @@
 #include <stdexcept>
 #include <opencv2/imgproc.hpp>
 
+#include "engine/planner.h"
+
 namespace experiments {
 namespace {
 
@@ -66,6 +68,24 @@ void blendJet(std::vector<uint8_t>& rgb, int size, const std::vector<float>& val
     for (int c = 0; c < 3; ++c)
       rgb[3 * i + c] = static_cast<uint8_t>(std::lround((1 - alpha) * rgb[3 * i + c] + alpha * jet.data[3 * i + 2 - c]));
   }
+}
+
+std::vector<uint8_t> graspPicture(const sim::Observation& obs, const nets::GraspResult& g, const sim::SimConfig& cfg,
+                                  const std::vector<sim::Grasp>& also) {
+  const int n = obs.size;
+  const size_t px = static_cast<size_t>(n) * n;
+  if (g.map.size() != px * nets::kGraspAngles) throw std::invalid_argument("graspPicture: the grasp result has no full map");
+  std::vector<float> best(px, 0.0f);
+  for (int a = 0; a < nets::kGraspAngles; ++a)
+    for (size_t i = 0; i < px; ++i) best[i] = std::max(best[i], g.map[a * px + i]);
+  std::vector<uint8_t> img = obs.color;
+  std::vector<uint8_t> on(obs.mask.size());
+  for (size_t i = 0; i < on.size(); ++i) on[i] = obs.mask[i] == 1;
+  blendJet(img, n, best, 1.0f, on, 0.8f);
+  const uint8_t white[3] = {255, 255, 255}, green[3] = {40, 230, 40};
+  if (g.angle >= 0) drawGrasp(img, n, cfg, engine::graspFromResult(g, cfg.workspace), white);
+  for (const sim::Grasp& a : also) drawGrasp(img, n, cfg, a, green);
+  return img;
 }
 
 }  // namespace experiments

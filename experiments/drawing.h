@@ -4,6 +4,8 @@
 #include <cstdint>
 #include <vector>
 
+#include "nets/evaluator.h"
+#include "sim/renderer.h"
 #include "sim/sim_config.h"
 #include "sim/world.h"
 
@@ -22,5 +24,11 @@ void drawGrasp(std::vector<uint8_t>& rgb, int size, const sim::SimConfig& cfg,
 /// `alpha` is the weight of the colours.
 void blendJet(std::vector<uint8_t>& rgb, int size, const std::vector<float>& values, float vmax,
               const std::vector<uint8_t>& where, float alpha);
+
+/// The observation with the grasp map's maximum over orientations jet-coloured on the target and
+/// the best grasp drawn in white (g needs its full map); then `also` (e.g. a grasp known to
+/// succeed) in green.
+std::vector<uint8_t> graspPicture(const sim::Observation& obs, const nets::GraspResult& g, const sim::SimConfig& cfg,
+                                  const std::vector<sim::Grasp>& also = {});
 
 }  // namespace experiments
