@@ -369,8 +369,12 @@ int evalGpn(int argc, char** argv) {
         const std::vector<uint8_t> img = graspPicture(*obs, g, cfg.sim, {good.front()});
         writePng8(pictures + "/" + name, obs->size, obs->size, 3, img.data());
       }
+      // Beside it, the first grasp found that holds (pixel and orientation of its pose).
+      const sim::Pixel gp = sim::worldToPixel(cfg.sim.workspace, good.front().x, good.front().y);
+      const int ga = static_cast<int>(std::lround(good.front().theta * nets::kGraspAngles / (2 * M_PI))) % nets::kGraspAngles;
       per_state.push_back({{"scene", i}, {"pushes", p}, {"max_r", g.value}, {"row", g.row}, {"col", g.col},
-                           {"angle", g.angle}, {"outcome", g.angle >= 0 ? sim::graspOutcomeName(outcome) : "none"}});
+                           {"angle", g.angle}, {"outcome", g.angle >= 0 ? sim::graspOutcomeName(outcome) : "none"},
+                           {"holds", {{"row", gp.row}, {"col", gp.col}, {"angle", ga}}}});
       if (gate_cap) {
         // The map is the network's sigmoid (> 0 everywhere) times the gate, truncated to the
         // target: a successful grasp is admitted where its pixel and orientation are not zero.
