@@ -375,6 +375,15 @@ int evalGpn(int argc, char** argv) {
       per_state.push_back({{"scene", i}, {"pushes", p}, {"max_r", g.value}, {"row", g.row}, {"col", g.col},
                            {"angle", g.angle}, {"outcome", g.angle >= 0 ? sim::graspOutcomeName(outcome) : "none"},
                            {"holds", {{"row", gp.row}, {"col", gp.col}, {"angle", ga}}}});
+      if (outcome != sim::GraspOutcome::Success && g.angle >= 0) {
+        // Both grasps again from the restored state: the physics gives each the same outcome.
+        world.restore(st);
+        const bool again = world.grasp(engine::graspFromResult(g, cfg.sim.workspace)).outcome == outcome;
+        world.restore(st);
+        const bool holds = world.grasp(good.front()).outcome == sim::GraspOutcome::Success;
+        per_state.back()["same_outcome_again"] = again;
+        per_state.back()["holds_again"] = holds;
+      }
       if (gate_cap) {
         // The map is the network's sigmoid (> 0 everywhere) times the gate, truncated to the
         // target: a successful grasp is admitted where its pixel and orientation are not zero.
