@@ -319,7 +319,7 @@ int evalGpn(int argc, char** argv) {
       ("gate-cap", "also run every collision-free grasp of each feasible state with physics and count the "
        "states where the gate admits a successful one: the most the best grasp can hold under this gate (slow)")
       ("pictures", "folder for a picture of every feasible state whose best grasp failed: the map on the "
-       "target, the best grasp (white) and a grasp that holds (green)", cxxopts::value<std::string>()->default_value(""))
+       "target, the best grasp (white) drawn over a grasp that holds (green)", cxxopts::value<std::string>()->default_value(""))
       ("out", "JSON report", cxxopts::value<std::string>()->default_value("runs/eval_gpn.json"));
   addCommonOptions(opts);
   cxxopts::ParseResult args;
@@ -371,7 +371,8 @@ int evalGpn(int argc, char** argv) {
       }
       // Beside it, the first grasp found that holds (pixel and orientation of its pose).
       const sim::Pixel gp = sim::worldToPixel(cfg.sim.workspace, good.front().x, good.front().y);
-      const int ga = static_cast<int>(std::lround(good.front().theta * nets::kGraspAngles / (2 * M_PI))) % nets::kGraspAngles;
+      const int na = nets::kGraspAngles;
+      const int ga = (static_cast<int>(std::lround(good.front().theta * na / (2 * M_PI))) % na + na) % na;
       per_state.push_back({{"scene", i}, {"pushes", p}, {"max_r", g.value}, {"row", g.row}, {"col", g.col},
                            {"angle", g.angle}, {"outcome", g.angle >= 0 ? sim::graspOutcomeName(outcome) : "none"},
                            {"holds", {{"row", gp.row}, {"col", gp.col}, {"angle", ga}}}});

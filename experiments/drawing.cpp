@@ -83,8 +83,8 @@ std::vector<uint8_t> graspPicture(const sim::Observation& obs, const nets::Grasp
   for (size_t i = 0; i < on.size(); ++i) on[i] = obs.mask[i] == 1;
   blendJet(img, n, best, 1.0f, on, 0.8f);
   const uint8_t white[3] = {255, 255, 255}, green[3] = {40, 230, 40};
-  if (g.angle >= 0) drawGrasp(img, n, cfg, engine::graspFromResult(g, cfg.workspace), white);
   for (const sim::Grasp& a : also) drawGrasp(img, n, cfg, a, green);
+  if (g.angle >= 0) drawGrasp(img, n, cfg, engine::graspFromResult(g, cfg.workspace), white);
   return img;
 }
 

@@ -26,7 +26,7 @@ void blendJet(std::vector<uint8_t>& rgb, int size, const std::vector<float>& val
               const std::vector<uint8_t>& where, float alpha);
 
 /// The observation with the grasp map's maximum over orientations jet-coloured on the target and
-/// the best grasp drawn in white (g needs its full map); then `also` (e.g. a grasp known to
+/// the best grasp drawn in white (g needs its full map), over `also` (e.g. a grasp known to
 /// succeed) in green.
 std::vector<uint8_t> graspPicture(const sim::Observation& obs, const nets::GraspResult& g, const sim::SimConfig& cfg,
                                   const std::vector<sim::Grasp>& also = {});
