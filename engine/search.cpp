@@ -454,13 +454,17 @@ void TreeSearch::worker(int thread, uint64_t seed) {
   // together. If the state turns out to be graspable, the push values are not needed and their
   // future is dropped. One thread answered directly gains nothing from it, so it asks after.
   const bool early_priors = cfg_.threads > 1 || cfg_.pending > 1;
+  // The push values of a state's candidates, asked for (and counted).
+  auto ask = [&](const std::shared_ptr<const sim::Observation>& obs, const std::vector<PushCandidate>& cands) {
+    ++st.push_evals;
+    st.pushes_valued += cands.size();
+    return ctx_.ppn->submitPushes({obs, pushPoints(cands)});
+  };
   auto submitPriors = [&](Iteration& it) {
     if (it.cands.empty()) it.cands = candidatesOf(it);
     if (it.cands.empty() || it.priors.valid()) return;
     observe(it);
-    it.priors = ctx_.ppn->submitPushes({it.obs, pushPoints(it.cands)});
-    ++st.push_evals;
-    st.pushes_valued += it.cands.size();
+    it.priors = ask(it.obs, it.cands);
   };
   auto dropPriors = [](Iteration& it) {
     it.cands.clear();
@@ -487,11 +491,6 @@ void TreeSearch::worker(int thread, uint64_t seed) {
   struct Step {
     int depth;
     GraspTicket grasp;
-  };
-  auto ask = [&](const std::shared_ptr<const sim::Observation>& obs, const std::vector<PushCandidate>& cands) {
-    ++st.push_evals;
-    st.pushes_valued += cands.size();
-    return ctx_.ppn->submitPushes({obs, pushPoints(cands)});
   };
   auto simulateChain = [&](Iteration& it, std::vector<Step>& chain) {
     sim::State s = it.state;
@@ -695,11 +694,8 @@ void TreeSearch::worker(int thread, uint64_t seed) {
         if (!it.rolling) continue;
         std::vector<int> order;
         if (rules_->greedyRollout() && !it.cands.empty()) {
-          if (it.values.size() != it.cands.size()) awaitPriors(it);
-          const std::vector<float>& v = it.values;
-          order.resize(it.cands.size());
-          std::iota(order.begin(), order.end(), 0);
-          std::stable_sort(order.begin(), order.end(), [&](int a, int b) { return v[a] > v[b]; });
+          if (!valued(it)) awaitPriors(it);
+          order = byValue(it.values);
         } else {
           order = shuffled(it.cands.size());
         }

@@ -338,6 +338,11 @@ int evalGpn(int argc, char** argv) {
   sim::GraspSearch exhaustive = cfg.cases.grasp_search;
   exhaustive.max_candidates = 100000;
   const bool gate_cap = args.count("gate-cap") > 0;
+  // A grasp pose's orientation as the map's index, in [0, kGraspAngles).
+  auto angleIndex = [](const sim::Grasp& s) {
+    const int k = nets::kGraspAngles;
+    return (static_cast<int>(std::lround(s.theta * k / (2 * M_PI))) % k + k) % k;
+  };
   int feasible = 0, held = 0, states = 0, admitted = 0;
   json per_state = json::array();  // the feasible states: the GPN's best grasp and its outcome
   sim::CaseGeneratorConfig gen = cfg.cases;
@@ -371,8 +376,7 @@ int evalGpn(int argc, char** argv) {
       }
       // Beside it, the first grasp found that holds (pixel and orientation of its pose).
       const sim::Pixel gp = sim::worldToPixel(cfg.sim.workspace, good.front().x, good.front().y);
-      const int na = nets::kGraspAngles;
-      const int ga = (static_cast<int>(std::lround(good.front().theta * na / (2 * M_PI))) % na + na) % na;
+      const int ga = angleIndex(good.front());
       per_state.push_back({{"scene", i}, {"pushes", p}, {"max_r", g.value}, {"row", g.row}, {"col", g.col},
                            {"angle", g.angle}, {"outcome", g.angle >= 0 ? sim::graspOutcomeName(outcome) : "none"},
                            {"holds", {{"row", gp.row}, {"col", gp.col}, {"angle", ga}}}});
@@ -388,11 +392,11 @@ int evalGpn(int argc, char** argv) {
       if (gate_cap) {
         // The map is the network's sigmoid (> 0 everywhere) times the gate, truncated to the
         // target: a successful grasp is admitted where its pixel and orientation are not zero.
-        const int n = obs->size, k = nets::kGraspAngles;  // the map is [k][n][n]
+        const int n = obs->size;  // the map is [kGraspAngles][n][n]
         int in = 0;
         for (const sim::Grasp& s : good) {
           const sim::Pixel px = sim::worldToPixel(cfg.sim.workspace, s.x, s.y);
-          const int a = static_cast<int>(std::lround(s.theta * k / (2 * M_PI))) % k;
+          const int a = angleIndex(s);
           in += g.map[(static_cast<size_t>(a) * n + px.row) * n + px.col] > 0.0f;
         }
         admitted += in > 0;
