@@ -388,6 +388,24 @@ int evalGpn(int argc, char** argv) {
         const bool holds = world.grasp(good.front()).outcome == sim::GraspOutcome::Success;
         per_state.back()["same_outcome_again"] = again;
         per_state.back()["holds_again"] = holds;
+        // Where the physics flips: the best grasp moved 1 and 2 px (2 and 4 mm at 224 px) either
+        // way along its closing axis and across it, and turned by 180 degrees (the same fingers'
+        // axis, the fingers swapped). One letter each: s success, c collision, e empty, w wrong.
+        const sim::Grasp best = engine::graspFromResult(g, cfg.sim.workspace);
+        const double res = cfg.sim.workspace.resolution;
+        auto probe = [&](double along, double across, double turn) {
+          sim::Grasp q = best;
+          q.x += res * (along * std::cos(best.theta) - across * std::sin(best.theta));
+          q.y += res * (along * std::sin(best.theta) + across * std::cos(best.theta));
+          q.theta += turn;
+          world.restore(st);
+          return sim::graspOutcomeName(world.grasp(q).outcome)[0];
+        };
+        std::string along, across;
+        for (int d : {-2, -1, 1, 2}) along += probe(d, 0, 0), across += probe(0, d, 0);
+        per_state.back()["along_m2m1p1p2"] = along;
+        per_state.back()["across_m2m1p1p2"] = across;
+        per_state.back()["turned"] = std::string(1, probe(0, 0, M_PI));
       }
       if (gate_cap) {
         // The map is the network's sigmoid (> 0 everywhere) times the gate, truncated to the

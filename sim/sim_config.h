@@ -47,6 +47,14 @@ struct SimConfig {
   double grasp_lift = 0.2;           ///< lift height, m, (0, 1]
   double grasp_lift_speed = 0.2;     ///< lift speed, m/s, (0, 2]
   double finger_friction = 1.0;      ///< lateral friction of the finger pads, [0, 2]
+  /// Spinning friction of the pads (Bullet's: the most torque about the contact normal per
+  /// newton of contact force, m, combined with the block's friction): the torsion a pad's
+  /// contact patch takes, so that a block held at one contact point on each side does not
+  /// swing out about the closing axis. 0 reproduces the sessions before 23. [0, 0.1]
+  double finger_spinning_friction = 0.02;
+  /// Rolling friction of the pads (the same, about the contact's tangent directions; small, so
+  /// that a block squeezed at its corners still turns flat against the pads). [0, 0.1]
+  double finger_rolling_friction = 0.002;
 
   // Scene load.
   int load_settle_steps = 240;  ///< cap on steps to let a loaded case come to rest, [0, 10000]

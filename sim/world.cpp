@@ -497,6 +497,12 @@ GraspReport World::Impl::grasp(const Grasp& g) {
     btRigidBody::btRigidBodyConstructionInfo info(finger_mass, nullptr, &finger_shape,
                                                   finger_inertia);
     info.m_friction = btScalar(cfg.finger_friction);
+    // The pads' contact patch resists a squeezed block turning in them (Bullet combines each
+    // with the block's friction, and applies the spinning part only where the rolling part is
+    // not zero): without it the single contact point Bullet keeps on each side of a cylinder
+    // lets the block swing out of a firm grip at random, a pixel from grasps that hold.
+    info.m_spinningFriction = btScalar(cfg.finger_spinning_friction);
+    info.m_rollingFriction = btScalar(cfg.finger_rolling_friction);
     auto f = std::make_unique<btRigidBody>(info);
     f->setFlags(f->getFlags() | BT_DISABLE_WORLD_GRAVITY);
     f->setActivationState(DISABLE_DEACTIVATION);

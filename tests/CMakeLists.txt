@@ -84,11 +84,12 @@ add_test(NAME cli.eval_gpn_strict COMMAND ${MT} eval gpn --model ${PROJECT_SOURC
 set_tests_properties(cli.eval_gpn_strict PROPERTIES PASS_REGULAR_EXPRESSION
                      "the gate admits a successful grasp in 0 of the 1")
 # --pictures: round 1's best grasp of scene 1 after 3 pushes (seed 1000) closes on nothing under
-# the fingers' gate; its picture is written under that name.
+# the fingers' gate with the pads of the sessions before 23 (no rolling friction; with it, that
+# grasp holds); its picture is written under that name.
 add_test(NAME cli.eval_gpn_pictures COMMAND ${MT} eval gpn --model ${PROJECT_SOURCE_DIR}/data/models/gpn_r1.pt
          --seed 1000 --scenes 2 --pushes 3 --set nets.window=0 --set nets.finger_check=heightmap
          --set nets.finger_rows=11 --set nets.finger_free_px=35 --set nets.window_halve=1 --set nets.window_zero=1
-         --pictures ${RUNS}/gpn_pictures --out ${RUNS}/eval_gpn_pictures.json)
+         --set sim.finger_rolling_friction=0 --pictures ${RUNS}/gpn_pictures --out ${RUNS}/eval_gpn_pictures.json)
 set_tests_properties(cli.eval_gpn_pictures PROPERTIES PASS_REGULAR_EXPRESSION "8 states, 3 with a feasible grasp.*held the target in 2")
 add_test(NAME cli.eval_gpn_pictures_files COMMAND ${CMAKE_COMMAND} -E sha256sum ${RUNS}/gpn_pictures/scene1_push3_empty.png)
 set_tests_properties(cli.eval_gpn_pictures_files PROPERTIES DEPENDS cli.eval_gpn_pictures PASS_REGULAR_EXPRESSION "scene1_push3_empty.png")

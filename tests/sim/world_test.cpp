@@ -128,6 +128,28 @@ TEST(World, GraspAcrossAnIsolatedCubeSucceedsAtEveryOrientation) {
   }
 }
 
+// A cylinder squeezed across at any orientation and up to 6 mm off its axis is held: the pads'
+// rolling and spinning friction (their contact patch) keep it from swinging out about the one
+// contact point Bullet keeps on each side. Without them (rolling friction 0, the sessions
+// before 23) some of these grasps drop it, a millimetre from ones that hold.
+TEST(World, ASqueezedCylinderHoldsAtEveryOrientationAndOffset) {
+  auto held = [](const SimConfig& cfg) {
+    World w(cfg);
+    w.load(testing::scene({object(ShapeType::Cylinder, 0.5, 0.0, 0.3)}));
+    int ok = 0;
+    for (int k = 0; k < 16; ++k)
+      for (int mm = -6; mm <= 6; ++mm) {
+        const double theta = 2 * M_PI * k / 16, d = 0.001 * mm;
+        ok += w.grasp({0.5 - d * std::sin(theta), d * std::cos(theta), theta}).success();
+      }
+    return ok;
+  };
+  EXPECT_EQ(held(SimConfig{}), 16 * 13);
+  SimConfig bare;
+  bare.finger_rolling_friction = 0;
+  EXPECT_LT(held(bare), 16 * 13);
+}
+
 // Every shape alone can be picked up; a round one from (nearly) every direction.
 TEST(World, EveryShapeCanBeGraspedAlone) {
   World w;
