@@ -68,9 +68,9 @@ std::vector<Field> fields(Config& c) {
   d("sim.grasp_lift_speed", s.grasp_lift_speed, 0, 2, true, "lift speed, m/s");
   d("sim.finger_friction", s.finger_friction, 0, 2, false, "finger pad friction");
   d("sim.finger_spinning_friction", s.finger_spinning_friction, 0, 0.1, false,
-    "spinning friction of the finger pads, m (the torsion their contact patch takes about the closing axis; 0: sessions before 23)");
+    "spinning friction of the finger pads, m (the torsion their contact patch takes about the closing axis; needs rolling friction above 0)");
   d("sim.finger_rolling_friction", s.finger_rolling_friction, 0, 0.1, false,
-    "rolling friction of the finger pads, m (about the contact's tangents; 0 also turns the spinning friction off)");
+    "rolling friction of the finger pads, m (about the contact's tangents; 0 also turns the spinning friction off: the pads before session 23)");
   i("sim.load_settle_steps", s.load_settle_steps, 0, 10000, "cap on settling steps of a loaded case");
   sim::CaseGeneratorConfig& g = c.cases;
   i("cases.min_objects", g.min_objects, 2, 30, "objects per case (target included), at least");

@@ -50,7 +50,8 @@ struct SimConfig {
   /// Spinning friction of the pads (Bullet's: the most torque about the contact normal per
   /// newton of contact force, m, combined with the block's friction): the torsion a pad's
   /// contact patch takes, so that a block held at one contact point on each side does not
-  /// swing out about the closing axis. 0 reproduces the sessions before 23. [0, 0.1]
+  /// swing out about the closing axis. Applied only where the rolling friction is not 0
+  /// (rolling 0 gives the pads of the sessions before 23). [0, 0.1]
   double finger_spinning_friction = 0.02;
   /// Rolling friction of the pads (the same, about the contact's tangent directions; small, so
   /// that a block squeezed at its corners still turns flat against the pads). [0, 0.1]
