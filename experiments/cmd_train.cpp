@@ -382,8 +382,9 @@ int evalGpn(int argc, char** argv) {
                            {"holds", {{"row", gp.row}, {"col", gp.col}, {"angle", ga}}}});
       if (outcome != sim::GraspOutcome::Success && g.angle >= 0) {
         // Both grasps again from the restored state: the physics gives each the same outcome.
+        const sim::Grasp best = engine::graspFromResult(g, cfg.sim.workspace);
         world.restore(st);
-        const bool again = world.grasp(engine::graspFromResult(g, cfg.sim.workspace)).outcome == outcome;
+        const bool again = world.grasp(best).outcome == outcome;
         world.restore(st);
         const bool holds = world.grasp(good.front()).outcome == sim::GraspOutcome::Success;
         per_state.back()["same_outcome_again"] = again;
@@ -391,7 +392,6 @@ int evalGpn(int argc, char** argv) {
         // Where the physics flips: the best grasp moved 1 and 2 px (2 and 4 mm at 224 px) either
         // way along its closing axis and across it, and turned by 180 degrees (the same fingers'
         // axis, the fingers swapped). One letter each: s success, c collision, e empty, w wrong.
-        const sim::Grasp best = engine::graspFromResult(g, cfg.sim.workspace);
         const double res = cfg.sim.workspace.resolution;
         auto probe = [&](double along, double across, double turn) {
           sim::Grasp q = best;
