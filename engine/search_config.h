@@ -67,8 +67,9 @@ struct SearchConfig {
   /// still waits on those: at once with the constant prior; with a PPN they come back with
   /// the state's grasp value, and a state already known to be graspable ends the chain. The
   /// rewards are those of the rollouts read step by step (the chain is cut at its first
-  /// graspable state). 0 never, 1 with more than one tree thread (the default), 2 always.
-  int leaf_ahead = 1;
+  /// graspable state). 0 never (the default: on the CUDA host, session 24, it made 16 threads
+  /// slower, MCTS-50 0.095 s a case against 0.083 s), 1 with more than one tree thread, 2 always.
+  int leaf_ahead = 0;
   /// What the budget counts. "started": N_max iterations are started, and the search ends when
   /// the last of them is backed up, so with several threads most of them idle at the end of
   /// every decision. "finished": threads go on starting iterations until N_max are backed up;

@@ -115,7 +115,7 @@ std::vector<Field> fields(Config& c) {
   i("search.rollout_ahead", e.rollout_ahead, 0, 2,
     "random rollouts simulated whole before waiting on their grasp values: 0 never, 1 with several threads, 2 always");
   i("search.leaf_ahead", e.leaf_ahead, 0, 2,
-    "a fresh leaf's rollout simulated before its own grasp value comes back: 0 never, 1 with several threads, 2 always");
+    "a fresh leaf's rollout simulated before its own grasp value comes back: 0 never (default), 1 with several threads, 2 always");
   f.push_back({"search.budget_counts", Field::String, &e.budget_counts, 0, 0, false,
                {"auto", "started", "finished"},
                "the budget counts iterations started, or finished (those in flight at the end are dropped); auto: finished for MORE, started for MCTS"});

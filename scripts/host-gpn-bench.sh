@@ -4,7 +4,8 @@
 # and with 16 threads through the batching server; t16p2 / t16p4: 16 threads, 2 / 4 pending; t16p1: 16
 # threads, 1 pending, channels_last; t16st: t16 with the budget counting started iterations
 # (session 8's search: the threads idle at the end of each decision); t16ra0: t16 (MCTS) without rollouts simulated ahead;
-# t16la0: t16 without the leaves' rollouts simulated ahead (search.leaf_ahead=0, session 21's search);
+# t16la0: t16 without the leaves' rollouts simulated ahead (search.leaf_ahead=0, session 21's search and
+# the default since session 24); t16la1: with them (session 22's default);
 # t16bs: t16 with the server thread asleep while it waits for the device (nets.blocking_sync);
 # gtest: the CUDA graph test (and the cross-version and window tests) on the device; nets25 / nets1:
 # bench nets at width 0.25 (data/models/gpn.pt's) and 1.0; prof25: the phases of a grasp call at
@@ -62,6 +63,7 @@ for spec in "${@}"; do
     t16) srch t16 16 ;;
     t16st) srch t16st 16 --set search.budget_counts=started ;;
     t16la0) srch t16la0 16 --set search.leaf_ahead=0 ;;
+    t16la1) srch t16la1 16 --set search.leaf_ahead=1 ;;
     t16bs) srch t16bs 16 --set nets.blocking_sync=true ;;
     gtest) timeout 120 build-cuda/tests/moretree_tests --gtest_filter='CudaGraphs*:CrossVersion*:GraspWindow*' 2>&1 | tail -12 ;;
     t16ra0) SRCH_METHOD=mcts srch t16ra0 16 --set search.rollout_ahead=0 --pending 2 ;;

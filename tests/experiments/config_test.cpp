@@ -35,6 +35,22 @@ TEST(Config, TestPresetLoads) {
   EXPECT_LT(c.cases.max_objects, Config{}.cases.max_objects);
 }
 
+// The project's grasp gate (configs/fingers.json): the heightmap finger check and no published
+// window, everything else the defaults.
+TEST(Config, FingersPresetIsTheHeightmapGate) {
+  const Config c = loadConfig(testing_paths::sourceDir() + "/configs/fingers.json", {});
+  EXPECT_EQ(c.nets.finger_check, "heightmap");
+  EXPECT_EQ(c.nets.finger_rows, 11);
+  EXPECT_EQ(c.nets.finger_free_px, 35);
+  EXPECT_GE(c.nets.window_halve, 1.0);
+  EXPECT_GE(c.nets.window_zero, 1.0);
+  EXPECT_EQ(c.nets.window, 0);
+  EXPECT_TRUE(c.nets.gating);
+  Config d = c;
+  d.nets = Config{}.nets;
+  EXPECT_EQ(configToJson(d), configToJson(Config{}));
+}
+
 TEST(Config, SetOverridesAndTypes) {
   const Config c = loadConfig("", {"sim.time_step=0.005", "sim.solver_iterations=20",
                                    "sim.inertia=unit", "seed=77"});
