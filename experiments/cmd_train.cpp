@@ -158,11 +158,14 @@ int trainPpn(int argc, char** argv) {
       ("device", "cpu | cuda", cxxopts::value<std::string>()->default_value("cpu"))
       ("adam", "on CUDA: fused (one multi-tensor kernel a step) | loop (torch::optim::Adam's own step)",
        cxxopts::value<std::string>()->default_value("fused"))
-      ("holdout", "scenes with index % N == 0 are held out (0: none)", cxxopts::value<int>()->default_value("10"));
+      ("holdout", "scenes with index % N == 0 are held out (0: none)", cxxopts::value<int>()->default_value("10"))
+      ("min-visits", "leave out searched pushes visited fewer times than this (1: all, the paper's)",
+       cxxopts::value<int>()->default_value("1"));
   addCommonOptions(opts);
   cxxopts::ParseResult args;
   if (!parseOrHelp(opts, argc, argv, args)) return 0;
   if (!args.count("data") || !args.count("out")) throw std::invalid_argument("--data and --out are required");
+  if (args["min-visits"].as<int>() < 1) throw std::invalid_argument("--min-visits: expected at least 1");
   const std::string adam = args["adam"].as<std::string>();
   if (adam != "fused" && adam != "loop") throw std::invalid_argument("--adam: expected fused or loop, got '" + adam + "'");
   const Config cfg = resolveConfig(args);
@@ -189,6 +192,7 @@ int trainPpn(int argc, char** argv) {
                          {"lr-final", args["lr-final"].as<double>()},
                          {"fraction", args["fraction"].as<double>()},
                          {"holdout", args["holdout"].as<int>()},
+                         {"min-visits", args["min-visits"].as<int>()},
                          {"minutes", args["minutes"].as<double>()},
                          {"seed", cfg.seed}};
   const std::string state_path = out + ".train.json";
@@ -197,7 +201,7 @@ int trainPpn(int argc, char** argv) {
   size_t first_stage = 0;
   int first_epoch = 0;
   double seconds = 0;  // training seconds so far, the curve's clock (a resume goes on from it)
-  const std::string header = "stage,epoch,train_loss,val_loss,val_mae,val_top1,lr,seconds,top1_chance,regret,regret_chance\n";
+  const std::string header = "stage,epoch,train_loss,val_loss,val_mae,val_top1,lr,seconds,top1_chance,regret,regret_chance,root_top1,root_chance\n";
   std::string csv = header;
   const bool resume = args["resume"].as<bool>();
   if (resume) {
@@ -209,6 +213,10 @@ int trainPpn(int argc, char** argv) {
       st = json::parse(in);
       // The schedule must match, or the resumed run would not be the run it continues: the flag
       // that differs is named with the value it was started with.
+      csv = st.value("curve", csv);
+      if (csv.compare(0, header.size(), header) != 0)
+        throw std::invalid_argument("its curve has other columns than this build writes (" + header.substr(0, header.size() - 1) +
+                                    "): a run begun by an older moretree");
       const json& started = st.at("schedule");
       for (const auto& [flag, value] : schedule.items())
         if (started.at(flag) != value)
@@ -217,10 +225,6 @@ int trainPpn(int argc, char** argv) {
       first_stage = st.at("stage_index").get<size_t>();
       first_epoch = st.at("epochs_done").get<int>();
       seconds = st.value("seconds", 0.0);
-      csv = st.value("curve", csv);
-      if (csv.compare(0, header.size(), header) != 0)
-        throw std::invalid_argument("its curve has other columns than this build writes (" + header.substr(0, header.size() - 1) +
-                                    "): a run begun by an older moretree");
     } catch (const std::exception& e) {
       throw std::invalid_argument("--resume: " + state_path + ": " + e.what());
     }
@@ -260,6 +264,7 @@ int trainPpn(int argc, char** argv) {
     tc.seed = cfg.seed + static_cast<uint64_t>(s);
     tc.holdout_every = args["holdout"].as<int>();
     tc.fraction = args["fraction"].as<double>();
+    tc.min_visits = args["min-visits"].as<int>();
     tc.subset_seed = cfg.seed;
     tc.max_seconds = 60.0 * args["minutes"].as<double>() * tc.epochs / epochs_all;
     tc.log_every = 500;
@@ -276,9 +281,9 @@ int trainPpn(int argc, char** argv) {
         net, records, tc,
         [&](const nets::PpnEpoch& e) {
           char line[256];
-          std::snprintf(line, sizeof line, "%d,%d,%.6g,%.6g,%.6g,%.4f,%.3g,%.1f,%.4f,%.4f,%.4f\n", s, e.epoch, e.train_loss,
-                        e.val_loss, e.val_mae, e.val_top1, e.lr, seconds + e.seconds, e.top1_chance, e.regret,
-                        e.regret_chance);
+          std::snprintf(line, sizeof line, "%d,%d,%.6g,%.6g,%.6g,%.4f,%.3g,%.1f,%.4f,%.4f,%.4f,%.4f,%.4f\n", s, e.epoch,
+                        e.train_loss, e.val_loss, e.val_mae, e.val_top1, e.lr, seconds + e.seconds, e.top1_chance,
+                        e.regret, e.regret_chance, e.root_top1, e.root_chance);
           csv += line;
           if (!curve.empty()) writeText(curve, csv);
           if (e.complete) saveState(e.epoch < tc.epochs ? k : k + 1, e.epoch < tc.epochs ? e.epoch : 0, seconds + e.seconds);
@@ -293,10 +298,11 @@ int trainPpn(int argc, char** argv) {
     std::printf("train ppn: stage %d (batch %d, lr %g): %lld training labels of %lld states in %d scenes, %lld "
                 "held-out labels of %lld states in %d scenes; %d steps, %d of %d epochs done, loss %.4f -> %.4f, "
                 "%.1f s; held out: loss %.4f, |value - Q| %.4f, best push agrees in %.1f%% (chance %.1f%%), regret %.4f "
-                "(chance %.4f); %s\n",
+                "(chance %.4f), at its %d tree roots in %.1f%% (chance %.1f%%); %s\n",
                 s, tc.batch, tc.lr, r.train_labels, r.train_states, r.train_scenes, r.test_labels, r.test_states,
                 r.test_scenes, r.steps, r.epochs_done, tc.epochs, r.first_loss, r.last_loss, r.seconds, last.val_loss,
-                last.val_mae, 100.0 * last.val_top1, 100.0 * last.top1_chance, last.regret, last.regret_chance, out.c_str());
+                last.val_mae, 100.0 * last.val_top1, 100.0 * last.top1_chance, last.regret, last.regret_chance,
+                last.root_states, 100.0 * last.root_top1, 100.0 * last.root_chance, out.c_str());
     if (r.epochs_done < tc.epochs) {
       std::printf("train ppn: stopped in stage %d; `--resume` with the same flags goes on\n", s);
       break;

@@ -83,6 +83,9 @@ struct PpnTrainConfig {
   uint64_t seed = 1;
   int holdout_every = 10;       ///< scenes with index % holdout_every == 0 are held out (0: none)
   double fraction = 1.0;        ///< train on this share of the training scenes (the data-size ablation)
+  /// Searched pushes with fewer visits than this are left out of training and of the held-out
+  /// figures (1: every one, the paper's; the collision and thin-air labels always stay).
+  int min_visits = 1;
   uint64_t subset_seed = 1;     ///< which scenes that share is (the same for every stage of a run)
   int max_steps = 0;            ///< stop after this many steps (0: the epochs decide)
   int log_every = 0;            ///< a progress line every this many steps (0: per epoch only)
@@ -112,6 +115,10 @@ struct PpnEpoch {
   int epoch = 0;
   double train_loss = 0, val_loss = 0, val_mae = 0, val_top1 = 0, lr = 0, seconds = 0;
   double top1_chance = 0, regret = 0, regret_chance = 0;
+  /// The same agreement at the tree roots only (depth 0: the states a search decides at, whose
+  /// pushes carry most of the visits; deeper states' pushes are mostly labelled by one rollout).
+  double root_top1 = 0, root_chance = 0;
+  int root_states = 0;
   bool complete = true;  ///< false: a step or time cap cut it short
 };
 

@@ -31,6 +31,7 @@ struct Label {
   int64_t row = 0, col = 0;  ///< the start pixel in the rotated, padded frame
   float value = 0, visits = 0;
   int64_t kind = 0;     ///< kernels::spreadLabels: 0 searched, 1 rejected (collision), 2 thin air
+  bool root = false;    ///< its state is a tree's root (depth 0)
 };
 
 }  // namespace
@@ -43,6 +44,7 @@ PpnTrainReport trainPpn(Network& net, const std::vector<PushRecord>& records, co
   if (cfg.batch < 1 || cfg.epochs < 1 || !(cfg.lr > 0) || cfg.lr_final < 0)
     throw std::invalid_argument("train ppn: bad batch, epochs or learning rate");
   if (!(cfg.fraction > 0) || cfg.fraction > 1) throw std::invalid_argument("train ppn: fraction must be in (0, 1]");
+  if (cfg.min_visits < 1) throw std::invalid_argument("train ppn: min_visits must be at least 1");
   if (records.empty()) throw std::invalid_argument("train ppn: no push records");
   const auto t0 = std::chrono::steady_clock::now();
   PpnTrainReport rep;
@@ -90,7 +92,9 @@ PpnTrainReport trainPpn(Network& net, const std::vector<PushRecord>& records, co
     const PushRecord& r = records[i];
     const bool is_test = inSet(test_scenes, r.scene);
     if (!is_test && !inSet(train_scenes, r.scene)) continue;
+    if (r.kind == PushRecord::Searched && r.visits < cfg.min_visits) continue;
     Label l;
+    l.root = r.depth == 0;
     l.state = label_state[i];
     l.phi = rotationToColumns(r.angle);
     double pr, pc;
@@ -247,6 +251,7 @@ PpnTrainReport trainPpn(Network& net, const std::vector<PushRecord>& records, co
       double vloss = 0, abs_err = 0;
       long long searched = 0;
       std::map<int, std::vector<std::pair<float, float>>> per_state;  // (predicted, Q) of searched pushes
+      std::vector<char> is_root(state_rec.size(), 0);
       for (size_t b = 0; b < test.size(); b += 32) {
         const size_t e = std::min(test.size(), b + 32);
         const Batch bt = forward(test_table, torch::arange(static_cast<int64_t>(b), static_cast<int64_t>(e),
@@ -262,12 +267,13 @@ PpnTrainReport trainPpn(Network& net, const std::vector<PushRecord>& records, co
           abs_err += std::abs(va[i - b] - test[i].value);
           ++searched;
           per_state[test[i].state].emplace_back(va[i - b], test[i].value);
+          is_root[test[i].state] = test[i].root;
         }
       }
       ep.val_loss = vloss / static_cast<double>(test.size());
       ep.val_mae = searched ? abs_err / static_cast<double>(searched) : 0.0;
-      int states = 0, agree = 0;
-      double chance = 0, regret = 0, regret_chance = 0;
+      int states = 0, agree = 0, roots = 0, root_agree = 0;
+      double chance = 0, regret = 0, regret_chance = 0, root_chance = 0;
       for (const auto& [s, v] : per_state) {
         if (v.size() < 2) continue;
         ++states;
@@ -279,6 +285,11 @@ PpnTrainReport trainPpn(Network& net, const std::vector<PushRecord>& records, co
         for (const auto& pq : v) best += pq.second >= best_q;
         agree += best_pred->second >= best_q;
         chance += static_cast<double>(best) / static_cast<double>(v.size());
+        if (is_root[s]) {
+          ++roots;
+          root_agree += best_pred->second >= best_q;
+          root_chance += static_cast<double>(best) / static_cast<double>(v.size());
+        }
         regret += best_q - best_pred->second;
         regret_chance += best_q - sum_q / static_cast<double>(v.size());
       }
@@ -287,6 +298,11 @@ PpnTrainReport trainPpn(Network& net, const std::vector<PushRecord>& records, co
         ep.top1_chance = chance / states;
         ep.regret = regret / states;
         ep.regret_chance = regret_chance / states;
+      }
+      ep.root_states = roots;
+      if (roots) {
+        ep.root_top1 = static_cast<double>(root_agree) / roots;
+        ep.root_chance = root_chance / roots;
       }
     }
     ep.seconds = detail::secondsSince(t0);
@@ -303,7 +319,9 @@ PpnTrainReport trainPpn(Network& net, const std::vector<PushRecord>& records, co
       log("epoch " + std::to_string(ep.epoch) + ": loss " + std::to_string(ep.train_loss) + ", held out: loss " +
           std::to_string(ep.val_loss) + ", |value - Q| " + std::to_string(ep.val_mae) + ", best push agrees " +
           std::to_string(ep.val_top1) + " (chance " + std::to_string(ep.top1_chance) + "), regret " +
-          std::to_string(ep.regret) + " (chance " + std::to_string(ep.regret_chance) + ")");
+          std::to_string(ep.regret) + " (chance " + std::to_string(ep.regret_chance) + "), at " +
+          std::to_string(ep.root_states) + " roots " + std::to_string(ep.root_top1) + " (chance " +
+          std::to_string(ep.root_chance) + ")");
   }
   rep.steps = steps.steps() - static_cast<int>(cfg.first_epoch * per_epoch);
   rep.first_loss = steps.firstLoss();

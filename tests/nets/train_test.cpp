@@ -199,11 +199,41 @@ TEST(TrainPpn, FractionAndHoldOutSplitByScene) {
   EXPECT_TRUE(std::abs(last.regret) < 1e-6 || std::abs(last.regret - 0.5) < 1e-6 || std::abs(last.regret - 0.8) < 1e-6)
       << last.regret;
   EXPECT_EQ(last.val_top1 == 1.0, std::abs(last.regret) < 1e-6);
+  // The held-out state is a tree's root (depth 0), so the roots' figures are the same.
+  EXPECT_EQ(last.root_states, 1);
+  EXPECT_EQ(last.root_top1, last.val_top1);
+  EXPECT_NEAR(last.root_chance, 1.0 / 3, 1e-9);
   cfg.fraction = 1.5;
   EXPECT_THROW(trainPpn(net, pushes, cfg), std::invalid_argument);
   Network gpn(gpnSpec(0.125), 7);
   cfg.fraction = 1;
   EXPECT_THROW(trainPpn(gpn, pushes, cfg), std::invalid_argument);
+}
+
+// --min-visits: a searched push visited fewer times is left out of training and the held-out
+// figures; the collision labels stay. A deeper state does not count among the roots.
+TEST(TrainPpn, MinVisitsLeavesOutRarelyVisitedPushesAndRootsAreDepthZero) {
+  auto pushes = tinyPushes();
+  for (PushRecord& r : pushes) {
+    r.scene = r.scene == 1 ? 10 : 3;
+    if (r.scene == 3) r.depth = 1;
+  }
+  Network net(ppnSpec(0.125), 7);
+  PpnTrainConfig cfg;
+  cfg.epochs = 1;
+  cfg.pad = 16;
+  cfg.min_visits = 3;  // visits 3, 6, 2: the third push of each state (Q 0.5 and 0.6) goes
+  const PpnTrainReport r = trainPpn(net, pushes, cfg);
+  EXPECT_EQ(r.train_labels, 3);
+  EXPECT_EQ(r.test_labels, 3);
+  const PpnEpoch& last = r.epochs.back();
+  EXPECT_NEAR(last.top1_chance, 0.5, 1e-9);  // two searched pushes left, Q 0.2 and 1.0
+  EXPECT_NEAR(last.regret_chance, 1.0 - 1.2 / 2, 1e-6);
+  EXPECT_EQ(last.root_states, 1);
+  for (PushRecord& r : pushes) r.depth = 1;
+  EXPECT_EQ(trainPpn(net, pushes, cfg).epochs.back().root_states, 0);
+  cfg.min_visits = 0;
+  EXPECT_THROW(trainPpn(net, pushes, cfg), std::invalid_argument);
 }
 
 TEST(TrainPpn, AResumedRunEndsWithTheWeightsOfAnUnbrokenOne) {
