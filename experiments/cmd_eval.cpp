@@ -22,7 +22,7 @@ int evalGrid(int argc, char** argv) {
   cxxopts::Options opts("moretree eval",
                         "Run the grid cases x methods x budgets x trials into a study database "
                         "(resumable: finished episodes are skipped), then print its table. "
-                        "`moretree eval gpn --help`: the GPN check");
+                        "`moretree eval gpn --help`: the GPN check; `moretree eval ppn --help`: a PPN on push records");
   opts.add_options()("cases", "case folders, comma-separated", cxxopts::value<std::string>()->default_value("data/cases"))
       ("methods", "mcts, more, ppn, comma-separated", cxxopts::value<std::string>()->default_value("mcts,more,ppn"))
       ("budgets", "budgets, comma-separated (the PPN policy has none)", cxxopts::value<std::string>()->default_value("10,20,50"))
@@ -91,6 +91,7 @@ int tablesCommand(int argc, char** argv) {
 
 int runEval(int argc, char** argv) {
   if (argc >= 2 && std::string(argv[1]) == "gpn") return evalGpnCommand(argc - 1, argv + 1);
+  if (argc >= 2 && std::string(argv[1]) == "ppn") return evalPpnCommand(argc - 1, argv + 1);
   return evalGrid(argc, argv);
 }
 

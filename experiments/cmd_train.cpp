@@ -131,6 +131,16 @@ std::vector<T> perStage(const std::string& flag, const std::string& text, size_t
   return out;
 }
 
+// Every push record of the shard files, in order.
+std::vector<nets::PushRecord> readPushRecords(const std::vector<std::string>& files) {
+  std::vector<nets::PushRecord> records;
+  for (const std::string& f : files) {
+    auto r = nets::readPushShard(f);
+    records.insert(records.end(), std::make_move_iterator(r.begin()), std::make_move_iterator(r.end()));
+  }
+  return records;
+}
+
 int trainPpn(int argc, char** argv) {
   cxxopts::Options opts("moretree train ppn",
                         "Train a PPN on the search's push shards (collect mcts) with the paper's "
@@ -170,11 +180,7 @@ int trainPpn(int argc, char** argv) {
   if (adam != "fused" && adam != "loop") throw std::invalid_argument("--adam: expected fused or loop, got '" + adam + "'");
   const Config cfg = resolveConfig(args);
   const std::vector<std::string> files = shardFiles(args["data"].as<std::string>(), "scene_");
-  std::vector<nets::PushRecord> records;
-  for (const std::string& f : files) {
-    auto r = nets::readPushShard(f);
-    records.insert(records.end(), std::make_move_iterator(r.begin()), std::make_move_iterator(r.end()));
-  }
+  const std::vector<nets::PushRecord> records = readPushRecords(files);
   const std::vector<int> epochs = perStage<int>("epochs", args["epochs"].as<std::string>(), 2);
   const std::vector<int> batch = perStage<int>("batch", args["batch"].as<std::string>(), 2);
   const std::vector<double> lr = perStage<double>("lr", args["lr"].as<std::string>(), 2);
@@ -475,5 +481,49 @@ int runTrain(int argc, char** argv) {
 }
 
 int evalGpnCommand(int argc, char** argv) { return evalGpn(argc, argv); }
+
+int evalPpnCommand(int argc, char** argv) {
+  cxxopts::Options opts("moretree eval ppn",
+                        "A PPN's held-out figures on push records (collect mcts), every scene held out and the "
+                        "network left as it is: the loss, |value - Q|, and how often its best push is the tree's "
+                        "best, at every state and at the tree roots, each beside a random push's");
+  opts.add_options()("model", "PPN checkpoint", cxxopts::value<std::string>())
+      ("data", "folders of scene_*.shard files (comma-separated)", cxxopts::value<std::string>())
+      ("min-visits", "leave out searched pushes visited fewer times than this", cxxopts::value<int>()->default_value("1"))
+      ("device", "cpu | cuda", cxxopts::value<std::string>()->default_value("cpu"))
+      ("out", "JSON report (empty: none)", cxxopts::value<std::string>()->default_value(""));
+  addCommonOptions(opts);
+  cxxopts::ParseResult args;
+  if (!parseOrHelp(opts, argc, argv, args)) return 0;
+  if (!args.count("model") || !args.count("data")) throw std::invalid_argument("--model and --data are required");
+  if (args["min-visits"].as<int>() < 1) throw std::invalid_argument("--min-visits: expected at least 1");
+  const Config cfg = resolveConfig(args);
+  const std::string model = args["model"].as<std::string>();
+  nets::Network net = nets::Network::load(model);
+  if (net.spec().kind != "ppn") throw std::invalid_argument("--model: " + model + " is not a PPN");
+  const std::vector<nets::PushRecord> records = readPushRecords(shardFiles(args["data"].as<std::string>(), "scene_"));
+  nets::PpnTrainConfig tc;
+  tc.device = args["device"].as<std::string>();
+  tc.eta = cfg.search.eta;
+  tc.min_visits = args["min-visits"].as<int>();
+  if (tc.device == "cpu") nets::setCpuThreads(cfg.nets.cpu_threads);
+  nets::PpnTrainReport rep;
+  const nets::PpnEpoch e = nets::evaluatePpn(net, records, tc, &rep);
+  std::printf("eval ppn: %lld labels of %lld states in %d scenes; loss %.4f, |value - Q| %.4f, best push agrees in "
+              "%.1f%% (chance %.1f%%), regret %.4f (chance %.4f); at %d tree roots %.1f%% (chance %.1f%%); %.1f s\n",
+              rep.test_labels, rep.test_states, rep.test_scenes, e.val_loss, e.val_mae, 100.0 * e.val_top1,
+              100.0 * e.top1_chance, e.regret, e.regret_chance, e.root_states, 100.0 * e.root_top1, 100.0 * e.root_chance,
+              rep.seconds);
+  const std::string out = args["out"].as<std::string>();
+  if (!out.empty()) {
+    const json j = {{"model", model}, {"data", args["data"].as<std::string>()}, {"min_visits", tc.min_visits},
+                    {"labels", rep.test_labels}, {"states", rep.test_states}, {"scenes", rep.test_scenes},
+                    {"loss", e.val_loss}, {"mae", e.val_mae}, {"top1", e.val_top1}, {"top1_chance", e.top1_chance},
+                    {"regret", e.regret}, {"regret_chance", e.regret_chance}, {"root_states", e.root_states},
+                    {"root_top1", e.root_top1}, {"root_chance", e.root_chance}, {"seconds", rep.seconds}};
+    writeText(out, j.dump(2) + "\n");
+  }
+  return 0;
+}
 
 }  // namespace experiments

@@ -24,6 +24,7 @@ int runNets(int argc, char** argv);    // cmd_nets.cpp
 int runTrain(int argc, char** argv);   // cmd_train.cpp
 int runEval(int argc, char** argv);    // cmd_eval.cpp (the grid; `eval gpn` below)
 int evalGpnCommand(int argc, char** argv);  // cmd_train.cpp
+int evalPpnCommand(int argc, char** argv);  // cmd_train.cpp
 int runTables(int argc, char** argv);  // cmd_eval.cpp
 int runSweep(int argc, char** argv);   // cmd_sweep.cpp
 int runExport(int argc, char** argv);  // cmd_export.cpp

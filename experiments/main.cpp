@@ -19,7 +19,7 @@ const std::vector<Command>& commands() {
       {"solve", "one episode on a case: mcts | more | ppn", runSolve},
       {"collect", "training data: mcts | grasps", runCollect},
       {"train", "training: gpn | ppn", runTrain},
-      {"eval", "the grid of cases x methods x budgets x trials into a study; eval gpn: the GPN check", runEval},
+      {"eval", "the grid of cases x methods x budgets x trials into a study; eval gpn: the GPN check; eval ppn: a PPN on push records", runEval},
       {"sweep", "a spec's full product of axes into a study, resumable, over MPI ranks", runSweep},
       {"tables", "the paper-style tables of a study", runTables},
       {"export", "a study as a notebook or figures: notebook | figures", runExport},

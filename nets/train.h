@@ -138,4 +138,10 @@ PpnTrainReport trainPpn(Network& net, const std::vector<PushRecord>& records, co
                         const std::function<void(const PpnEpoch&)>& on_epoch = {},
                         const std::function<void(const std::string&)>& log = {});
 
+/// The held-out figures of `net` (a PPN, left as it is) on every record: each scene held out,
+/// cfg's min_visits, pad, eta, beta and device apply; the loss figures use cfg's beta. Returns
+/// them as epoch 0; `report` (if given) gets the label and state counts.
+PpnEpoch evaluatePpn(Network& net, const std::vector<PushRecord>& records, const PpnTrainConfig& cfg,
+                     PpnTrainReport* report = nullptr);
+
 }  // namespace nets

@@ -34,11 +34,11 @@ struct Label {
   bool root = false;    ///< its state is a tree's root (depth 0)
 };
 
-}  // namespace
-
-PpnTrainReport trainPpn(Network& net, const std::vector<PushRecord>& records, const PpnTrainConfig& cfg,
-                        const std::function<void(const PpnEpoch&)>& on_epoch,
-                        const std::function<void(const std::string&)>& log) {
+// Training (evaluate_only false) or the held-out figures alone (true: every scene held out,
+// the network and its normalisation untouched, one PpnEpoch with epoch 0).
+PpnTrainReport runPpn(Network& net, const std::vector<PushRecord>& records, const PpnTrainConfig& cfg, bool evaluate_only,
+                      const std::function<void(const PpnEpoch&)>& on_epoch,
+                      const std::function<void(const std::string&)>& log) {
   if (net.spec().kind != "ppn" || net.spec().channels != 2)
     throw std::invalid_argument("train ppn: the network must be a 2-channel PPN");
   if (cfg.batch < 1 || cfg.epochs < 1 || !(cfg.lr > 0) || cfg.lr_final < 0)
@@ -70,7 +70,7 @@ PpnTrainReport trainPpn(Network& net, const std::vector<PushRecord>& records, co
   // targets stay together).
   std::vector<int> train_scenes, test_scenes;
   for (const PushRecord* r : state_rec) {
-    const bool held = cfg.holdout_every > 0 && r->scene % cfg.holdout_every == 0;
+    const bool held = evaluate_only || (cfg.holdout_every > 0 && r->scene % cfg.holdout_every == 0);
     (held ? test_scenes : train_scenes).push_back(r->scene);
   }
   for (auto* v : {&train_scenes, &test_scenes}) {
@@ -112,7 +112,8 @@ PpnTrainReport trainPpn(Network& net, const std::vector<PushRecord>& records, co
   }
   rep.train_labels = static_cast<long long>(train.size());
   rep.test_labels = static_cast<long long>(test.size());
-  if (train.empty()) throw std::invalid_argument("train ppn: no training labels (all held out?)");
+  if (train.empty() && !evaluate_only) throw std::invalid_argument("train ppn: no training labels (all held out?)");
+  if (test.empty() && evaluate_only) throw std::invalid_argument("eval ppn: no labels left (--min-visits too high?)");
 
   // Every state's mask once, as bytes; the channels are made per batch.
   torch::Tensor masks = torch::empty({static_cast<int64_t>(state_rec.size()), n, n}, torch::kUInt8);
@@ -120,7 +121,7 @@ PpnTrainReport trainPpn(Network& net, const std::vector<PushRecord>& records, co
     std::memcpy(masks.data_ptr<uint8_t>() + s * area, state_rec[s]->mask.data(), area);
   auto channels = [](const torch::Tensor& ids) { return torch::stack({ids > 0, ids == 1}, 1).to(torch::kFloat32); };
   // Normalisation from the training states (all objects, target).
-  if (!cfg.keep_normalisation) {
+  if (!cfg.keep_normalisation && !evaluate_only) {
     std::vector<int64_t> used;
     for (size_t s = 0; s < state_rec.size(); ++s)
       if (state_used[s] && inSet(train_scenes, state_rec[s]->scene)) used.push_back(static_cast<int64_t>(s));
@@ -208,6 +209,80 @@ PpnTrainReport trainPpn(Network& net, const std::vector<PushRecord>& records, co
     return (each * bt.weight).sum() / (bt.weight > 0).sum().clamp_min(1);
   };
 
+  // Held out: the loss, and the values as the evaluator reads them (7 x 7 max at the start
+  // pixel, clipped) against the tree's Q.
+  auto heldOut = [&](PpnEpoch& ep) {
+    model->eval();
+    torch::NoGradGuard ng;
+    double vloss = 0, abs_err = 0;
+    long long searched = 0;
+    std::map<int, std::vector<std::pair<float, float>>> per_state;  // (predicted, Q) of searched pushes
+    std::vector<char> is_root(state_rec.size(), 0);
+    for (size_t b = 0; b < test.size(); b += 32) {
+      const size_t e = std::min(test.size(), b + 32);
+      const Batch bt = forward(test_table, torch::arange(static_cast<int64_t>(b), static_cast<int64_t>(e),
+                                                         torch::TensorOptions().dtype(torch::kInt64).device(device)));
+      vloss += lossOf(bt).item<double>() * static_cast<double>(e - b);
+      const torch::Tensor win = F::max_pool2d(bt.out.unsqueeze(1), F::MaxPool2dFuncOptions(7).stride(1).padding(3)).squeeze(1);
+      std::vector<int64_t> flat;
+      for (size_t i = b; i < e; ++i) flat.push_back((static_cast<int64_t>(i - b) * big + test[i].row) * big + test[i].col);
+      const torch::Tensor v = win.reshape({-1}).index_select(0, torch::tensor(flat).to(device)).clamp(0.0, cfg.eta).to(torch::kCPU);
+      const auto va = v.accessor<float, 1>();
+      for (size_t i = b; i < e; ++i) {
+        if (test[i].kind != 0) continue;
+        abs_err += std::abs(va[i - b] - test[i].value);
+        ++searched;
+        per_state[test[i].state].emplace_back(va[i - b], test[i].value);
+        is_root[test[i].state] = test[i].root;
+      }
+    }
+    ep.val_loss = vloss / static_cast<double>(test.size());
+    ep.val_mae = searched ? abs_err / static_cast<double>(searched) : 0.0;
+    int states = 0, agree = 0, roots = 0, root_agree = 0;
+    double chance = 0, regret = 0, regret_chance = 0, root_chance = 0;
+    for (const auto& [s, v] : per_state) {
+      if (v.size() < 2) continue;
+      ++states;
+      const auto best_pred = std::max_element(v.begin(), v.end(), [](auto& a, auto& c) { return a.first < c.first; });
+      float best_q = 0;
+      double sum_q = 0;
+      for (const auto& pq : v) best_q = std::max(best_q, pq.second), sum_q += pq.second;
+      int best = 0;
+      for (const auto& pq : v) best += pq.second >= best_q;
+      agree += best_pred->second >= best_q;
+      chance += static_cast<double>(best) / static_cast<double>(v.size());
+      if (is_root[s]) {
+        ++roots;
+        root_agree += best_pred->second >= best_q;
+        root_chance += static_cast<double>(best) / static_cast<double>(v.size());
+      }
+      regret += best_q - best_pred->second;
+      regret_chance += best_q - sum_q / static_cast<double>(v.size());
+    }
+    if (states) {
+      ep.val_top1 = static_cast<double>(agree) / states;
+      ep.top1_chance = chance / states;
+      ep.regret = regret / states;
+      ep.regret_chance = regret_chance / states;
+    }
+    ep.root_states = roots;
+    if (roots) {
+      ep.root_top1 = static_cast<double>(root_agree) / roots;
+      ep.root_chance = root_chance / roots;
+    }
+  };
+  if (evaluate_only) {
+    PpnEpoch ep;
+    ep.epoch = 0;
+    heldOut(ep);
+    ep.seconds = detail::secondsSince(t0);
+    rep.epochs.push_back(ep);
+    if (on_epoch) on_epoch(ep);
+    model->to(torch::kCPU);
+    rep.seconds = ep.seconds;
+    return rep;
+  }
+
   torch::optim::Adam opt(model->parameters(), torch::optim::AdamOptions(cfg.lr));
   if (cfg.first_epoch < 0 || cfg.first_epoch > cfg.epochs) throw std::invalid_argument("train ppn: first_epoch out of range");
   const std::string adam = cfg.checkpoint + ".adam";
@@ -243,68 +318,7 @@ PpnTrainReport trainPpn(Network& net, const std::vector<PushRecord>& records, co
     ep.epoch = epoch + 1;
     ep.train_loss = steps.epochMean();
     ep.lr = lr;
-    // Held out: the loss, and the values as the evaluator reads them (7 x 7 max at the start
-    // pixel, clipped) against the tree's Q.
-    if (!test.empty()) {
-      model->eval();
-      torch::NoGradGuard ng;
-      double vloss = 0, abs_err = 0;
-      long long searched = 0;
-      std::map<int, std::vector<std::pair<float, float>>> per_state;  // (predicted, Q) of searched pushes
-      std::vector<char> is_root(state_rec.size(), 0);
-      for (size_t b = 0; b < test.size(); b += 32) {
-        const size_t e = std::min(test.size(), b + 32);
-        const Batch bt = forward(test_table, torch::arange(static_cast<int64_t>(b), static_cast<int64_t>(e),
-                                                           torch::TensorOptions().dtype(torch::kInt64).device(device)));
-        vloss += lossOf(bt).item<double>() * static_cast<double>(e - b);
-        const torch::Tensor win = F::max_pool2d(bt.out.unsqueeze(1), F::MaxPool2dFuncOptions(7).stride(1).padding(3)).squeeze(1);
-        std::vector<int64_t> flat;
-        for (size_t i = b; i < e; ++i) flat.push_back((static_cast<int64_t>(i - b) * big + test[i].row) * big + test[i].col);
-        const torch::Tensor v = win.reshape({-1}).index_select(0, torch::tensor(flat).to(device)).clamp(0.0, cfg.eta).to(torch::kCPU);
-        const auto va = v.accessor<float, 1>();
-        for (size_t i = b; i < e; ++i) {
-          if (test[i].kind != 0) continue;
-          abs_err += std::abs(va[i - b] - test[i].value);
-          ++searched;
-          per_state[test[i].state].emplace_back(va[i - b], test[i].value);
-          is_root[test[i].state] = test[i].root;
-        }
-      }
-      ep.val_loss = vloss / static_cast<double>(test.size());
-      ep.val_mae = searched ? abs_err / static_cast<double>(searched) : 0.0;
-      int states = 0, agree = 0, roots = 0, root_agree = 0;
-      double chance = 0, regret = 0, regret_chance = 0, root_chance = 0;
-      for (const auto& [s, v] : per_state) {
-        if (v.size() < 2) continue;
-        ++states;
-        const auto best_pred = std::max_element(v.begin(), v.end(), [](auto& a, auto& c) { return a.first < c.first; });
-        float best_q = 0;
-        double sum_q = 0;
-        for (const auto& pq : v) best_q = std::max(best_q, pq.second), sum_q += pq.second;
-        int best = 0;
-        for (const auto& pq : v) best += pq.second >= best_q;
-        agree += best_pred->second >= best_q;
-        chance += static_cast<double>(best) / static_cast<double>(v.size());
-        if (is_root[s]) {
-          ++roots;
-          root_agree += best_pred->second >= best_q;
-          root_chance += static_cast<double>(best) / static_cast<double>(v.size());
-        }
-        regret += best_q - best_pred->second;
-        regret_chance += best_q - sum_q / static_cast<double>(v.size());
-      }
-      if (states) {
-        ep.val_top1 = static_cast<double>(agree) / states;
-        ep.top1_chance = chance / states;
-        ep.regret = regret / states;
-        ep.regret_chance = regret_chance / states;
-      }
-      ep.root_states = roots;
-      if (roots) {
-        ep.root_top1 = static_cast<double>(root_agree) / roots;
-        ep.root_chance = root_chance / roots;
-      }
-    }
+    if (!test.empty()) heldOut(ep);
     ep.seconds = detail::secondsSince(t0);
     rep.epochs.push_back(ep);
     ep.complete = !stop;  // a step or time cap ends the epoch early
@@ -329,6 +343,21 @@ PpnTrainReport trainPpn(Network& net, const std::vector<PushRecord>& records, co
   model->to(torch::kCPU);
   rep.seconds = detail::secondsSince(t0);
   return rep;
+}
+
+}  // namespace
+
+PpnTrainReport trainPpn(Network& net, const std::vector<PushRecord>& records, const PpnTrainConfig& cfg,
+                        const std::function<void(const PpnEpoch&)>& on_epoch,
+                        const std::function<void(const std::string&)>& log) {
+  return runPpn(net, records, cfg, false, on_epoch, log);
+}
+
+PpnEpoch evaluatePpn(Network& net, const std::vector<PushRecord>& records, const PpnTrainConfig& cfg,
+                     PpnTrainReport* report) {
+  PpnTrainReport r = runPpn(net, records, cfg, true, {}, {});
+  if (report) *report = r;
+  return r.epochs.front();
 }
 
 }  // namespace nets

@@ -194,6 +194,14 @@ set_tests_properties(cli.train_ppn_resume_done PROPERTIES DEPENDS cli.train_ppn_
 add_test(NAME cli.train_ppn_resume_curve COMMAND awk -F, "NR > 1 { if ($8 < t) exit 1; t = $8; n++ } END { exit n != 3 }"
          ${RUNS}/ppn_resumed_curve.csv)
 set_tests_properties(cli.train_ppn_resume_curve PROPERTIES DEPENDS cli.train_ppn_resume)
+# A PPN's figures on those shards, every scene held out; a GPN checkpoint is refused by name.
+add_test(NAME cli.eval_ppn COMMAND ${MT} eval ppn --model ${PROJECT_SOURCE_DIR}/tests/nets/data/host_ppn.pt
+         --data ${RUNS}/collect --out ${RUNS}/eval_ppn.json)
+set_tests_properties(cli.eval_ppn PROPERTIES DEPENDS cli.collect_mcts_resume PASS_REGULAR_EXPRESSION
+                     "eval ppn: [1-9][0-9]* labels of [1-9][0-9]* states in 3 scenes; .* at [1-9][0-9]* tree roots")
+add_test(NAME cli.eval_ppn_not_ppn COMMAND ${MT} eval ppn --model ${PROJECT_SOURCE_DIR}/data/models/gpn.pt --data ${RUNS}/collect)
+set_tests_properties(cli.eval_ppn_not_ppn PROPERTIES DEPENDS cli.collect_mcts_resume
+                     PASS_REGULAR_EXPRESSION "--model: .*gpn.pt is not a PPN")
 # Its curve as figures; a CSV that is not one names the line and field.
 add_test(NAME cli.export_curve COMMAND ${MT} export curve --csv ${RUNS}/ppn_curve.csv --out ${RUNS}/curve_figures)
 set_tests_properties(cli.export_curve PROPERTIES DEPENDS cli.train_ppn

@@ -236,6 +236,33 @@ TEST(TrainPpn, MinVisitsLeavesOutRarelyVisitedPushesAndRootsAreDepthZero) {
   EXPECT_THROW(trainPpn(net, pushes, cfg), std::invalid_argument);
 }
 
+// evaluatePpn (`moretree eval ppn`): every scene held out, the network and its normalisation
+// left as they are, so a second evaluation gives the same figures.
+TEST(TrainPpn, EvaluationHoldsOutEverySceneAndLeavesTheNetworkAsItIs) {
+  const auto pushes = tinyPushes();
+  Network net(ppnSpec(0.125), 7);
+  PpnTrainConfig cfg;
+  cfg.pad = 16;
+  cfg.holdout_every = 0;  // ignored: everything is held out
+  const Normalisation before = net.normalisation();
+  PpnTrainReport rep;
+  const PpnEpoch a = evaluatePpn(net, pushes, cfg, &rep);
+  EXPECT_EQ(rep.test_labels, 8);
+  EXPECT_EQ(rep.test_scenes, 2);
+  EXPECT_EQ(rep.train_labels, 0);
+  EXPECT_EQ(a.epoch, 0);
+  EXPECT_EQ(a.root_states, 2);
+  EXPECT_NEAR(a.top1_chance, 1.0 / 3, 1e-9);
+  EXPECT_GT(a.val_loss, 0.0);
+  EXPECT_EQ(net.normalisation().mean, before.mean);
+  EXPECT_EQ(net.normalisation().stdev, before.stdev);
+  const PpnEpoch b = evaluatePpn(net, pushes, cfg);
+  EXPECT_EQ(a.val_loss, b.val_loss);
+  EXPECT_EQ(a.val_mae, b.val_mae);
+  cfg.min_visits = 7;  // more than any push's visits: no searched label, and thin air alone is no figure
+  EXPECT_EQ(evaluatePpn(net, pushes, cfg, &rep).root_states, 0);
+}
+
 TEST(TrainPpn, AResumedRunEndsWithTheWeightsOfAnUnbrokenOne) {
   const auto pushes = tinyPushes();
   const auto dir = std::filesystem::temp_directory_path();
