@@ -217,12 +217,14 @@ int trainPpn(int argc, char** argv) {
     try {
       std::ifstream in(state_path);
       st = json::parse(in);
-      // The schedule must match, or the resumed run would not be the run it continues: the flag
-      // that differs is named with the value it was started with.
+      // A run begun by an older build (other curve columns, perhaps fewer schedule flags) is
+      // refused first.
       csv = st.value("curve", csv);
       if (csv.compare(0, header.size(), header) != 0)
         throw std::invalid_argument("its curve has other columns than this build writes (" + header.substr(0, header.size() - 1) +
                                     "): a run begun by an older moretree");
+      // The schedule must match, or the resumed run would not be the run it continues: the flag
+      // that differs is named with the value it was started with.
       const json& started = st.at("schedule");
       for (const auto& [flag, value] : schedule.items())
         if (started.at(flag) != value)
