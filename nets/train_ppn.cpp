@@ -249,12 +249,14 @@ PpnTrainReport runPpn(Network& net, const std::vector<PushRecord>& records, cons
       for (const auto& pq : v) best_q = std::max(best_q, pq.second), sum_q += pq.second;
       int best = 0;
       for (const auto& pq : v) best += pq.second >= best_q;
-      agree += best_pred->second >= best_q;
-      chance += static_cast<double>(best) / static_cast<double>(v.size());
+      const bool agrees = best_pred->second >= best_q;
+      const double share = static_cast<double>(best) / static_cast<double>(v.size());  // a random pick's
+      agree += agrees;
+      chance += share;
       if (is_root[s]) {
         ++roots;
-        root_agree += best_pred->second >= best_q;
-        root_chance += static_cast<double>(best) / static_cast<double>(v.size());
+        root_agree += agrees;
+        root_chance += share;
       }
       regret += best_q - best_pred->second;
       regret_chance += best_q - sum_q / static_cast<double>(v.size());
