@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <limits>
 #include <map>
 #include <set>
@@ -104,7 +105,17 @@ std::vector<GroupSummary> summarize(const std::vector<EpisodeRow>& eps, const st
       char pad[32];
       const int n = f == "budget" ? (e.key.method == "ppn" ? -1 : e.key.budget) : f == "threads" ? e.key.threads : 0;
       std::snprintf(pad, sizeof pad, "%012d", n + 1);
-      k.push_back({(f == "budget" || f == "threads") ? std::string(pad) : v, v});
+      std::string key = (f == "budget" || f == "threads") ? std::string(pad) : v;
+      if (f == "data") {
+        // Data sizes such as "10%" and "100%" in numeric order, before any that are not numbers.
+        char* end = nullptr;
+        const double x = std::strtod(v.c_str(), &end);
+        const bool number = end != v.c_str() && (*end == '\0' || (*end == '%' && end[1] == '\0'));
+        char num[48];
+        std::snprintf(num, sizeof num, "0%024.6f", x);
+        key = number && x >= 0 ? std::string(num) : "1" + v;
+      }
+      k.push_back({key, v});
     }
     groups[k].push_back(&e);
   }
@@ -215,7 +226,8 @@ std::string formatTable(const std::vector<GroupSummary>& groups, const std::vect
   std::vector<std::string> head = group;
   for (const char* h : {"episodes", "actions", "time (s)", "planning (s)", "completion", "grasp success"}) head.push_back(h);
   std::vector<std::vector<std::string>> rows;
-  for (const GroupSummary& g : groups) {
+  for (size_t gi = 0; gi < groups.size(); ++gi) {
+    const GroupSummary& g = groups[gi];
     std::vector<std::string> r = g.key;
     r.push_back(std::to_string(g.episodes));
     r.push_back(cell(g.actions, 2, 1, ""));
@@ -225,6 +237,11 @@ std::string formatTable(const std::vector<GroupSummary>& groups, const std::vect
     r.push_back(cell(g.grasp_success, 1, 100, pct));
     rows.push_back(r);
     if (!references) continue;
+    // One paper row after the last of the neighbouring groups it stands for (e.g. the data
+    // sizes of one method and budget).
+    if (gi + 1 < groups.size() && groups[gi + 1].case_set == g.case_set && groups[gi + 1].method == g.method &&
+        groups[gi + 1].budget == g.budget)
+      continue;
     if (auto p = paperReference(g.case_set, g.method, g.budget)) {
       std::vector<std::string> ref(group.size(), "");
       ref[0] = "paper, " + label(g.method, g.budget) + " (" + p->source + ")";

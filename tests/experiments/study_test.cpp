@@ -206,6 +206,32 @@ TEST(Tables, OutputMatchesTheGoldenTables) {
   EXPECT_THROW(parseGroup("method,colour"), std::invalid_argument);
 }
 
+// Fig. 8's data sizes: in numeric order (10%, 25%, 100%, then labels that are not numbers), and
+// one paper row after the sizes of one method and budget, not one after each.
+TEST(Tables, DataSizesSortAsNumbersAndShareOnePaperRow) {
+  std::vector<EpisodeRow> eps;
+  for (const char* size : {"100%", "shipped", "25%", "10%"})
+    for (int c = 1; c <= 22; ++c) {
+      char name[32];
+      std::snprintf(name, sizeof name, "hard/test%02d.txt", c);
+      EpisodeRow e = episode(name, "more", 50, 0, 3, true, 1, 0.25, 0.75);
+      e.key.data_size = size;
+      eps.push_back(e);
+    }
+  const std::vector<std::string> group = {"method", "budget", "data"};
+  const auto g = summarize(eps, group);
+  ASSERT_EQ(g.size(), 4u);
+  EXPECT_EQ(g[0].key[2], "10%");
+  EXPECT_EQ(g[1].key[2], "25%");
+  EXPECT_EQ(g[2].key[2], "100%");
+  EXPECT_EQ(g[3].key[2], "shipped");
+  const std::string md = formatTable(g, group, "md");
+  const size_t first = md.find("| paper, MORE-50 (Table I) |");
+  ASSERT_NE(first, std::string::npos);
+  EXPECT_EQ(md.find("| paper, MORE-50", first + 1), std::string::npos);
+  EXPECT_GT(first, md.find("| more | 50 | shipped |"));  // after the group's last row
+}
+
 #ifdef MORE_BINARY
 pid_t spawn(const std::vector<std::string>& args) {
   const pid_t pid = fork();
