@@ -185,6 +185,13 @@ struct TorchEvaluator::Impl {
       c10::cuda::CUDAStreamGuard on(c10::cuda::getStreamFromPool());
       for (int i = 0; i < 2; ++i) pass();
       c10::cuda::getCurrentCUDAStream().synchronize();
+      // The eager runs' cached blocks (cudnn's workspaces among them) go back to the device
+      // first: the capture allocates from the graphs' own pool, and an allocation that failed
+      // there would make the allocator free cached blocks, which is not allowed while a stream
+      // captures. Session 25's suspect for `bench nets --precision fp32 --width 1.0` aborting in
+      // this capture on an H100 (LibTorch 2.11; fp16, bf16 and width 0.25 ran); not yet
+      // confirmed on the device (docs/cuda-host.md).
+      c10::cuda::CUDACachingAllocator::emptyCache();
       if (!have_pool) pool = at::cuda::graph_pool_handle(), have_pool = true;
       // Thread-local: another thread's eager work (a replica already serving) does not end
       // this capture.
