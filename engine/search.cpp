@@ -9,6 +9,12 @@
 #include <stdexcept>
 #include <thread>
 
+#include <sys/resource.h>
+#include <sys/syscall.h>
+#include <unistd.h>
+
+#include <cerrno>
+
 namespace engine {
 
 // ---- Configuration names.
@@ -174,6 +180,21 @@ struct TreeSearch::Iteration {
   int reward_depth = 0;
 };
 
+namespace {
+// Makes the calling thread `by` nicer than it is (Linux: PRIO_PROCESS with a thread id acts on
+// that thread alone); true when it then runs at that niceness.
+bool lowerThisThreadsPriority(int by) {
+  const id_t tid = static_cast<id_t>(::syscall(SYS_gettid));
+  errno = 0;
+  const int now = ::getpriority(PRIO_PROCESS, tid);
+  if (now == -1 && errno != 0) return false;
+  const int want = std::min(19, now + by);
+  if (::setpriority(PRIO_PROCESS, tid, want) != 0) return false;
+  errno = 0;
+  return ::getpriority(PRIO_PROCESS, tid) == want && errno == 0;
+}
+}  // namespace
+
 TreeSearch::TreeSearch(const SearchConfig& cfg, const SearchContext& ctx)
     : cfg_(cfg), ctx_(ctx), method_(searchMethod(cfg)), rules_(makeRules(method_, cfg)) {
   if (!ctx.pool || !ctx.renderer || !ctx.gpn || !ctx.ppn || !ctx.transitions || !ctx.grasps)
@@ -183,6 +204,8 @@ TreeSearch::TreeSearch(const SearchConfig& cfg, const SearchContext& ctx)
   if (cfg.budget_counts != "started" && cfg.budget_counts != "finished" && cfg.budget_counts != "auto")
     throw std::invalid_argument("search.budget_counts: expected auto, started or finished, got '" +
                                 cfg.budget_counts + "'");
+  if (cfg.tree_nice < 0 || cfg.tree_nice > 19)
+    throw std::invalid_argument("search.tree_nice: expected 0..19, got " + std::to_string(cfg.tree_nice));
   count_finished_ = cfg.budget_counts == "finished" || (cfg.budget_counts == "auto" && method_ == Method::More);
   device_render_ = ctx.gpn->rendersStates();
 }
@@ -338,6 +361,8 @@ void TreeSearch::worker(int thread, uint64_t seed) {
   sim::World& world = ctx_.pool->world(thread);
   std::mt19937_64 rng(splitmix(seed ^ splitmix(static_cast<uint64_t>(thread) + 1)));
   SearchStats st;
+  // A thread of its own (not the caller's, which runs thread 0) may be made nicer.
+  if (thread > 0 && cfg_.tree_nice > 0) st.reniced = lowerThisThreadsPriority(cfg_.tree_nice) ? 1 : 0;
   const int max_depth = rules_->maxDepth();
   const double thr = cfg_.grasp_threshold;
 
@@ -751,6 +776,7 @@ void TreeSearch::worker(int thread, uint64_t seed) {
   totals_.abandoned += st.abandoned;
   totals_.leaves_ahead += st.leaves_ahead;
   totals_.chains_unused += st.chains_unused;
+  totals_.reniced += st.reniced;
   totals_.addTimes(st);  // done_s stays 0 in st: run() adds it after the join
 }
 

@@ -81,6 +81,7 @@ struct SearchStats {
   int abandoned = 0;         ///< iterations in flight dropped when the search stopped (early, or the budget finished)
   int leaves_ahead = 0;      ///< fresh leaves whose rollout was simulated before their grasp value came back (search.leaf_ahead)
   int chains_unused = 0;     ///< of those, leaves found terminal: their rollout was simulated for nothing
+  int reniced = 0;           ///< tree threads that ran at the lowered priority of search.tree_nice
   int nodes = 0;
   int max_depth = 0;
   bool early_stop = false;

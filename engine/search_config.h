@@ -83,6 +83,12 @@ struct SearchConfig {
   /// actions finished against 2.89 started (1 thread: 2.94): its random rollouts differ most
   /// in length, so the lean to short ones costs it quality.
   std::string budget_counts = "auto";
+  /// The tree threads other than the caller's run this much nicer than the process (Linux
+  /// niceness, [0, 19]; 0 leaves them alone), so that on a machine with as many tree threads as
+  /// cores the batching server's thread, which every waiting leaf depends on, is not queued
+  /// behind them. Lowering a priority needs no privilege; the caller's thread is never changed
+  /// (raising it back would).
+  int tree_nice = 0;
 
   PushSamplerConfig sampler;        ///< push candidates
 };

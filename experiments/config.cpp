@@ -116,6 +116,8 @@ std::vector<Field> fields(Config& c) {
     "random rollouts simulated whole before waiting on their grasp values: 0 never, 1 with several threads, 2 always");
   i("search.leaf_ahead", e.leaf_ahead, 0, 2,
     "a fresh leaf's rollout simulated before its own grasp value comes back: 0 never (default), 1 with several threads, 2 always");
+  i("search.tree_nice", e.tree_nice, 0, 19,
+    "tree threads (not the caller's) this much nicer than the process, so the batching server's thread is not queued behind them (0: unchanged)");
   f.push_back({"search.budget_counts", Field::String, &e.budget_counts, 0, 0, false,
                {"auto", "started", "finished"},
                "the budget counts iterations started, or finished (those in flight at the end are dropped); auto: finished for MORE, started for MCTS"});

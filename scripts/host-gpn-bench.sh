@@ -7,6 +7,7 @@
 # t16la0: t16 without the leaves' rollouts simulated ahead (search.leaf_ahead=0, session 21's search and
 # the default since session 24); t16la1: with them (session 22's default);
 # t16bs: t16 with the server thread asleep while it waits for the device (nets.blocking_sync);
+# t16n5 / t16n10: t16 with the tree threads 5 / 10 nicer than the server's (search.tree_nice);
 # gtest: the CUDA graph test (and the cross-version and window tests) on the device; nets25 / nets1:
 # bench nets at width 0.25 (data/models/gpn.pt's) and 1.0; prof25: the phases of a grasp call at
 # width 0.25 without and with channels_last; t16cl / t1cl: the search with channels_last;
@@ -65,6 +66,7 @@ for spec in "${@}"; do
     t16la0) srch t16la0 16 --set search.leaf_ahead=0 ;;
     t16la1) srch t16la1 16 --set search.leaf_ahead=1 ;;
     t16bs) srch t16bs 16 --set nets.blocking_sync=true ;;
+    t16n5|t16n10) srch $spec 16 --set search.tree_nice=${spec#t16n} ;;
     gtest) timeout 120 build-cuda/tests/moretree_tests --gtest_filter='CudaGraphs*:CrossVersion*:GraspWindow*' 2>&1 | tail -12 ;;
     t16ra0) SRCH_METHOD=mcts srch t16ra0 16 --set search.rollout_ahead=0 --pending 2 ;;
     t16p1) srch t16p1 16 "${CL[@]}" --pending 1 ;;

@@ -1,6 +1,11 @@
 #include "engine/search.h"
 
 #include <gtest/gtest.h>
+#include <sys/resource.h>
+#include <sys/syscall.h>
+#include <unistd.h>
+
+#include <cerrno>
 
 #include "engine/episode.h"
 #include "engine/planner.h"
@@ -297,6 +302,32 @@ TEST(Search, ThreadsShareOneTreeAndStayWithinBudget) {
   SearchConfig bad = config("mcts", 40, 4);
   bad.budget_counts = "all";
   Rig rig(bad, true);
+  EXPECT_THROW(TreeSearch(bad, rig.ctx), std::invalid_argument);
+}
+
+// search.tree_nice: the threads the search starts run nicer; the caller's thread (tree thread
+// 0) keeps its priority, and the search is the same search.
+TEST(Search, TreeNiceLowersOnlyTheStartedThreadsPriority) {
+  SearchConfig c = config("mcts", 24, 3);
+  c.tree_nice = 5;
+  Rig rig(c, true);
+  const id_t me = static_cast<id_t>(::syscall(SYS_gettid));
+  errno = 0;
+  const int before = ::getpriority(PRIO_PROCESS, me);
+  ASSERT_EQ(errno, 0);
+  TreeSearch search(c, rig.ctx);
+  const SearchResult r = searchBlocked(search, rig, 11);
+  EXPECT_TRUE(r.found);
+  EXPECT_EQ(r.stats.reniced, 2);
+  EXPECT_EQ(::getpriority(PRIO_PROCESS, me), before);
+  EXPECT_EQ(search.outstandingVirtualLoss(), 0);
+  SearchConfig plain = c;
+  plain.tree_nice = 0;
+  Rig rig0(plain, true);
+  TreeSearch search0(plain, rig0.ctx);
+  EXPECT_EQ(searchBlocked(search0, rig0, 11).stats.reniced, 0);
+  SearchConfig bad = c;
+  bad.tree_nice = 20;
   EXPECT_THROW(TreeSearch(bad, rig.ctx), std::invalid_argument);
 }
 
