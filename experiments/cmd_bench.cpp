@@ -6,8 +6,15 @@
 // `moretree bench all`: sim, nets, search and kernels with host, GPU and build information.
 #include <spdlog/spdlog.h>
 
+#include <spawn.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
 #include <algorithm>
+#include <cerrno>
 #include <chrono>
+#include <cstring>
+#include <map>
 #include <cstdio>
 #include <fstream>
 #include <sstream>
@@ -353,38 +360,66 @@ int benchAll(int argc, char** argv) {
   if (args.count("set"))
     for (const std::string& s : args["set"].as<std::vector<std::string>>()) common.insert(common.end(), {"--set", s});
   if (args.count("seed")) common.insert(common.end(), {"--seed", std::to_string(args["seed"].as<uint64_t>())});
-  auto call = [&](int (*fn)(int, char**), std::vector<std::string> a) {
+  // Each part runs as its own process (this binary again), so that one that fails or aborts
+  // (a CUDA error, say) costs only its own file: the others still run and are summarised, and
+  // the failure is named in all.json, summary.md and the exit status.
+  std::map<std::string, std::string> failed;  // part -> why
+  auto call = [&](const std::string& part, std::vector<std::string> a) {
     a.insert(a.end(), common.begin(), common.end());
     std::vector<char*> v;
-    for (std::string& s : a) v.push_back(s.data());
+    std::string self = "moretree";
+    v.push_back(self.data());
+    for (std::string& x : a) v.push_back(x.data());
     v.push_back(nullptr);
     std::printf("== moretree");
-    for (size_t i = 0; i + 1 < v.size(); ++i) std::printf(" %s", v[i]);
+    for (size_t i = 1; i + 1 < v.size(); ++i) std::printf(" %s", v[i]);
     std::printf("\n");
     std::fflush(stdout);
-    const int rc = fn(static_cast<int>(a.size()), v.data());
-    if (rc != 0) throw std::runtime_error("bench all: " + a[0] + " failed (" + std::to_string(rc) + ")");
+    std::fflush(stderr);
+    pid_t pid = -1;
+    const int err = posix_spawn(&pid, "/proc/self/exe", nullptr, nullptr, v.data(), environ);
+    if (err != 0) {
+      failed[part] = std::string("could not start: ") + std::strerror(err);
+    } else {
+      int status = 0;
+      while (waitpid(pid, &status, 0) < 0 && errno == EINTR) {
+      }
+      if (WIFSIGNALED(status))
+        failed[part] = "killed by signal " + std::to_string(WTERMSIG(status)) + " (" + strsignal(WTERMSIG(status)) + ")";
+      else if (WIFEXITED(status) && WEXITSTATUS(status) != 0)
+        failed[part] = "exit status " + std::to_string(WEXITSTATUS(status));
+    }
+    if (failed.count(part)) std::fprintf(stderr, "bench all: %s failed (%s); going on\n", part.c_str(), failed[part].c_str());
   };
   const std::string threads = "1," + std::to_string(hw);
-  call(simBenchCommand, {"bench", "--cases", cases, "--threads", threads, "--pushes", quick ? "4" : "40",
-                         "--renders", quick ? "20" : "400", "--out", out + "/sim.json"});
-  call(benchNets, {"nets", "--device", device, "--batch", quick ? "1,4" : cuda ? "1,4,16,64,256" : "1,4,16",
-                   "--precision", cuda ? "fp32,fp16,bf16" : "fp32", "--width", quick ? "0.25" : "1.0",
-                   "--iterations", quick ? "2" : "5", "--out", out + "/nets.json"});
-  std::vector<std::string> search = {"search", "--cases", cases, "--method", "mcts,more", "--budget",
+  call("sim", {"sim", "bench", "--cases", cases, "--threads", threads, "--pushes", quick ? "4" : "40",
+               "--renders", quick ? "20" : "400", "--out", out + "/sim.json"});
+  call("nets", {"bench", "nets", "--device", device, "--batch", quick ? "1,4" : cuda ? "1,4,16,64,256" : "1,4,16",
+                "--precision", cuda ? "fp32,fp16,bf16" : "fp32", "--width", quick ? "0.25" : "1.0",
+                "--iterations", quick ? "2" : "5", "--out", out + "/nets.json"});
+  std::vector<std::string> search = {"bench", "search", "--cases", cases, "--method", "mcts,more", "--budget",
                                      quick ? "10" : "10,50", "--threads", threads, "--limit", quick ? "2" : "0",
                                      "--gpn", args["gpn"].as<std::string>(), "--out", out + "/search.json"};
   if (args["gpn"].as<std::string>() != "oracle") search.insert(search.end(), {"--device", device, "--precision", cuda ? "fp16" : "fp32"});
-  call(benchSearch, search);
+  call("search", search);
   // The image kernels: on CUDA the kernels against the composed torch ops; on the CPU the
   // references (loops, small batches) against the composed ops.
-  call(benchKernels, {"kernels", "--device", device, "--batch", quick ? "1,4" : cuda ? "1,16,64,256" : "1,16",
-                      "--iterations", quick ? "1" : "5", "--cpu-max-batch", quick ? "4" : "16", "--states",
-                      quick ? "2" : "8", "--out", out + "/kernels.json"});
+  call("kernels", {"bench", "kernels", "--device", device, "--batch", quick ? "1,4" : cuda ? "1,16,64,256" : "1,16",
+                   "--iterations", quick ? "1" : "5", "--cpu-max-batch", quick ? "4" : "16", "--states",
+                   quick ? "2" : "8", "--out", out + "/kernels.json"});
 
-  auto load = [&](const std::string& f) {
-    std::ifstream in(out + "/" + f);
-    return json::parse(in);
+  // A part's file, or {"failed": why} for a part that failed (an old file of the same name is
+  // not taken for this run's).
+  auto load = [&](const std::string& part) {
+    if (failed.count(part)) return json{{"failed", failed[part]}};
+    const std::string f = out + "/" + part + ".json";
+    std::ifstream in(f);
+    if (!in) return json{{"failed", "no " + f}};
+    try {
+      return json::parse(in);
+    } catch (const json::exception& e) {
+      return json{{"failed", f + ": " + e.what()}};
+    }
   };
   std::vector<std::string> gpus = kernels::cudaDevices();
   json doc;
@@ -396,10 +431,7 @@ int benchAll(int argc, char** argv) {
   doc["build"] = {{"version", MORE_VERSION}, {"commit", MORE_GIT_COMMIT}, {"libtorch", nets::torchVersion()},
                   {"cuda_kernels_compiled", kernels::cudaCompiled()}, {"compiler", __VERSION__},
                   {"command", commandLine("bench all", argc, argv)}};
-  doc["sim"] = load("sim.json");
-  doc["nets"] = load("nets.json");
-  doc["search"] = load("search.json");
-  doc["kernels"] = load("kernels.json");
+  for (const char* part : {"sim", "nets", "search", "kernels"}) doc[part] = load(part);
   writeText(out + "/all.json", doc.dump(2) + "\n");
 
   std::ostringstream md;
@@ -410,24 +442,35 @@ int benchAll(int argc, char** argv) {
   for (size_t i = 0; i < gpus.size(); ++i) md << (i ? "; " : "") << gpus[i];
   md << "\n- build: moretree " << MORE_VERSION << " (commit " << MORE_GIT_COMMIT << "), LibTorch "
      << nets::torchVersion() << ", CUDA kernels " << (kernels::cudaCompiled() ? "compiled" : "not compiled") << "\n\n";
-  md << "## Simulator\n\n| threads | pushes/s | renders/s |\n| ---: | ---: | ---: |\n";
+  // A failed part's section says so instead of its table.
+  auto failedPart = [&](const char* part) {
+    if (!doc[part].contains("failed")) return false;
+    md << "**Failed**: " << doc[part]["failed"].get<std::string>() << "\n";
+    return true;
+  };
+  md << "## Simulator\n\n";
+  if (!failedPart("sim")) md << "| threads | pushes/s | renders/s |\n| ---: | ---: | ---: |\n";
   if (doc["sim"].contains("results"))
     for (const json& r : doc["sim"]["results"])
       md << "| " << r.value("threads", 0) << " | " << r.value("pushes_per_s", 0.0) << " | " << r.value("renders_per_s", 0.0) << " |\n";
-  md << "\n## Networks (" << device << ")\n\n| precision | batch | GPN states/s | PPN pushes/s |\n| --- | ---: | ---: | ---: |\n";
-  for (const json& r : doc["nets"]["rows"])
+  md << "\n## Networks (" << device << ")\n\n";
+  if (!failedPart("nets")) md << "| precision | batch | GPN states/s | PPN pushes/s |\n| --- | ---: | ---: | ---: |\n";
+  for (const json& r : doc["nets"].value("rows", json::array()))
     md << "| " << r["precision"].get<std::string>() << " | " << r["batch"].get<int>() << " | "
        << r["gpn_states_per_s"].get<double>() << " | " << r["ppn_pushes_per_s"].get<double>() << " |\n";
-  md << "\n## Search\n\n| method | budget | threads | plan s/decision | iterations/s | mean batch | actions |\n"
-        "| --- | ---: | ---: | ---: | ---: | ---: | ---: |\n";
-  for (const json& r : doc["search"]["rows"])
+  md << "\n## Search\n\n";
+  if (!failedPart("search"))
+    md << "| method | budget | threads | plan s/decision | iterations/s | mean batch | actions |\n"
+          "| --- | ---: | ---: | ---: | ---: | ---: | ---: |\n";
+  for (const json& r : doc["search"].value("rows", json::array()))
     md << "| " << r.value("method", std::string()) << " | " << r.value("budget", 0) << " | " << r.value("threads", 0)
        << " | " << r.value("planning_seconds_per_decision", 0.0) << " | " << r.value("iterations_per_s", 0.0) << " | "
        << r.value("mean_batch", 0.0) << " | " << r.value("actions_per_case", 0.0) << " |\n";
   md << "\n## Image kernels (" << doc["kernels"].value("device", std::string()) << ", CUDA kernels "
-     << (doc["kernels"].value("cuda_kernels", false) ? "on" : "off") << ")\n\n"
-     << "| kernel | batch | kernel ms | CPU reference ms | composed torch ms | speed-up | states/s |\n"
-        "| --- | ---: | ---: | ---: | ---: | ---: | ---: |\n";
+     << (doc["kernels"].value("cuda_kernels", false) ? "on" : "off") << ")\n\n";
+  if (!failedPart("kernels"))
+    md << "| kernel | batch | kernel ms | CPU reference ms | composed torch ms | speed-up | states/s |\n"
+          "| --- | ---: | ---: | ---: | ---: | ---: | ---: |\n";
   auto cell = [](const json& v) {
     if (v.is_null()) return std::string("-");
     std::ostringstream s;
@@ -435,13 +478,17 @@ int benchAll(int argc, char** argv) {
     s << v.get<double>();
     return s.str();
   };
-  for (const json& r : doc["kernels"]["rows"])
+  for (const json& r : doc["kernels"].value("rows", json::array()))
     md << "| " << r["kernel"].get<std::string>() << " | " << r["batch"].get<int>() << " | " << cell(r["kernel_ms"])
        << " | " << cell(r["reference_ms"]) << " | " << cell(r["composed_ms"]) << " | " << cell(r["speedup_vs_composed"])
        << " | " << cell(r["states_per_s"]) << " |\n";
   writeText(out + "/summary.md", md.str());
   std::printf("bench all: %s/all.json and %s/summary.md\n", out.c_str(), out.c_str());
-  return 0;
+  if (failed.empty()) return 0;
+  std::string names;
+  for (const auto& [part, why] : failed) names += (names.empty() ? "" : ", ") + part;
+  std::fprintf(stderr, "bench all: failed: %s (the other parts are in %s)\n", names.c_str(), out.c_str());
+  return 1;
 }
 
 }  // namespace

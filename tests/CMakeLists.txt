@@ -116,7 +116,16 @@ set_tests_properties(cli.bench_search PROPERTIES PASS_REGULAR_EXPRESSION "iter/s
 add_test(NAME cli.bench_nets_devices COMMAND ${MT} bench nets --width 0.25 --batch 1 --iterations 1 --devices cpu,cpu --out ${RUNS}/bench_nets_devices.json)
 set_tests_properties(cli.bench_nets_devices PROPERTIES PASS_REGULAR_EXPRESSION "devices +GPN states/s +per device[^0-9]+fp32 +1 +2 +[0-9.]+")
 add_test(NAME cli.bench_all COMMAND ${MT} bench all --quick --cases ${PROJECT_SOURCE_DIR}/data/cases --out ${RUNS}/bench_all)
-set_tests_properties(cli.bench_all PROPERTIES PASS_REGULAR_EXPRESSION "bench all: .*all.json and .*summary.md")
+set_tests_properties(cli.bench_all PROPERTIES PASS_REGULAR_EXPRESSION "bench all: .*all.json and .*summary.md"
+                     FAIL_REGULAR_EXPRESSION "failed")
+# A part that fails (here the sim and the search, given no cases) costs only its own file: the
+# others run, and the failure is named on stderr, in summary.md and in all.json.
+add_test(NAME cli.bench_all_part_fails COMMAND ${MT} bench all --quick --cases ${RUNS}/no_such_cases --out ${RUNS}/bench_all_fail)
+set_tests_properties(cli.bench_all_part_fails PROPERTIES
+                     PASS_REGULAR_EXPRESSION "bench all: sim failed \\(exit status 1\\); going on.*bench all: failed: search, sim \\(the other parts are in")
+add_test(NAME cli.bench_all_part_fails_files COMMAND ${CMAKE_COMMAND} -E cat ${RUNS}/bench_all_fail/summary.md ${RUNS}/bench_all_fail/all.json)
+set_tests_properties(cli.bench_all_part_fails_files PROPERTIES DEPENDS cli.bench_all_part_fails
+                     PASS_REGULAR_EXPRESSION "## Simulator[^#]*Failed\\*\\*: exit status 1[^#]*## Networks[^#]*\\| fp32 \\| 4 \\|.*\"search\": {[^}]*\"failed\": \"exit status 1\"")
 add_test(NAME cli.bench_all_files COMMAND ${CMAKE_COMMAND} -E cat ${RUNS}/bench_all/summary.md ${RUNS}/bench_all/all.json)
 set_tests_properties(cli.bench_all_files PROPERTIES DEPENDS cli.bench_all
                      PASS_REGULAR_EXPRESSION "## Simulator.*## Networks.*## Search.*## Image kernels.*\\| grasp_reduce \\| 4 \\|.*\"build\".*\"host\".*\"kernels\": {.*\"rows\"")
