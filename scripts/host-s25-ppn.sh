@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# Session 25's first device call (docs/cuda-host.md, item 1, and the Fig. 8 fractions): build,
+# Session 25's first device call (PPN v2 and Fig. 8's fractions; docs/cuda-host.md, item 4): build,
 # PPN v2 on session 24's records (--min-visits 2, session 21's schedule), its held-out figures
 # beside the shipped PPN's (eval ppn on the 16 held-out scenes), then the 10%, 25% and 50%
 # fractions as time allows, each resumable (the same line with --resume goes on).
