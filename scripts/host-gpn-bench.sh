@@ -8,6 +8,9 @@
 # the default since session 24); t16la1: with them (session 22's default);
 # t16bs: t16 with the server thread asleep while it waits for the device (nets.blocking_sync);
 # t16n5 / t16n10: t16 with the tree threads 5 / 10 nicer than the server's (search.tree_nice);
+# t16m0: t16 with the server not waiting for a fuller batch (server.max_wait_ms=0); prof25k: bench
+# nets' phases of a grasp call at width 0.25, fp16, batches 1-16; f32w1: the fp32 capture at width 1.0;
+# ncu25: Nsight Compute's time per kernel over bench nets at batch NCU_BATCH (default 8), eager passes;
 # gtest: the CUDA graph test (and the cross-version and window tests) on the device; nets25 / nets1:
 # bench nets at width 0.25 (data/models/gpn.pt's) and 1.0; prof25: the phases of a grasp call at
 # width 0.25 without and with channels_last; t16cl / t1cl: the search with channels_last;
@@ -67,6 +70,13 @@ for spec in "${@}"; do
     t16la1) srch t16la1 16 --set search.leaf_ahead=1 ;;
     t16bs) srch t16bs 16 --set nets.blocking_sync=true ;;
     t16n5|t16n10) srch $spec 16 --set search.tree_nice=${spec#t16n} ;;
+    t16m0) srch t16m0 16 --set server.max_wait_ms=0 ;;
+    prof25k) timeout 100 $B bench nets --device cuda --width 0.25 --batch 1,4,8,16 --precision fp16 --iterations 20 --profile --out $OUT/prof25k.json 2>&1 | tail -12 ;;
+    f32w1) timeout 100 $B bench nets --device cuda --precision fp32 --width 1.0 --batch 1,4 --iterations 2 --out $OUT/f32w1.json 2>&1 | tail -6 ;;
+    ncu25) NCU=$(command -v ncu || ls /opt/nvidia/nsight-compute/*/ncu /usr/local/cuda/bin/ncu 2>/dev/null | head -1)
+      echo "ncu: $NCU"; [ -n "$NCU" ] && timeout ${NCU_TMO:-150} $NCU --clock-control none --metrics gpu__time_duration.sum \
+        --print-summary per-kernel --csv $B bench nets --device cuda --width 0.25 --batch ${NCU_BATCH:-8} --precision fp16 \
+        --iterations 20 --set nets.cuda_graphs=false --out /tmp/ncu_nets.json > $OUT/ncu25.csv 2> $OUT/ncu25.err; echo "ncu rc=$?"; tail -3 $OUT/ncu25.err ;;
     gtest) timeout 120 build-cuda/tests/moretree_tests --gtest_filter='CudaGraphs*:CrossVersion*:GraspWindow*' 2>&1 | tail -12 ;;
     t16ra0) SRCH_METHOD=mcts srch t16ra0 16 --set search.rollout_ahead=0 --pending 2 ;;
     t16p1) srch t16p1 16 "${CL[@]}" --pending 1 ;;
