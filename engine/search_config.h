@@ -87,8 +87,9 @@ struct SearchConfig {
   /// niceness, [0, 19]; 0 leaves them alone), so that on a machine with as many tree threads as
   /// cores the batching server's thread, which every waiting leaf depends on, is not queued
   /// behind them. Lowering a priority needs no privilege; the caller's thread is never changed
-  /// (raising it back would).
-  int tree_nice = 0;
+  /// (raising it back would). Default 5 (session 26 on an H100: 16 threads 7% faster a case
+  /// than at 0 for MCTS-50, 1-7% for MORE-50).
+  int tree_nice = 5;
 
   PushSamplerConfig sampler;        ///< push candidates
 };

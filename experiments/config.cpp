@@ -158,6 +158,9 @@ std::vector<Field> fields(Config& c) {
   f.push_back({"nets.render_states", Field::Bool, &n.render_states, 0, 1, false, {},
                "with the image kernels in use (nets.image_kernels): the GPN's server draws the search's leaf states itself (one rasterize "
                "kernel per batch on CUDA) instead of the tree threads rendering them on the CPU"});
+  f.push_back({"nets.prepare_grasps", Field::Bool, &n.prepare_grasps, 0, 1, false, {},
+               "the batching server's callers pack their grasp queries' images (and find the target's box) before the batch, on "
+               "their own threads; the server only uploads them"});
   f.push_back({"nets.cuda_graphs", Field::Bool, &n.cuda_graphs, 0, 1, false, {},
                "CUDA: capture each pass size's forward pass as a CUDA graph at the warm-up"});
   f.push_back({"nets.blocking_sync", Field::Bool, &n.blocking_sync, 0, 1, false, {},

@@ -37,6 +37,9 @@ bool BatchingServer::rendersStates() const {
 }
 
 std::future<GraspResult> BatchingServer::submitGrasp(GraspQuery q) {
+  // The query's own share of the work, here on the caller's thread (Evaluator::prepareGrasp).
+  // Made for the first backend; another kind of backend works from the observation.
+  backends_.front()->prepareGrasp(q);
   GraspJob job{std::move(q), {}, Clock::now()};
   std::future<GraspResult> f = job.p.get_future();
   {

@@ -18,7 +18,10 @@ namespace nets {
 
 struct ServerConfig {
   int max_batch = 64;       ///< states per forward pass, [1, 4096]
-  double max_wait_ms = 1.0; ///< how long a batch waits for more after its first query, [0, 1000]
+  /// How long a batch waits for more after its first query, [0, 1000]. Default 0: a batch
+  /// takes what has queued while the last one ran (session 26 on an H100, 16 tree threads:
+  /// 8-15% faster a case than 1 ms, since a batch of 5 states costs the GPN nearly 5 of 1).
+  double max_wait_ms = 0.0;
 };
 
 struct ServerStats {

@@ -19,6 +19,12 @@ namespace nets {
 /// Grasp orientations of the GPN: angle index a means theta = 2 pi a / kGraspAngles.
 constexpr int kGraspAngles = 16;
 
+/// What an evaluator made of one grasp query ahead of its batch (Evaluator::prepareGrasp), on
+/// the submitting thread; opaque to everyone but that evaluator.
+struct PreparedGrasp {
+  virtual ~PreparedGrasp() = default;
+};
+
 /// The grasp evaluation of one state.
 struct GraspQuery {
   std::shared_ptr<const sim::Observation> obs;
@@ -27,6 +33,8 @@ struct GraspQuery {
   /// drawn by the evaluator with the others of its batch (on the GPU, in one pass).
   std::shared_ptr<const sim::State> state = nullptr;
   bool want_obs = false;  ///< with state: also return the evaluator's drawing (GraspResult::obs)
+  /// Set by Evaluator::prepareGrasp; an evaluator that does not know it works from obs.
+  std::shared_ptr<const PreparedGrasp> prepared = nullptr;
 };
 
 struct GraspResult {
@@ -65,6 +73,12 @@ class Evaluator {
   virtual std::string name() const = 0;
   /// True when grasp queries may carry a state instead of an observation (GraspQuery::state).
   virtual bool rendersStates() const { return false; }
+  /// The part of a grasp query's work that needs nothing from the rest of its batch (for a
+  /// network: the images copied into the buffer the device reads, the target's box), done
+  /// now on the calling thread and kept in q.prepared. The batching server calls it in
+  /// submitGrasp, so that many callers do it side by side and its one thread is left with
+  /// the batch's own work. Safe from many threads at once; the default does nothing.
+  virtual void prepareGrasp(GraspQuery& q) const { (void)q; }
 };
 
 /// Grasps from one evaluator, pushes from another (e.g. a trained GPN with a constant prior).
@@ -81,6 +95,7 @@ class SplitEvaluator : public Evaluator {
     return &g_ == &p_ ? g_.name() : g_.name() + " + " + p_.name();
   }
   bool rendersStates() const override { return g_.rendersStates(); }
+  void prepareGrasp(GraspQuery& q) const override { g_.prepareGrasp(q); }
 
  private:
   Evaluator& g_;

@@ -528,6 +528,54 @@ std::pair<torch::Tensor, torch::Tensor> TorchEvaluator::Impl::gatedMaps(
   return {out, ids};
 }
 
+namespace {
+
+// The target's bounding box in an n x n mask (id 1): row0, col0, row1, col1 (inclusive);
+// empty (row0 > row1) where the target has no pixel.
+std::array<int64_t, 4> targetBox(const uint8_t* msk, int64_t n) {
+  std::array<int64_t, 4> box{n, n, -1, -1};
+  for (int64_t r = 0; r < n; ++r) {
+    const uint8_t* row = msk + r * n;
+    for (int64_t c = 0; c < n; ++c)
+      if (row[c] == 1) {
+        box[0] = std::min(box[0], r), box[2] = std::max(box[2], r);
+        box[1] = std::min(box[1], c), box[3] = std::max(box[3], c);
+      }
+  }
+  return box;
+}
+
+// TorchEvaluator::prepareGrasp's work: one state's images in one host buffer of 8 bytes a
+// pixel, colour (3) | mask (1) | height (a float32, 4), and the target's box.
+struct TorchPreparedGrasp : PreparedGrasp {
+  torch::Tensor host;  // uint8 [8 n n]
+  int64_t n = 0;
+  std::array<int64_t, 4> box{};
+};
+constexpr int64_t kPreparedBytesPerPixel = 8;
+
+}  // namespace
+
+void TorchEvaluator::prepareGrasp(GraspQuery& q) const {
+  const Impl& m = *impl_;
+  if (!m.cfg.prepare_grasps || !m.gpn || !q.obs || q.state || q.prepared) return;
+  const sim::Observation& o = *q.obs;
+  const int64_t n = o.size, area = n * n;
+  if (static_cast<int64_t>(o.color.size()) != 3 * area || static_cast<int64_t>(o.mask.size()) != area ||
+      static_cast<int64_t>(o.height.size()) != area)
+    return;  // left to graspChunk, which reports it
+  auto p = std::make_shared<TorchPreparedGrasp>();
+  p->n = n;
+  p->host = torch::empty({kPreparedBytesPerPixel * area},
+                         torch::TensorOptions().dtype(torch::kUInt8).pinned_memory(m.device.is_cuda()));
+  uint8_t* dst = p->host.data_ptr<uint8_t>();
+  std::memcpy(dst, o.color.data(), 3 * area);
+  std::memcpy(dst + 3 * area, o.mask.data(), area);
+  std::memcpy(dst + 4 * area, o.height.data(), area * sizeof(float));
+  p->box = targetBox(o.mask.data(), n);
+  q.prepared = std::move(p);
+}
+
 std::vector<GraspResult> TorchEvaluator::Impl::graspChunk(const std::vector<GraspQuery>& batch) {
   if (batch.empty()) return {};
   Impl& m = *this;
@@ -560,10 +608,33 @@ std::vector<GraspResult> TorchEvaluator::Impl::graspChunk(const std::vector<Gras
   bool any_map = false;
   const int64_t area = n * n;
   const torch::TensorOptions host = torch::TensorOptions().pinned_memory(m.device.is_cuda());
-  torch::Tensor rgb_h = torch::empty({b, n, n, 3}, host.dtype(torch::kUInt8));
-  torch::Tensor mask_h = torch::empty({b, 1, n, n}, host.dtype(torch::kUInt8));
-  torch::Tensor height_h = torch::empty({b, 1, n, n}, host.dtype(torch::kFloat32));
-  for (int64_t i = 0; i < b; ++i) {
+  torch::Tensor rgb_h, mask_h, height_h;
+  // Every query prepared by its caller (prepareGrasp): one copy of each state's buffer into one
+  // device buffer, and the three images are views of it (on the device, so the copies below
+  // into a graph's inputs and the uploads of graspChunkKernels stay on the device).
+  std::vector<const TorchPreparedGrasp*> prep;
+  for (const GraspQuery& q : batch) {
+    const auto* p = dynamic_cast<const TorchPreparedGrasp*>(q.prepared.get());
+    if (!p || !q.obs || q.state || p->n != n) break;
+    prep.push_back(p);
+  }
+  if (static_cast<int64_t>(prep.size()) == b) {
+    const torch::Tensor stage =
+        torch::empty({b, kPreparedBytesPerPixel * area}, torch::TensorOptions().device(m.device).dtype(torch::kUInt8));
+    for (int64_t i = 0; i < b; ++i) {
+      stage[i].copy_(prep[i]->host, /*non_blocking=*/true);
+      boxes.push_back(prep[i]->box);
+      any_map = any_map || batch[i].want_map;
+    }
+    rgb_h = stage.narrow(1, 0, 3 * area).view({b, n, n, 3});
+    mask_h = stage.narrow(1, 3 * area, area).view({b, 1, n, n});
+    height_h = stage.narrow(1, 4 * area, 4 * area).view(torch::kFloat32).view({b, 1, n, n});
+  } else {
+    rgb_h = torch::empty({b, n, n, 3}, host.dtype(torch::kUInt8));
+    mask_h = torch::empty({b, 1, n, n}, host.dtype(torch::kUInt8));
+    height_h = torch::empty({b, 1, n, n}, host.dtype(torch::kFloat32));
+  }
+  for (int64_t i = 0; i < b && prep.size() != batch.size(); ++i) {
     const GraspQuery& q = batch[i];
     any_map = any_map || q.want_map;
     if (!q.obs) {
@@ -582,16 +653,7 @@ std::vector<GraspResult> TorchEvaluator::Impl::graspChunk(const std::vector<Gras
     std::memcpy(rgb_h.data_ptr<uint8_t>() + i * 3 * area, q.obs->color.data(), 3 * area);
     std::memcpy(mask_h.data_ptr<uint8_t>() + i * area, msk, area);
     std::memcpy(height_h.data_ptr<float>() + i * area, q.obs->height.data(), area * sizeof(float));
-    std::array<int64_t, 4> box{n, n, -1, -1};
-    for (int64_t r = 0; r < n; ++r) {
-      const uint8_t* row = msk + r * n;
-      for (int64_t c = 0; c < n; ++c)
-        if (row[c] == 1) {
-          box[0] = std::min(box[0], r), box[2] = std::max(box[2], r);
-          box[1] = std::min(box[1], c), box[3] = std::max(box[3], c);
-        }
-    }
-    boxes.push_back(box);
+    boxes.push_back(targetBox(msk, n));
   }
   if (m.use_kernels) return m.graspChunkKernels(batch, boxes, rgb_h, height_h, mask_h, drawn, any_map, mark);
   // Rotation a turns the closing axis (cos theta, sin theta) of (row, col) onto +column. The

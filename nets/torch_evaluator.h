@@ -64,6 +64,10 @@ struct TorchEvalConfig {
   /// kernels::rasterize (on CUDA one kernel for the whole batch, no upload of images), so that
   /// the search's leaves are not rendered on the tree threads' CPUs.
   bool render_states = false;
+  /// Grasp queries are prepared by their submitting threads (prepareGrasp, which the batching
+  /// server calls in submitGrasp): the packing of a batch's images is then done by the tree
+  /// threads side by side instead of by the one server thread. The results are the same.
+  bool prepare_grasps = true;
   /// The view rasterize draws (the workspace's image; EvalStack sets it from sim.workspace).
   kernels::RasterSpec raster;
 };
@@ -86,6 +90,11 @@ class TorchEvaluator : public Evaluator {
   std::string name() const override;
   /// cfg.render_states (with the image kernels in use) and a grasp network.
   bool rendersStates() const override;
+  /// With cfg.prepare_grasps and a grasp network: the query's images copied into one host
+  /// buffer (pinned on CUDA) in the layout the device reads, and its target's box, so that a
+  /// batch made only of prepared queries goes up in one copy per state with no packing left
+  /// to the serving thread. Thread-safe.
+  void prepareGrasp(GraspQuery& q) const override;
   /// Whether the passes go through kernels/image_ops (cfg.image_kernels resolved for the device
   /// and the gate).
   bool usesImageKernels() const;

@@ -8,7 +8,9 @@
 # the default since session 24); t16la1: with them (session 22's default);
 # t16bs: t16 with the server thread asleep while it waits for the device (nets.blocking_sync);
 # t16n5 / t16n10: t16 with the tree threads 5 / 10 nicer than the server's (search.tree_nice);
-# t16m0: t16 with the server not waiting for a fuller batch (server.max_wait_ms=0); prof25k: bench
+# t16m0: t16 with the server not waiting for a fuller batch (server.max_wait_ms=0, the default since
+# session 26); t16old: session 25's defaults (max_wait 1 ms, tree_nice 0, no prepared grasp queries);
+# t16n0: t16 with tree_nice 0; t16pg0: t16 with nets.prepare_grasps off; prof25k: bench
 # nets' phases of a grasp call at width 0.25, fp16, batches 1-16; f32w1: the fp32 capture at width 1.0;
 # ncu25: Nsight Compute's time per kernel over bench nets at batch NCU_BATCH (default 8), eager passes;
 # gtest: the CUDA graph test (and the cross-version and window tests) on the device; nets25 / nets1:
@@ -71,6 +73,9 @@ for spec in "${@}"; do
     t16bs) srch t16bs 16 --set nets.blocking_sync=true ;;
     t16n5|t16n10) srch $spec 16 --set search.tree_nice=${spec#t16n} ;;
     t16m0) srch t16m0 16 --set server.max_wait_ms=0 ;;
+    t16old) srch t16old 16 --set server.max_wait_ms=1 --set search.tree_nice=0 --set nets.prepare_grasps=false ;;
+    t16n0) srch t16n0 16 --set search.tree_nice=0 ;;
+    t16pg0) srch t16pg0 16 --set nets.prepare_grasps=false ;;
     prof25k) timeout 100 $B bench nets --device cuda --width 0.25 --batch 1,4,8,16 --precision fp16 --iterations 20 --profile --out $OUT/prof25k.json 2>&1 | tail -12 ;;
     f32w1) timeout 100 $B bench nets --device cuda --precision fp32 --width 1.0 --batch 1,4 --iterations 2 --out $OUT/f32w1.json 2>&1 | tail -6 ;;
     ncu25) NCU=$(command -v ncu || ls /opt/nvidia/nsight-compute/*/ncu /usr/local/cuda/bin/ncu 2>/dev/null | head -1)

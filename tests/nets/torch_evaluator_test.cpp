@@ -470,6 +470,45 @@ TEST(TorchEvaluator, EightCallersThroughTheServerGetTheirUnbatchedResults) {
   for (int k = 0; k < 8; ++k) EXPECT_NEAR(fs[k].get().value, direct[k], 1e-5) << k;
 }
 
+// nets.prepare_grasps: queries packed by their callers (prepareGrasp) give the results of
+// queries packed by the evaluator, on the composed path and through the image kernels, also in
+// a batch that mixes both kinds; with the setting off nothing is prepared.
+TEST(TorchEvaluator, PreparedGraspQueriesGiveTheResultsOfUnpreparedOnes) {
+  for (const int kernels : {0, 2}) {
+    TorchEvalConfig cfg;
+    cfg.pad = 16;
+    cfg.image_kernels = kernels;
+    TorchEvaluator ev = tiny(cfg);
+    const auto obs = crop(*clutter());
+    auto other = std::make_shared<sim::Observation>(*obs);
+    for (float& h : other->height) h *= 1.3f;
+    const std::vector<GraspQuery> plain = {{obs, true}, {other, false}, {obs, false}};
+    std::vector<GraspQuery> prepared = plain;
+    for (GraspQuery& q : prepared) {
+      ev.prepareGrasp(q);
+      ASSERT_TRUE(q.prepared) << kernels;
+    }
+    std::vector<GraspQuery> mixed = prepared;
+    mixed[1].prepared = nullptr;
+    const auto a = ev.evaluateGrasps(plain), b = ev.evaluateGrasps(prepared), c = ev.evaluateGrasps(mixed);
+    for (size_t k = 0; k < plain.size(); ++k) {
+      EXPECT_FLOAT_EQ(a[k].value, b[k].value) << kernels << " " << k;
+      EXPECT_EQ(a[k].row, b[k].row);
+      EXPECT_EQ(a[k].col, b[k].col);
+      EXPECT_EQ(a[k].angle, b[k].angle);
+      EXPECT_FLOAT_EQ(a[k].value, c[k].value);
+    }
+    ASSERT_EQ(a[0].map.size(), b[0].map.size());
+    for (size_t i = 0; i < a[0].map.size(); ++i) ASSERT_FLOAT_EQ(a[0].map[i], b[0].map[i]) << i;
+    EXPECT_NE(a[0].value, a[1].value);  // the two observations differ, so the test can tell
+  }
+  TorchEvalConfig off;
+  off.prepare_grasps = false;
+  GraspQuery q{crop(*clutter()), false};
+  tiny(off).prepareGrasp(q);
+  EXPECT_FALSE(q.prepared);
+}
+
 TEST(TorchEvaluator, RejectsBadSettings) {
   auto g = std::make_shared<Network>(gpnSpec(0.125), 1);
   TorchEvalConfig cfg;
