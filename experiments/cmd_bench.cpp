@@ -364,6 +364,7 @@ int benchAll(int argc, char** argv) {
   // (a CUDA error, say) costs only its own file: the others still run and are summarised, and
   // the failure is named in all.json, summary.md and the exit status.
   std::map<std::string, std::string> failed;  // part -> why
+  std::map<std::string, std::vector<std::string>> failed_lines;  // part -> the end of its output
   auto call = [&](const std::string& part, std::vector<std::string> a) {
     a.insert(a.end(), common.begin(), common.end());
     std::vector<char*> v;
@@ -376,18 +377,59 @@ int benchAll(int argc, char** argv) {
     std::printf("\n");
     std::fflush(stdout);
     std::fflush(stderr);
-    pid_t pid = -1;
-    const int err = posix_spawn(&pid, "/proc/self/exe", nullptr, nullptr, v.data(), environ);
-    if (err != 0) {
-      failed[part] = std::string("could not start: ") + std::strerror(err);
+    // The part's stdout and stderr come through a pipe: shown here as they come and kept in
+    // OUT/<part>.log, so that a failed part's own message survives a console that keeps only
+    // the end (its last lines also go into all.json and summary.md).
+    const std::string log_path = out + "/" + part + ".log";
+    std::ofstream log(log_path);
+    int fds[2];
+    if (pipe(fds) != 0) {
+      failed[part] = std::string("could not start: pipe: ") + std::strerror(errno);
     } else {
-      int status = 0;
-      while (waitpid(pid, &status, 0) < 0 && errno == EINTR) {
+      posix_spawn_file_actions_t fa;
+      posix_spawn_file_actions_init(&fa);
+      posix_spawn_file_actions_addclose(&fa, fds[0]);
+      posix_spawn_file_actions_adddup2(&fa, fds[1], 1);
+      posix_spawn_file_actions_adddup2(&fa, fds[1], 2);
+      posix_spawn_file_actions_addclose(&fa, fds[1]);
+      pid_t pid = -1;
+      const int err = posix_spawn(&pid, "/proc/self/exe", &fa, nullptr, v.data(), environ);
+      posix_spawn_file_actions_destroy(&fa);
+      close(fds[1]);
+      std::string tail;  // the part's output, its last few KB
+      char buf[4096];
+      for (;;) {
+        const ssize_t got = read(fds[0], buf, sizeof buf);
+        if (got < 0 && errno == EINTR) continue;
+        if (got <= 0) break;
+        std::fwrite(buf, 1, static_cast<size_t>(got), stdout);
+        std::fflush(stdout);
+        log.write(buf, got);
+        tail.append(buf, static_cast<size_t>(got));
+        if (tail.size() > 16384) tail.erase(0, tail.size() - 8192);
       }
-      if (WIFSIGNALED(status))
-        failed[part] = "killed by signal " + std::to_string(WTERMSIG(status)) + " (" + strsignal(WTERMSIG(status)) + ")";
-      else if (WIFEXITED(status) && WEXITSTATUS(status) != 0)
-        failed[part] = "exit status " + std::to_string(WEXITSTATUS(status));
+      close(fds[0]);
+      log.flush();
+      if (err != 0) {
+        failed[part] = std::string("could not start: ") + std::strerror(err);
+      } else {
+        int status = 0;
+        while (waitpid(pid, &status, 0) < 0 && errno == EINTR) {
+        }
+        if (WIFSIGNALED(status))
+          failed[part] = "killed by signal " + std::to_string(WTERMSIG(status)) + " (" + strsignal(WTERMSIG(status)) + ")";
+        else if (WIFEXITED(status) && WEXITSTATUS(status) != 0)
+          failed[part] = "exit status " + std::to_string(WEXITSTATUS(status));
+      }
+      if (failed.count(part)) {
+        // Its last three lines that are not empty, oldest first.
+        std::vector<std::string> lines;
+        std::istringstream in(tail);
+        for (std::string line; std::getline(in, line);)
+          if (line.find_first_not_of(" \t\r") != std::string::npos) lines.push_back(line);
+        if (lines.size() > 3) lines.erase(lines.begin(), lines.end() - 3);
+        failed_lines[part] = lines;
+      }
     }
     if (failed.count(part)) std::fprintf(stderr, "bench all: %s failed (%s); going on\n", part.c_str(), failed[part].c_str());
   };
@@ -411,7 +453,8 @@ int benchAll(int argc, char** argv) {
   // A part's file, or {"failed": why} for a part that failed (an old file of the same name is
   // not taken for this run's).
   auto load = [&](const std::string& part) {
-    if (failed.count(part)) return json{{"failed", failed[part]}};
+    if (failed.count(part))
+      return json{{"failed", failed[part]}, {"last_lines", failed_lines[part]}, {"log", out + "/" + part + ".log"}};
     const std::string f = out + "/" + part + ".json";
     std::ifstream in(f);
     if (!in) return json{{"failed", "no " + f}};
@@ -445,7 +488,8 @@ int benchAll(int argc, char** argv) {
   // A failed part's section says so instead of its table.
   auto failedPart = [&](const char* part) {
     if (!doc[part].contains("failed")) return false;
-    md << "**Failed**: " << doc[part]["failed"].get<std::string>() << "\n";
+    md << "**Failed**: " << doc[part]["failed"].get<std::string>() << " (its output: " << part << ".log)\n";
+    for (const json& line : doc[part].value("last_lines", json::array())) md << "\n    " << line.get<std::string>() << "\n";
     return true;
   };
   md << "## Simulator\n\n";

@@ -125,7 +125,7 @@ set_tests_properties(cli.bench_all_part_fails PROPERTIES
                      PASS_REGULAR_EXPRESSION "bench all: sim failed \\(exit status 1\\); going on.*bench all: failed: search, sim \\(the other parts are in")
 add_test(NAME cli.bench_all_part_fails_files COMMAND ${CMAKE_COMMAND} -E cat ${RUNS}/bench_all_fail/summary.md ${RUNS}/bench_all_fail/all.json)
 set_tests_properties(cli.bench_all_part_fails_files PROPERTIES DEPENDS cli.bench_all_part_fails
-                     PASS_REGULAR_EXPRESSION "## Simulator[^#]*Failed\\*\\*: exit status 1[^#]*## Networks[^#]*\\| fp32 \\| 4 \\|.*\"search\": {[^}]*\"failed\": \"exit status 1\"")
+                     PASS_REGULAR_EXPRESSION "## Simulator[^#]*Failed\\*\\*: exit status 1 \\(its output: sim.log\\)[^#]*not a folder of case files[^#]*## Networks[^#]*\\| fp32 \\| 4 \\|.*\"search\": {[^}]*\"failed\": \"exit status 1\",[^}]*\"last_lines\": [^}]*not a folder of case files")
 add_test(NAME cli.bench_all_files COMMAND ${CMAKE_COMMAND} -E cat ${RUNS}/bench_all/summary.md ${RUNS}/bench_all/all.json)
 set_tests_properties(cli.bench_all_files PROPERTIES DEPENDS cli.bench_all
                      PASS_REGULAR_EXPRESSION "## Simulator.*## Networks.*## Search.*## Image kernels.*\\| grasp_reduce \\| 4 \\|.*\"build\".*\"host\".*\"kernels\": {.*\"rows\"")
