@@ -51,6 +51,11 @@ std::mutex& captureMutex() {
 
 // With nets.window, the whole-frame grasp passes captured as graphs: up to this many states.
 constexpr int64_t kWholeFrameGraphStates = 8;
+// A pass is captured as a CUDA graph only while at least this share of the device's memory is
+// free (captureGraph): a graph holds its pass's memory for good, and without a limit the graphs
+// of fp32 passes at width 1.0 took 73 GiB of an H100's 79 (session 26), so that the next eager
+// pass ran out of memory. A pass without a graph runs eagerly, with the same results.
+constexpr double kGraphFreeShare = 0.3;
 
 int64_t bucketSize(int64_t n, int64_t cap) {
   // 1, 2, 3, 4, 6, 8, 12, 16, 24, 32, ...: at most a third wasted.
@@ -173,14 +178,22 @@ struct TorchEvaluator::Impl {
     torch::Tensor rgb, height, mask, off, out, ids;
   };
   std::map<std::pair<int64_t, int64_t>, GraspGraph> grasp_graphs;  // by states, frame
+  int64_t graphs_skipped = 0;  // passes left eager for want of device memory (captureGraph)
   // `pass` as a CUDA graph: captured on a side stream after two eager runs there (cudnn's
   // tuning and lazy initialisation stay out of the graph). The passes of one evaluator run one
   // after another on one stream, so all its graphs share one memory pool.
   template <class Pass>
   std::unique_ptr<at::cuda::CUDAGraph> captureGraph(const Pass& pass) {
     std::lock_guard<std::mutex> one_at_a_time(captureMutex());
-    auto graph = std::make_unique<at::cuda::CUDAGraph>();
     torch::cuda::synchronize();
+    c10::cuda::CUDACachingAllocator::emptyCache();
+    size_t free_bytes = 0, total_bytes = 0;
+    if (cudaMemGetInfo(&free_bytes, &total_bytes) != cudaSuccess ||
+        static_cast<double>(free_bytes) < kGraphFreeShare * static_cast<double>(total_bytes)) {
+      ++graphs_skipped;  // this pass stays eager
+      return nullptr;
+    }
+    auto graph = std::make_unique<at::cuda::CUDAGraph>();
     {
       c10::cuda::CUDAStreamGuard on(c10::cuda::getStreamFromPool());
       for (int i = 0; i < 2; ++i) pass();
@@ -188,9 +201,8 @@ struct TorchEvaluator::Impl {
       // The eager runs' cached blocks (cudnn's workspaces among them) go back to the device
       // first: the capture allocates from the graphs' own pool, and an allocation that failed
       // there would make the allocator free cached blocks, which is not allowed while a stream
-      // captures. Session 25's suspect for `bench nets --precision fp32 --width 1.0` aborting in
-      // this capture on an H100 (LibTorch 2.11; fp16, bf16 and width 0.25 ran); not yet
-      // confirmed on the device (docs/cuda-host.md).
+      // captures. That was `bench nets --precision fp32 --width 1.0` aborting in this capture on
+      // an H100 (session 25; LibTorch 2.11); with the cache emptied it ran (session 26).
       c10::cuda::CUDACachingAllocator::emptyCache();
       if (!have_pool) pool = at::cuda::graph_pool_handle(), have_pool = true;
       // Thread-local: another thread's eager work (a replica already serving) does not end
@@ -218,6 +230,7 @@ struct TorchEvaluator::Impl {
     angleGrids(big, false), angleGrids(big, true);  // made (and kept) outside the graph's pool
     const std::function<void(int)> none = [](int) {};
     g.graph = captureGraph([&] { std::tie(g.out, g.ids) = gatedMaps(g.rgb, g.height, g.mask, g.off, frame, true, none); });
+    if (!g.graph) return;  // too little device memory: eager calls
     grasp_graphs.emplace(std::make_pair(states, frame), std::move(g));
 #else
     (void)states, (void)frame;
@@ -233,6 +246,7 @@ struct TorchEvaluator::Impl {
     g.in = torch::zeros({size, n.spec().channels, frame, frame}, torch::TensorOptions().device(device).dtype(dtype));
     if (channels_last) g.in = g.in.contiguous(at::MemoryFormat::ChannelsLast);
     g.graph = captureGraph([&] { g.out = n.impl().net->forward(g.in); });
+    if (!g.graph) return;  // too little device memory: eager passes
     graphs.emplace(std::make_tuple(&n, size, frame), std::move(g));
 #else
     (void)n, (void)size, (void)frame;
@@ -326,7 +340,12 @@ std::string TorchEvaluator::name() const {
   std::string s;
   if (impl_->gpn) s += "gpn resnet" + std::to_string(impl_->gpn->spec().depth) + " w" + std::to_string(impl_->gpn->spec().width).substr(0, 5);
   if (impl_->ppn) s += std::string(s.empty() ? "" : " + ") + "ppn resnet" + std::to_string(impl_->ppn->spec().depth) + " w" + std::to_string(impl_->ppn->spec().width).substr(0, 5);
-  return s + " " + impl_->cfg.device + " " + impl_->cfg.precision + (impl_->use_kernels ? " image-kernels" : "");
+  s += " " + impl_->cfg.device + " " + impl_->cfg.precision + (impl_->use_kernels ? " image-kernels" : "");
+#ifdef MORE_TORCH_CUDA
+  if (impl_->graphs_skipped > 0)
+    s += " (" + std::to_string(impl_->graphs_skipped) + " pass sizes without a CUDA graph: device memory)";
+#endif
+  return s;
 }
 
 bool TorchEvaluator::usesImageKernels() const { return impl_->use_kernels; }
