@@ -170,11 +170,19 @@ int trainPpn(int argc, char** argv) {
        cxxopts::value<std::string>()->default_value("fused"))
       ("holdout", "scenes with index % N == 0 are held out (0: none)", cxxopts::value<int>()->default_value("10"))
       ("min-visits", "leave out searched pushes visited fewer times than this (1: all, the paper's)",
-       cxxopts::value<int>()->default_value("1"));
+       cxxopts::value<int>()->default_value("1"))
+      ("best", "also keep the network of the epoch with the lowest held-out loss here (over the stages and "
+               "across --resume): the held-out loss is lowest within a few epochs and then rises as the "
+               "network learns the training scenes", cxxopts::value<std::string>()->default_value(""));
   addCommonOptions(opts);
   cxxopts::ParseResult args;
   if (!parseOrHelp(opts, argc, argv, args)) return 0;
   if (!args.count("data") || !args.count("out")) throw std::invalid_argument("--data and --out are required");
+  const std::string best_path = args["best"].as<std::string>();
+  if (!best_path.empty() && args["holdout"].as<int>() < 1)
+    throw std::invalid_argument("--best picks an epoch by its held-out loss: it needs --holdout N (N >= 1)");
+  if (!best_path.empty() && best_path == args["out"].as<std::string>())
+    throw std::invalid_argument("--best: " + best_path + " is --out itself; name another file");
   if (args["min-visits"].as<int>() < 1) throw std::invalid_argument("--min-visits: expected at least 1");
   const std::string adam = args["adam"].as<std::string>();
   if (adam != "fused" && adam != "loop") throw std::invalid_argument("--adam: expected fused or loop, got '" + adam + "'");
@@ -209,6 +217,8 @@ int trainPpn(int argc, char** argv) {
   double seconds = 0;  // training seconds so far, the curve's clock (a resume goes on from it)
   const std::string header = "stage,epoch,train_loss,val_loss,val_mae,val_top1,lr,seconds,top1_chance,regret,regret_chance,root_top1,root_chance\n";
   std::string csv = header;
+  // --best: the lowest held-out loss so far and where it was (kept in .train.json for a resume).
+  json best = {{"val_loss", nullptr}, {"stage", 0}, {"epoch", 0}};
   const bool resume = args["resume"].as<bool>();
   if (resume) {
     if (args.count("init")) throw std::invalid_argument("--resume continues " + out + ": leave out --init");
@@ -233,6 +243,7 @@ int trainPpn(int argc, char** argv) {
       first_stage = st.at("stage_index").get<size_t>();
       first_epoch = st.at("epochs_done").get<int>();
       seconds = st.value("seconds", 0.0);
+      if (st.contains("best")) best = st.at("best");
     } catch (const std::exception& e) {
       throw std::invalid_argument("--resume: " + state_path + ": " + e.what());
     }
@@ -244,7 +255,8 @@ int trainPpn(int argc, char** argv) {
   if (!resume) net.setCommand(commandLine("train", argc, argv));
   auto saveState = [&](size_t stage_index, int epochs_done, double seconds_done) {
     const json st = {{"stage_index", stage_index}, {"epochs_done", epochs_done}, {"seconds", seconds_done},
-                     {"finished", stage_index >= stages.size()}, {"schedule", schedule}, {"curve", csv}};
+                     {"finished", stage_index >= stages.size()}, {"schedule", schedule}, {"curve", csv},
+                     {"best", best}};
     writeText(state_path, st.dump(2) + "\n");
   };
   if (first_stage >= stages.size()) {
@@ -294,6 +306,12 @@ int trainPpn(int argc, char** argv) {
                         e.regret, e.regret_chance, e.root_top1, e.root_chance);
           csv += line;
           if (!curve.empty()) writeText(curve, csv);
+          // An epoch cut short by a cap is not a candidate: a resume runs it again.
+          if (!best_path.empty() && e.complete && std::isfinite(e.val_loss) &&
+              (best["val_loss"].is_null() || e.val_loss < best["val_loss"].get<double>())) {
+            net.save(best_path);
+            best = {{"val_loss", e.val_loss}, {"stage", s}, {"epoch", e.epoch}};
+          }
           if (e.complete) saveState(e.epoch < tc.epochs ? k : k + 1, e.epoch < tc.epochs ? e.epoch : 0, seconds + e.seconds);
         },
         [s](const std::string& l) {
@@ -316,6 +334,10 @@ int trainPpn(int argc, char** argv) {
       break;
     }
   }
+  if (!best_path.empty() && !best["val_loss"].is_null())
+    std::printf("train ppn: the lowest held-out loss so far, %.4f, was after stage %d's epoch %d: %s (judge it on "
+                "scenes other than the held-out ones that picked it, e.g. with `eval ppn`)\n",
+                best["val_loss"].get<double>(), best["stage"].get<int>(), best["epoch"].get<int>(), best_path.c_str());
   return 0;
 }
 

@@ -203,6 +203,18 @@ set_tests_properties(cli.train_ppn_resume_done PROPERTIES DEPENDS cli.train_ppn_
 add_test(NAME cli.train_ppn_resume_curve COMMAND awk -F, "NR > 1 { if ($8 < t) exit 1; t = $8; n++ } END { exit n != 3 }"
          ${RUNS}/ppn_resumed_curve.csv)
 set_tests_properties(cli.train_ppn_resume_curve PROPERTIES DEPENDS cli.train_ppn_resume)
+# --best keeps the epoch of the lowest held-out loss (here over two stages) as a checkpoint of
+# its own, which loads as a PPN; it needs held-out scenes and another file than --out.
+add_test(NAME cli.train_ppn_best COMMAND ${MT} train ppn --data ${RUNS}/collect --out ${RUNS}/ppn_last.pt --width 0.125
+         --epochs 2,1 --holdout 3 --best ${RUNS}/ppn_best.pt)
+set_tests_properties(cli.train_ppn_best PROPERTIES DEPENDS cli.collect_mcts_resume PASS_REGULAR_EXPRESSION
+                     "the lowest held-out loss so far, [0-9.]+, was after stage [12]'s epoch [12]: .*ppn_best.pt")
+add_test(NAME cli.train_ppn_best_loads COMMAND ${MT} nets info --model ${RUNS}/ppn_best.pt)
+set_tests_properties(cli.train_ppn_best_loads PROPERTIES DEPENDS cli.train_ppn_best PASS_REGULAR_EXPRESSION "ppn")
+add_test(NAME cli.train_ppn_best_no_holdout COMMAND ${MT} train ppn --data ${RUNS}/collect --out ${RUNS}/x.pt
+         --holdout 0 --best ${RUNS}/y.pt)
+set_tests_properties(cli.train_ppn_best_no_holdout PROPERTIES DEPENDS cli.collect_mcts_resume
+                     PASS_REGULAR_EXPRESSION "--best picks an epoch by its held-out loss: it needs --holdout N")
 # A PPN's figures on those shards, every scene held out; a GPN checkpoint is refused by name.
 add_test(NAME cli.eval_ppn COMMAND ${MT} eval ppn --model ${PROJECT_SOURCE_DIR}/tests/nets/data/host_ppn.pt
          --data ${RUNS}/collect --out ${RUNS}/eval_ppn.json)
