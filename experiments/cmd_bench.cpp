@@ -363,8 +363,8 @@ int benchAll(int argc, char** argv) {
   // Each part runs as its own process (this binary again), so that one that fails or aborts
   // (a CUDA error, say) costs only its own file: the others still run and are summarised, and
   // the failure is named in all.json, summary.md and the exit status.
-  std::map<std::string, std::string> failed;  // part -> why
-  std::map<std::string, std::vector<std::string>> failed_lines;  // part -> the end of its output
+  // part -> {"failed": why, "last_lines": the end of its output, "log": its output's file}
+  std::map<std::string, json> failed;
   auto call = [&](const std::string& part, std::vector<std::string> a) {
     a.insert(a.end(), common.begin(), common.end());
     std::vector<char*> v;
@@ -384,7 +384,8 @@ int benchAll(int argc, char** argv) {
     std::ofstream log(log_path);
     int fds[2];
     if (pipe(fds) != 0) {
-      failed[part] = std::string("could not start: pipe: ") + std::strerror(errno);
+      failed[part] = {{"failed", std::string("could not start: pipe: ") + std::strerror(errno)},
+                      {"last_lines", json::array()}, {"log", log_path}};
     } else {
       posix_spawn_file_actions_t fa;
       posix_spawn_file_actions_init(&fa);
@@ -411,15 +412,15 @@ int benchAll(int argc, char** argv) {
       close(fds[0]);
       log.flush();
       if (err != 0) {
-        failed[part] = std::string("could not start: ") + std::strerror(err);
+        failed[part]["failed"] = std::string("could not start: ") + std::strerror(err);
       } else {
         int status = 0;
         while (waitpid(pid, &status, 0) < 0 && errno == EINTR) {
         }
         if (WIFSIGNALED(status))
-          failed[part] = "killed by signal " + std::to_string(WTERMSIG(status)) + " (" + strsignal(WTERMSIG(status)) + ")";
+          failed[part]["failed"] = "killed by signal " + std::to_string(WTERMSIG(status)) + " (" + strsignal(WTERMSIG(status)) + ")";
         else if (WIFEXITED(status) && WEXITSTATUS(status) != 0)
-          failed[part] = "exit status " + std::to_string(WEXITSTATUS(status));
+          failed[part]["failed"] = "exit status " + std::to_string(WEXITSTATUS(status));
       }
       if (failed.count(part)) {
         // Its last three lines that are not empty, oldest first.
@@ -428,10 +429,12 @@ int benchAll(int argc, char** argv) {
         for (std::string line; std::getline(in, line);)
           if (line.find_first_not_of(" \t\r") != std::string::npos) lines.push_back(line);
         if (lines.size() > 3) lines.erase(lines.begin(), lines.end() - 3);
-        failed_lines[part] = lines;
+        failed[part]["last_lines"] = lines;
+        failed[part]["log"] = log_path;
       }
     }
-    if (failed.count(part)) std::fprintf(stderr, "bench all: %s failed (%s); going on\n", part.c_str(), failed[part].c_str());
+    if (failed.count(part))
+      std::fprintf(stderr, "bench all: %s failed (%s); going on\n", part.c_str(), failed[part]["failed"].get<std::string>().c_str());
   };
   const std::string threads = "1," + std::to_string(hw);
   call("sim", {"sim", "bench", "--cases", cases, "--threads", threads, "--pushes", quick ? "4" : "40",
@@ -453,8 +456,7 @@ int benchAll(int argc, char** argv) {
   // A part's file, or {"failed": why} for a part that failed (an old file of the same name is
   // not taken for this run's).
   auto load = [&](const std::string& part) {
-    if (failed.count(part))
-      return json{{"failed", failed[part]}, {"last_lines", failed_lines[part]}, {"log", out + "/" + part + ".log"}};
+    if (failed.count(part)) return failed[part];
     const std::string f = out + "/" + part + ".json";
     std::ifstream in(f);
     if (!in) return json{{"failed", "no " + f}};
@@ -530,7 +532,7 @@ int benchAll(int argc, char** argv) {
   std::printf("bench all: %s/all.json and %s/summary.md\n", out.c_str(), out.c_str());
   if (failed.empty()) return 0;
   std::string names;
-  for (const auto& [part, why] : failed) names += (names.empty() ? "" : ", ") + part;
+  for (const auto& entry : failed) names += (names.empty() ? "" : ", ") + entry.first;
   std::fprintf(stderr, "bench all: failed: %s (the other parts are in %s)\n", names.c_str(), out.c_str());
   return 1;
 }

@@ -637,7 +637,8 @@ std::vector<GraspResult> TorchEvaluator::Impl::graspChunk(const std::vector<Gras
     if (!p || !q.obs || q.state || p->n != n) break;
     prep.push_back(p);
   }
-  if (static_cast<int64_t>(prep.size()) == b) {
+  const bool all_prepared = static_cast<int64_t>(prep.size()) == b;
+  if (all_prepared) {
     const torch::Tensor stage =
         torch::empty({b, kPreparedBytesPerPixel * area}, torch::TensorOptions().device(m.device).dtype(torch::kUInt8));
     for (int64_t i = 0; i < b; ++i) {
@@ -653,7 +654,7 @@ std::vector<GraspResult> TorchEvaluator::Impl::graspChunk(const std::vector<Gras
     mask_h = torch::empty({b, 1, n, n}, host.dtype(torch::kUInt8));
     height_h = torch::empty({b, 1, n, n}, host.dtype(torch::kFloat32));
   }
-  for (int64_t i = 0; i < b && prep.size() != batch.size(); ++i) {
+  for (int64_t i = 0; i < b && !all_prepared; ++i) {
     const GraspQuery& q = batch[i];
     any_map = any_map || q.want_map;
     if (!q.obs) {
