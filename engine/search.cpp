@@ -366,10 +366,18 @@ void TreeSearch::worker(int thread, uint64_t seed) {
   const int max_depth = rules_->maxDepth();
   const double thr = cfg_.grasp_threshold;
 
+  using Clock = std::chrono::steady_clock;
+  auto since = [](Clock::time_point t0) { return std::chrono::duration<double>(Clock::now() - t0).count(); };
   // Without an observation (the evaluator renders states: device_render_) the state itself
   // goes, and the evaluator's drawing comes back with the result where want_obs.
   auto submit = [&](const sim::State& s, const std::shared_ptr<const sim::Observation>& obs, bool want_obs) {
     GraspTicket g;
+    const Clock::time_point t0 = Clock::now();
+    struct Timed {  // submit_s, on every return
+      SearchStats& st;
+      Clock::time_point t0;
+      ~Timed() { st.submit_s += std::chrono::duration<double>(Clock::now() - t0).count(); }
+    } timed{st, t0};
     g.key = s.hash();
     if (ctx_.grasps->find(g.key, g.result)) {
       g.ready = true;
@@ -388,8 +396,6 @@ void TreeSearch::worker(int thread, uint64_t seed) {
     return g;
   };
   auto submitGrasp = [&](Iteration& it) { it.grasp = submit(it.state, it.obs, it.depth < max_depth); };
-  using Clock = std::chrono::steady_clock;
-  auto since = [](Clock::time_point t0) { return std::chrono::duration<double>(Clock::now() - t0).count(); };
   // Null: the push was cut short because what is in flight is being dropped (abandon_).
   auto transition = [&](const sim::State& from, const sim::Push& push) {
     const Clock::time_point t0 = Clock::now();
@@ -438,7 +444,10 @@ void TreeSearch::worker(int thread, uint64_t seed) {
     return t.report.start_blocked || t.report.moved.empty() || !t.report.left_workspace.empty();
   };
   auto candidates = [&](const sim::Observation& obs, const sim::State& s) {
-    return samplePushes(obs, ctx_.renderer->workspace(), seed_ ^ s.hash(), cfg_.sampler);
+    const Clock::time_point t0 = Clock::now();
+    auto c = samplePushes(obs, ctx_.renderer->workspace(), seed_ ^ s.hash(), cfg_.sampler);
+    st.sample_s += since(t0);
+    return c;
   };
   auto candidatesOf = [&](Iteration& it) {
     observe(it);
@@ -483,7 +492,10 @@ void TreeSearch::worker(int thread, uint64_t seed) {
   auto ask = [&](const std::shared_ptr<const sim::Observation>& obs, const std::vector<PushCandidate>& cands) {
     ++st.push_evals;
     st.pushes_valued += cands.size();
-    return ctx_.ppn->submitPushes({obs, pushPoints(cands)});
+    const Clock::time_point t0 = Clock::now();
+    auto f = ctx_.ppn->submitPushes({obs, pushPoints(cands)});
+    st.submit_s += since(t0);
+    return f;
   };
   auto submitPriors = [&](Iteration& it) {
     if (it.cands.empty()) it.cands = candidatesOf(it);
@@ -629,6 +641,17 @@ void TreeSearch::worker(int thread, uint64_t seed) {
         simulateChain(it, chains[w]);
         chained[w] = 1;
         ++st.leaves_ahead;
+      }
+    // search.sample_ahead: a random rollout's leaf still being evaluated has its candidates
+    // sampled now (dropped below if the leaf turns out terminal).
+    if (cfg_.sample_ahead && !rules_->usesPriors())
+      for (size_t w = 0; w < wave.size(); ++w) {
+        Iteration& it = wave[w];
+        if (!it.fresh || it.rejected || it.abandoned || chained[w] || it.depth >= max_depth || !it.cands.empty() ||
+            !it.obs || known(it.grasp))
+          continue;
+        it.cands = candidates(*it.obs, it.state);
+        ++st.sampled_ahead;
       }
     for (Iteration& it : wave) {
       if (!it.fresh || it.rejected || it.abandoned) continue;
@@ -776,6 +799,7 @@ void TreeSearch::worker(int thread, uint64_t seed) {
   totals_.abandoned += st.abandoned;
   totals_.leaves_ahead += st.leaves_ahead;
   totals_.chains_unused += st.chains_unused;
+  totals_.sampled_ahead += st.sampled_ahead;
   totals_.reniced += st.reniced;
   totals_.addTimes(st);  // done_s stays 0 in st: run() adds it after the join
 }

@@ -81,20 +81,23 @@ struct SearchStats {
   int abandoned = 0;         ///< iterations in flight dropped when the search stopped (early, or the budget finished)
   int leaves_ahead = 0;      ///< fresh leaves whose rollout was simulated before their grasp value came back (search.leaf_ahead)
   int chains_unused = 0;     ///< of those, leaves found terminal: their rollout was simulated for nothing
+  int sampled_ahead = 0;     ///< fresh leaves whose candidates were sampled while their grasp value was on its way (search.sample_ahead)
   int reniced = 0;           ///< tree threads that ran at the lowered priority of search.tree_nice
   int nodes = 0;
   int max_depth = 0;
   bool early_stop = false;
   double seconds = 0;
   // Tree threads' seconds, summed over threads: physics (transition cache misses and hits),
-  // rendering leaves, waiting on the evaluators' futures, in the tree's lock (waiting for it
+  // rendering leaves, sampling push candidates, submitting evaluations (the grasp cache's
+  // lookup, the query's preparation and queueing; an evaluator answering directly computes
+  // the result there), waiting on the evaluators' futures, in the tree's lock (waiting for it
   // and holding it), stalled (every selectable path pending on other threads), and done (a
   // thread that found nothing left to start, until the search ends).
-  double sim_s = 0, render_s = 0, wait_s = 0, tree_s = 0, stall_s = 0, done_s = 0;
-  /// Adds o's thread-seconds (the six above) to these.
+  double sim_s = 0, render_s = 0, sample_s = 0, submit_s = 0, wait_s = 0, tree_s = 0, stall_s = 0, done_s = 0;
+  /// Adds o's thread-seconds (the eight above) to these.
   void addTimes(const SearchStats& o) {
-    sim_s += o.sim_s, render_s += o.render_s, wait_s += o.wait_s;
-    tree_s += o.tree_s, stall_s += o.stall_s, done_s += o.done_s;
+    sim_s += o.sim_s, render_s += o.render_s, sample_s += o.sample_s, submit_s += o.submit_s;
+    wait_s += o.wait_s, tree_s += o.tree_s, stall_s += o.stall_s, done_s += o.done_s;
   }
 };
 

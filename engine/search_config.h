@@ -70,6 +70,14 @@ struct SearchConfig {
   /// graspable state). 0 never (the default: on the CUDA host, session 24, it made 16 threads
   /// slower, MCTS-50 0.095 s a case against 0.083 s), 1 with more than one tree thread, 2 always.
   int leaf_ahead = 0;
+  /// Plain MCTS samples a fresh leaf's push candidates (its children, and its random rollout's
+  /// first step) while the leaf's grasp value is on its way, instead of after it came back:
+  /// only where the value is not known yet when the thread would wait for it (the batching
+  /// server; an evaluator answering directly has it already). Where the leaf turns out
+  /// graspable, its candidates were sampled for nothing. The search is the same either way
+  /// (the candidates of a state do not depend on when they are sampled). MORE asks for a
+  /// leaf's push values with its grasp value already (several threads), which samples them.
+  bool sample_ahead = true;
   /// What the budget counts. "started": N_max iterations are started, and the search ends when
   /// the last of them is backed up, so with several threads most of them idle at the end of
   /// every decision. "finished": threads go on starting iterations until N_max are backed up;

@@ -84,7 +84,8 @@ int benchSearch(int argc, char** argv) {
         Solver solver(cfg, evals);
         double plan_s = 0;
         long long decisions = 0, iterations = 0, simulated = 0, evals_n = 0;
-        int actions = 0, successes = 0, early_stops = 0, abandoned = 0, leaves_ahead = 0, chains_unused = 0;
+        int actions = 0, successes = 0, early_stops = 0, abandoned = 0, leaves_ahead = 0, chains_unused = 0,
+            sampled_ahead = 0;
         long long drawn = 0, grasp_states = 0;  // grasp states sent, and of them drawn by the evaluator
         double search_s = 0;     // thread-seconds of the searches
         engine::SearchStats tt;  // and where they went
@@ -107,6 +108,7 @@ int benchSearch(int argc, char** argv) {
               abandoned += ss.abandoned;
               leaves_ahead += ss.leaves_ahead;
               chains_unused += ss.chains_unused;
+              sampled_ahead += ss.sampled_ahead;
               drawn += ss.device_renders;
               grasp_states += ss.grasp_evals;
             }
@@ -119,17 +121,20 @@ int benchSearch(int argc, char** argv) {
             per_case.push_back(c);
           }
         const double batch = evals.server() ? evals.server()->stats().meanBatch() : 1.0;
-        // Where the tree threads' time went (the rest: push sampling, the root's set-up, the
-        // threads' start).
+        // Where the tree threads' time went (the rest: the root's set-up, the threads' start,
+        // the untimed steps between).
         const json split = {{"thread_seconds", search_s}, {"sim_s", tt.sim_s}, {"render_s", tt.render_s},
-                            {"wait_s", tt.wait_s}, {"tree_s", tt.tree_s}, {"stall_s", tt.stall_s}, {"done_s", tt.done_s},
+                            {"sample_s", tt.sample_s}, {"submit_s", tt.submit_s}, {"wait_s", tt.wait_s}, {"tree_s", tt.tree_s}, {"stall_s", tt.stall_s}, {"done_s", tt.done_s},
                             {"grasp_states", grasp_states}, {"drawn_by_evaluator", drawn}};
         if (search_s > 0)
-          spdlog::info("{} {} x{}: tree threads {:.1f} s: physics {:.0f}%, render {:.0f}%, waiting on evaluations {:.0f}%, "
-                       "tree lock {:.0f}%, stalled {:.0f}%, done {:.0f}%",
+          spdlog::info("{} {} x{}: tree threads {:.1f} s: physics {:.0f}%, render {:.0f}%, push sampling {:.0f}%, "
+                       "submitting evaluations {:.0f}%, waiting on evaluations {:.0f}%, "
+                       "tree lock {:.0f}%, stalled {:.0f}%, done {:.0f}%, the rest {:.0f}%",
                        method, budget, t, search_s, 100 * tt.sim_s / search_s, 100 * tt.render_s / search_s,
-                       100 * tt.wait_s / search_s, 100 * tt.tree_s / search_s, 100 * tt.stall_s / search_s,
-                       100 * tt.done_s / search_s);
+                       100 * tt.sample_s / search_s, 100 * tt.submit_s / search_s, 100 * tt.wait_s / search_s,
+                       100 * tt.tree_s / search_s, 100 * tt.stall_s / search_s, 100 * tt.done_s / search_s,
+                       100 * (search_s - tt.sim_s - tt.render_s - tt.sample_s - tt.submit_s - tt.wait_s - tt.tree_s -
+                              tt.stall_s - tt.done_s) / search_s);
         json phases = json::object();
         for (nets::TorchEvaluator* te : evals.replicas())
           for (const auto& [name, sec] : te->graspProfile())
@@ -180,6 +185,7 @@ int benchSearch(int argc, char** argv) {
                     {"abandoned_iterations", abandoned},
                     {"leaves_ahead", leaves_ahead},
                     {"leaf_chains_unused", chains_unused},
+                    {"sampled_ahead", sampled_ahead},
                     {"per_case", per_case}};
         if (cfg.nets.profile) row["gpn_phases_s"] = phases;
         if (evals.server()) {

@@ -116,6 +116,8 @@ std::vector<Field> fields(Config& c) {
     "random rollouts simulated whole before waiting on their grasp values: 0 never, 1 with several threads, 2 always");
   i("search.leaf_ahead", e.leaf_ahead, 0, 2,
     "a fresh leaf's rollout simulated before its own grasp value comes back: 0 never (default), 1 with several threads, 2 always");
+  f.push_back({"search.sample_ahead", Field::Bool, &e.sample_ahead, 0, 1, false, {},
+               "plain MCTS samples a leaf's push candidates while its grasp value is on its way (not yet back)"});
   i("search.tree_nice", e.tree_nice, 0, 19,
     "tree threads (not the caller's) this much nicer than the process, so the batching server's thread is not queued behind them (0: unchanged)");
   f.push_back({"search.budget_counts", Field::String, &e.budget_counts, 0, 0, false,
@@ -163,6 +165,8 @@ std::vector<Field> fields(Config& c) {
                "their own threads; the server only uploads them"});
   f.push_back({"nets.cuda_graphs", Field::Bool, &n.cuda_graphs, 0, 1, false, {},
                "CUDA: capture each pass size's forward pass as a CUDA graph at the warm-up"});
+  f.push_back({"nets.own_stream", Field::Bool, &n.own_stream, 0, 1, false, {},
+               "CUDA: each evaluator (a server thread's replica) runs its passes on a stream of its own"});
   f.push_back({"nets.blocking_sync", Field::Bool, &n.blocking_sync, 0, 1, false, {},
                "CUDA: wait for the device asleep (a blocking-sync event) rather than spinning on a core"});
   f.push_back({"nets.profile", Field::Bool, &n.profile, 0, 1, false, {},

@@ -17,6 +17,7 @@
 #include <functional>
 #include <map>
 #include <mutex>
+#include <optional>
 #include <stdexcept>
 #include <tuple>
 
@@ -124,6 +125,19 @@ struct TorchEvaluator::Impl {
     done.record();
     done.synchronize();
 #endif
+  }
+#ifdef MORE_TORCH_CUDA
+  std::optional<c10::cuda::CUDAStream> stream;  // cfg.own_stream on CUDA
+  using StreamScope = std::optional<c10::cuda::CUDAStreamGuard>;
+#else
+  using StreamScope = std::optional<int>;
+#endif
+  // For the caller's scope: this evaluator's own stream (cfg.own_stream) is the current one.
+  StreamScope onOwnStream() const {
+#ifdef MORE_TORCH_CUDA
+    if (stream) return StreamScope(std::in_place, *stream);
+#endif
+    return std::nullopt;
   }
   std::array<double, 5> phase_s{};  // profile: seconds per grasp phase (graspProfile's names)
   int64_t profiled_states = 0;      // grasp states since the last resetProfile
@@ -276,6 +290,10 @@ TorchEvaluator::TorchEvaluator(std::shared_ptr<Network> gpn, std::shared_ptr<Net
     throw std::runtime_error("device " + cfg.device + ": no CUDA device is visible to LibTorch");
   impl_->device = torch::Device(cfg.device);
   if (impl_->device.is_cpu()) setCpuThreads(cfg.cpu_threads);
+#ifdef MORE_TORCH_CUDA
+  if (cfg.own_stream && impl_->device.is_cuda())
+    impl_->stream = c10::cuda::getStreamFromPool(false, impl_->device.index());
+#endif
   if (cfg.precision == "fp16") impl_->dtype = torch::kHalf;
   else if (cfg.precision == "bf16") impl_->dtype = torch::kBFloat16;
   else if (cfg.precision != "fp32")
@@ -342,6 +360,7 @@ std::string TorchEvaluator::name() const {
   if (impl_->ppn) s += std::string(s.empty() ? "" : " + ") + "ppn resnet" + std::to_string(impl_->ppn->spec().depth) + " w" + std::to_string(impl_->ppn->spec().width).substr(0, 5);
   s += " " + impl_->cfg.device + " " + impl_->cfg.precision + (impl_->use_kernels ? " image-kernels" : "");
 #ifdef MORE_TORCH_CUDA
+  if (impl_->stream) s += " own-stream";
   if (impl_->graphs_skipped > 0)
     s += " (" + std::to_string(impl_->graphs_skipped) + " pass sizes without a CUDA graph: device memory)";
 #endif
@@ -465,6 +484,7 @@ const torch::Tensor& TorchEvaluator::Impl::angleGrids(int64_t big, bool back) {
 
 std::vector<GraspResult> TorchEvaluator::evaluateGrasps(const std::vector<GraspQuery>& batch) {
   if (!impl_->gpn) throw std::runtime_error("no grasp network loaded");
+  [[maybe_unused]] const auto on_stream = impl_->onOwnStream();
   torch::InferenceMode guard;
   // In chunks of at most max_images / 16 states: each state is 16 images in every step.
   const size_t chunk = std::max<size_t>(1, impl_->cfg.max_images / kGraspAngles);
@@ -928,6 +948,7 @@ void TorchEvaluator::resetProfile() {
 
 void TorchEvaluator::warmup(int max_states) {
   if (!impl_->device.is_cuda()) return;
+  [[maybe_unused]] const auto on_stream = impl_->onOwnStream();
   torch::InferenceMode guard;
   Impl& m = *impl_;
   const int64_t big = 224 + 2 * m.cfg.pad;
@@ -1020,6 +1041,7 @@ torch::Tensor TorchEvaluator::Impl::pushOutputs(const std::vector<PushQuery>& ba
 
 std::vector<std::vector<float>> TorchEvaluator::evaluatePushes(const std::vector<PushQuery>& batch) {
   if (!impl_->ppn) throw std::runtime_error("no push network loaded");
+  [[maybe_unused]] const auto on_stream = impl_->onOwnStream();
   torch::InferenceMode guard;
   std::vector<std::vector<float>> res(batch.size());
   for (size_t i = 0; i < batch.size(); ++i) res[i].resize(batch[i].pushes.size());
@@ -1054,6 +1076,7 @@ std::vector<std::vector<float>> TorchEvaluator::evaluatePushes(const std::vector
 
 std::vector<float> TorchEvaluator::pushMap(std::shared_ptr<const sim::Observation> obs, double angle) {
   if (!impl_->ppn) throw std::runtime_error("no push network loaded");
+  [[maybe_unused]] const auto on_stream = impl_->onOwnStream();
   torch::InferenceMode guard;
   std::vector<double> phi_v;
   int64_t n = 0;

@@ -42,6 +42,10 @@ struct TorchEvalConfig {
   /// CUDA: the server thread sleeps while it waits for the device (a blocking-sync event)
   /// instead of spinning on a core.
   bool blocking_sync = false;
+  /// CUDA: this evaluator's passes run on a CUDA stream of its own (from LibTorch's pool)
+  /// instead of the default stream, so that the replicas of several server threads
+  /// (--server-threads) overlap on the device instead of queueing behind one another.
+  bool own_stream = false;
   /// The GPN sees only a window x window region of each rotated frame around the target
   /// (0: the whole frame). Multiples of 32 keep the window's features aligned with the full
   /// frame's; a batch whose target, with the finger check's reach, does not fit runs whole.

@@ -10,7 +10,11 @@
 # t16n5 / t16n10: t16 with the tree threads 5 / 10 nicer than the server's (search.tree_nice);
 # t16m0: t16 with the server not waiting for a fuller batch (server.max_wait_ms=0, the default since
 # session 26); t16old: session 25's defaults (max_wait 1 ms, tree_nice 0, no prepared grasp queries);
-# t16n0: t16 with tree_nice 0; t16pg0: t16 with nets.prepare_grasps off; prof25k: bench
+# t16n0: t16 with tree_nice 0; t16pg0: t16 with nets.prepare_grasps off; t16sa0: t16 without
+# MCTS leaves' candidates sampled while their grasp value is on its way (search.sample_ahead,
+# the default since session 27); t16s2o / t16s2d: two server threads, each with a replica on a
+# stream of its own (nets.own_stream) / both on the default stream; t16bso: t16s2o with the
+# server threads asleep while they wait (nets.blocking_sync); prof25k: bench
 # nets' phases of a grasp call at width 0.25, fp16, batches 1-16; f32w1: the fp32 capture at width 1.0;
 # ncu25: Nsight Compute's time per kernel over bench nets at batch NCU_BATCH (default 8), eager passes;
 # gtest: the CUDA graph test (and the cross-version and window tests) on the device; nets25 / nets1:
@@ -76,13 +80,17 @@ for spec in "${@}"; do
     t16old) srch t16old 16 --set server.max_wait_ms=1 --set search.tree_nice=0 --set nets.prepare_grasps=false ;;
     t16n0) srch t16n0 16 --set search.tree_nice=0 ;;
     t16pg0) srch t16pg0 16 --set nets.prepare_grasps=false ;;
+    t16sa0) srch t16sa0 16 --set search.sample_ahead=false ;;
+    t16s2o) srch t16s2o 16 --server-threads 2 --set nets.own_stream=true ;;
+    t16s2d) srch t16s2d 16 --server-threads 2 ;;
+    t16bso) srch t16bso 16 --set nets.blocking_sync=true --server-threads 2 --set nets.own_stream=true ;;
     prof25k) timeout 100 $B bench nets --device cuda --width 0.25 --batch 1,4,8,16 --precision fp16 --iterations 20 --profile --out $OUT/prof25k.json 2>&1 | tail -12 ;;
     f32w1) timeout 100 $B bench nets --device cuda --precision fp32 --width 1.0 --batch 1,4 --iterations 2 --out $OUT/f32w1.json 2>&1 | tail -6 ;;
     ncu25) NCU=$(command -v ncu || ls /opt/nvidia/nsight-compute/*/ncu /usr/local/cuda/bin/ncu 2>/dev/null | head -1)
       echo "ncu: $NCU"; [ -n "$NCU" ] && timeout ${NCU_TMO:-150} $NCU --clock-control none --metrics gpu__time_duration.sum \
         --print-summary per-kernel --csv $B bench nets --device cuda --width 0.25 --batch ${NCU_BATCH:-8} --precision fp16 \
         --iterations 20 --set nets.cuda_graphs=false --out /tmp/ncu_nets.json > $OUT/ncu25.csv 2> $OUT/ncu25.err; echo "ncu rc=$?"; tail -3 $OUT/ncu25.err ;;
-    gtest) timeout 120 build-cuda/tests/moretree_tests --gtest_filter='CudaGraphs*:CrossVersion*:GraspWindow*' 2>&1 | tail -12 ;;
+    gtest) timeout 120 build-cuda/tests/moretree_tests --gtest_filter='CudaGraphs*:CudaStreams*:CrossVersion*:GraspWindow*' 2>&1 | tail -12 ;;
     t16ra0) SRCH_METHOD=mcts srch t16ra0 16 --set search.rollout_ahead=0 --pending 2 ;;
     t16p1) srch t16p1 16 "${CL[@]}" --pending 1 ;;
     t16p2) srch t16p2 16 --pending 2 ;;

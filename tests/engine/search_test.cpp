@@ -211,6 +211,30 @@ TEST(Search, OneThreadAndASeedRepeatExactly) {
   }
 }
 
+// search.sample_ahead: plain MCTS samples a leaf's candidates while its grasp value is on its
+// way through the server, and the search is the one without it; an evaluator answering
+// directly has the value already, so nothing is sampled ahead there.
+TEST(Search, CandidatesSampledAheadChangeNoSearch) {
+  SearchConfig on = config("mcts", 30), off = on;
+  off.sample_ahead = false;
+  Rig a(on, true), b(off, true), direct(on);
+  TreeSearch sa(on, a.ctx), sb(off, b.ctx), sd(on, direct.ctx);
+  const SearchResult ra = searchBlocked(sa, a, 4), rb = searchBlocked(sb, b, 4), rd = searchBlocked(sd, direct, 4);
+  ASSERT_TRUE(ra.found);
+  ASSERT_TRUE(rb.found);
+  EXPECT_EQ(ra.push.start.row, rb.push.start.row);
+  EXPECT_EQ(ra.push.start.col, rb.push.start.col);
+  EXPECT_EQ(ra.push.angle, rb.push.angle);
+  EXPECT_EQ(ra.score, rb.score);
+  EXPECT_EQ(ra.stats.iterations, rb.stats.iterations);
+  EXPECT_EQ(ra.stats.grasp_evals, rb.stats.grasp_evals);
+  EXPECT_EQ(ra.stats.nodes, rb.stats.nodes);
+  EXPECT_GT(ra.stats.sampled_ahead, 0);  // the server waits up to 1 ms for a fuller batch
+  EXPECT_EQ(rb.stats.sampled_ahead, 0);
+  EXPECT_EQ(rd.stats.sampled_ahead, 0);
+  EXPECT_EQ(sa.outstandingVirtualLoss(), 0);
+}
+
 // An evaluator that draws states itself (as nets.render_states does on the GPU), here with the
 // CPU renderer, before the oracle values them.
 class DrawingOracle : public nets::Evaluator {
