@@ -35,8 +35,8 @@ std::vector<std::string> resolveDevices(const EvalOptions& o) {
 EvalStack::EvalStack(const Config& cfg, const EvalOptions& o) {
   if (o.server != "on" && o.server != "off" && o.server != "auto")
     throw std::invalid_argument("--server: expected on, off or auto, got '" + o.server + "'");
-  if (o.server_threads < 1 || o.server_threads > 256)
-    throw std::invalid_argument("--server-threads: expected 1..256");
+  if (o.server_threads < 0 || o.server_threads > 256)
+    throw std::invalid_argument("--server-threads: expected 0 (auto) or 1..256, got " + std::to_string(o.server_threads));
   const bool net_g = o.gpn != "oracle", net_p = o.ppn != "constant";
   oracle_ = std::make_unique<nets::OracleEvaluator>(oracleConfig(cfg));
   const bool serve = o.server == "on" || (o.server == "auto" && (net_g || net_p));
@@ -46,7 +46,12 @@ EvalStack::EvalStack(const Config& cfg, const EvalOptions& o) {
   // With networks every server thread drives its own replica (a TorchEvaluator is not shared
   // between threads), server_threads of them per device; without a server there is one. The
   // stateless oracle is shared.
-  const int threads = serve ? o.server_threads * static_cast<int>(devices.size()) : 1;
+  // Auto (0): two a device where the networks run on CUDA devices (each replica on its own
+  // stream, nets.own_stream: their passes overlap on the device; session 27 on an H100, 16 tree
+  // threads: 11.9x and 11.3x the 1-thread speed against 8.3x and 10.3x with one), else one.
+  const bool all_cuda = std::all_of(devices.begin(), devices.end(), [](const std::string& d) { return d != "cpu"; });
+  const int per_device = o.server_threads > 0 ? o.server_threads : (net_g || net_p) && all_cuda ? 2 : 1;
+  const int threads = serve ? per_device * static_cast<int>(devices.size()) : 1;
   const int replicas = (net_g || net_p) ? threads : 0;
   std::shared_ptr<nets::Network> g, p;
   nets::TorchEvalConfig tc = torchEvalConfig(cfg);
@@ -131,8 +136,9 @@ void addEvalOptions(cxxopts::Options& opts, const std::string& gpn_default) {
        cxxopts::value<std::string>()->default_value("fp32"))
       ("server", "batching server: on | off | auto (on with a network)",
        cxxopts::value<std::string>()->default_value("auto"))
-      ("server-threads", "server threads (with networks each drives its own replica on the device)",
-       cxxopts::value<int>()->default_value("1"));
+      ("server-threads", "server threads per device (with networks each drives its own replica on the device); "
+       "0: 2 where the networks run on CUDA, else 1",
+       cxxopts::value<int>()->default_value("0"));
 }
 
 EvalOptions evalOptions(const cxxopts::ParseResult& a) {

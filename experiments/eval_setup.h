@@ -22,7 +22,7 @@ struct EvalOptions {
   std::string device = "cpu";    ///< cpu | cuda | cuda:N
   std::string precision = "fp32";  ///< fp32 | fp16 | bf16
   std::string server = "auto";   ///< on | off | auto (on with a network, off for the stand-ins)
-  int server_threads = 1;        ///< server threads per device; with networks each has its own replica
+  int server_threads = 0;        ///< server threads per device (0: 2 with networks on CUDA, else 1); with networks each has its own replica
   /// Devices for the networks' replicas (--devices): empty uses `device`; "all" is every
   /// visible CUDA device, or the CPU where there is none. The same device may be named twice
   /// (two logical devices, e.g. for tests on one GPU or the CPU).

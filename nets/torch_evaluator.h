@@ -44,8 +44,10 @@ struct TorchEvalConfig {
   bool blocking_sync = false;
   /// CUDA: this evaluator's passes run on a CUDA stream of its own (from LibTorch's pool)
   /// instead of the default stream, so that the replicas of several server threads
-  /// (--server-threads) overlap on the device instead of queueing behind one another.
-  bool own_stream = false;
+  /// (--server-threads) overlap on the device instead of queueing behind one another. On by
+  /// default (session 27: two server threads on own streams made 16 tree threads 11.9x and
+  /// 11.3x faster than one, against 8.3x and 10.3x with one server thread).
+  bool own_stream = true;
   /// The GPN sees only a window x window region of each rotated frame around the target
   /// (0: the whole frame). Multiples of 32 keep the window's features aligned with the full
   /// frame's; a batch whose target, with the finger check's reach, does not fit runs whole.
