@@ -2,18 +2,25 @@
 
 #include <chrono>
 #include <cmath>
+#include <functional>
+#include <future>
 
 namespace engine {
 namespace {
 
 constexpr double kPi = 3.14159265358979323846;
 
+// The observed state's grasp value: from the cache, else asked for; `meanwhile` (if any) runs
+// while the answer is on its way (not where it is known at once).
 nets::GraspResult evaluateRoot(const SearchContext& ctx, const robot::Observed& o,
-                               std::shared_ptr<const sim::Observation>& obs, int& evals) {
+                               std::shared_ptr<const sim::Observation>& obs, int& evals,
+                               const std::function<void()>& meanwhile = {}) {
   obs = std::make_shared<const sim::Observation>(o.image);
   nets::GraspResult g;
   if (ctx.grasps->find(o.state.hash(), g)) return g;
-  g = ctx.gpn->submitGrasp({obs, false}).get();
+  std::future<nets::GraspResult> f = ctx.gpn->submitGrasp({obs, false});
+  if (meanwhile && f.wait_for(std::chrono::seconds(0)) != std::future_status::ready) meanwhile();
+  g = f.get();
   ++evals;
   ctx.grasps->insert(o.state.hash(), g);
   return g;
@@ -27,14 +34,23 @@ class SearchPlanner : public Planner {
     const auto t0 = std::chrono::steady_clock::now();
     Plan p;
     std::shared_ptr<const sim::Observation> obs;
-    p.root_grasp = evaluateRoot(ctx_, o, obs, p.stats.grasp_evals);
+    const uint64_t seed = seed_ + 1000003ULL * step_;
+    // search.sample_ahead: the root's candidates sampled while its grasp value is on its way
+    // (for nothing where the root turns out graspable).
+    std::vector<PushCandidate> root_cands;
+    bool sampled = false;
+    p.root_grasp = evaluateRoot(ctx_, o, obs, p.stats.grasp_evals, [&] {
+      if (!cfg_.sample_ahead) return;
+      root_cands = search_.rootCandidates(o.state, *obs, seed);
+      sampled = true;
+    });
     searched_ = false;
     if (p.root_grasp.value > cfg_.grasp_threshold) {
       p.action.kind = robot::Action::Kind::Grasp;
       p.action.grasp = graspFromResult(p.root_grasp, ctx_.renderer->workspace());
       p.score = p.root_grasp.value;
     } else {
-      const SearchResult r = search_.run(o.state, obs, p.root_grasp, seed_ + 1000003ULL * step_);
+      const SearchResult r = search_.run(o.state, obs, p.root_grasp, seed, sampled ? &root_cands : nullptr);
       searched_ = true;
       p.stats.search = r.stats;
       p.stats.grasp_evals += r.stats.grasp_evals;

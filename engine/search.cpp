@@ -804,8 +804,14 @@ void TreeSearch::worker(int thread, uint64_t seed) {
   totals_.addTimes(st);  // done_s stays 0 in st: run() adds it after the join
 }
 
+std::vector<PushCandidate> TreeSearch::rootCandidates(const sim::State& root, const sim::Observation& obs,
+                                                      uint64_t seed) const {
+  return samplePushes(obs, ctx_.renderer->workspace(), seed ^ root.hash(), cfg_.sampler);
+}
+
 SearchResult TreeSearch::run(const sim::State& root, std::shared_ptr<const sim::Observation> obs,
-                             const nets::GraspResult& root_grasp, uint64_t seed) {
+                             const nets::GraspResult& root_grasp, uint64_t seed,
+                             const std::vector<PushCandidate>* root_candidates) {
   const auto t0 = std::chrono::steady_clock::now();
   const long long misses0 = static_cast<long long>(ctx_.transitions->misses());
   const long long hits0 = static_cast<long long>(ctx_.transitions->hits());
@@ -825,8 +831,8 @@ SearchResult TreeSearch::run(const sim::State& root, std::shared_ptr<const sim::
     r.status = Node::Status::Expanded;
   }
   // The root's children, with their priors.
-  std::vector<PushCandidate> cands =
-      samplePushes(*obs, ctx_.renderer->workspace(), seed ^ root.hash(), cfg_.sampler);
+  std::vector<PushCandidate> cands = root_candidates ? *root_candidates : rootCandidates(root, *obs, seed);
+  if (root_candidates) ++totals_.sampled_ahead;
   std::vector<float> priors;
   if (rules_->usesPriors() && !cands.empty()) {
     std::vector<nets::PushPoint> pts;

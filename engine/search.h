@@ -81,7 +81,7 @@ struct SearchStats {
   int abandoned = 0;         ///< iterations in flight dropped when the search stopped (early, or the budget finished)
   int leaves_ahead = 0;      ///< fresh leaves whose rollout was simulated before their grasp value came back (search.leaf_ahead)
   int chains_unused = 0;     ///< of those, leaves found terminal: their rollout was simulated for nothing
-  int sampled_ahead = 0;     ///< fresh leaves whose candidates were sampled while their grasp value was on its way (search.sample_ahead)
+  int sampled_ahead = 0;     ///< states (fresh leaves, the root) whose candidates were sampled while their grasp value was on its way (search.sample_ahead)
   int reniced = 0;           ///< tree threads that ran at the lowered priority of search.tree_nice
   int nodes = 0;
   int max_depth = 0;
@@ -115,8 +115,12 @@ class TreeSearch {
   ~TreeSearch();
 
   /// Searches from `root` (its observation and grasp evaluation given) and picks a push.
+  /// `root_candidates`, where given, are rootCandidates(root, *root_obs, seed), sampled ahead.
   SearchResult run(const sim::State& root, std::shared_ptr<const sim::Observation> root_obs,
-                   const nets::GraspResult& root_grasp, uint64_t seed);
+                   const nets::GraspResult& root_grasp, uint64_t seed,
+                   const std::vector<PushCandidate>* root_candidates = nullptr);
+  /// The push candidates run() gives the root (its children), for the same seed.
+  std::vector<PushCandidate> rootCandidates(const sim::State& root, const sim::Observation& obs, uint64_t seed) const;
 
   /// The tree of the last run (valid until the next).
   const Tree& tree() const { return tree_; }

@@ -77,6 +77,8 @@ struct SearchConfig {
   /// graspable, its candidates were sampled for nothing. The search is the same either way
   /// (the candidates of a state do not depend on when they are sampled). MORE asks for a
   /// leaf's push values with its grasp value already (several threads), which samples them.
+  /// Both planners (and both search kinds) sample the root's candidates while the root's grasp
+  /// value is on its way, before the search starts.
   bool sample_ahead = true;
   /// What the budget counts. "started": N_max iterations are started, and the search ends when
   /// the last of them is backed up, so with several threads most of them idle at the end of

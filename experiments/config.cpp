@@ -117,7 +117,7 @@ std::vector<Field> fields(Config& c) {
   i("search.leaf_ahead", e.leaf_ahead, 0, 2,
     "a fresh leaf's rollout simulated before its own grasp value comes back: 0 never (default), 1 with several threads, 2 always");
   f.push_back({"search.sample_ahead", Field::Bool, &e.sample_ahead, 0, 1, false, {},
-               "plain MCTS samples a leaf's push candidates while its grasp value is on its way (not yet back)"});
+               "push candidates sampled while a grasp value is on its way: the root's (both planners), plain MCTS's leaves'"});
   i("search.tree_nice", e.tree_nice, 0, 19,
     "tree threads (not the caller's) this much nicer than the process, so the batching server's thread is not queued behind them (0: unchanged)");
   f.push_back({"search.budget_counts", Field::String, &e.budget_counts, 0, 0, false,

@@ -233,6 +233,24 @@ TEST(Search, CandidatesSampledAheadChangeNoSearch) {
   EXPECT_EQ(rb.stats.sampled_ahead, 0);
   EXPECT_EQ(rd.stats.sampled_ahead, 0);
   EXPECT_EQ(sa.outstandingVirtualLoss(), 0);
+  // The planners sample the root's candidates while its grasp value is on its way: the same
+  // plan, for both search kinds.
+  for (const char* m : {"mcts", "more"}) {
+    SearchConfig pon = config(m, 30), poff = pon;
+    poff.sample_ahead = false;
+    Rig x(pon, true), y(poff, true);
+    robot::SimExecutor exec(blockedCase(), sim::SimConfig{});
+    const robot::Observed o = exec.observe();
+    const Plan px = makePlanner(pon, x.ctx, 6)->plan(o), py = makePlanner(poff, y.ctx, 6)->plan(o);
+    EXPECT_EQ(px.action.kind, py.action.kind) << m;
+    EXPECT_EQ(px.push.start.row, py.push.start.row) << m;
+    EXPECT_EQ(px.push.start.col, py.push.start.col) << m;
+    EXPECT_EQ(px.push.angle, py.push.angle) << m;
+    EXPECT_EQ(px.score, py.score) << m;
+    EXPECT_EQ(px.stats.search.iterations, py.stats.search.iterations) << m;
+    EXPECT_GE(px.stats.search.sampled_ahead, 1) << m;  // the root at least
+    EXPECT_EQ(py.stats.search.sampled_ahead, 0) << m;
+  }
 }
 
 // An evaluator that draws states itself (as nets.render_states does on the GPU), here with the
