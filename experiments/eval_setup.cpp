@@ -47,8 +47,10 @@ EvalStack::EvalStack(const Config& cfg, const EvalOptions& o) {
   // between threads), server_threads of them per device; without a server there is one. The
   // stateless oracle is shared.
   // Auto (0): two a device where the networks run on CUDA devices (each replica on its own
-  // stream, nets.own_stream: their passes overlap on the device; session 27 on an H100, 16 tree
-  // threads: 11.9x and 11.3x the 1-thread speed against 8.3x and 10.3x with one), else one.
+  // stream, nets.own_stream: their passes overlap on the device), else one. Session 27 on two
+  // H100 machines, 16 tree threads: 11.9x and 11.3x the 1-thread speed against 8.3x and 10.3x
+  // with one on the first; 9.0x and 10.6x against 9.6x and 10.1x on the second. The queue wait
+  // halved on both (docs/benchmarks.md, "Session 27").
   const bool all_cuda = std::all_of(devices.begin(), devices.end(), [](const std::string& d) { return d != "cpu"; });
   const int per_device = o.server_threads > 0 ? o.server_threads : (net_g || net_p) && all_cuda ? 2 : 1;
   const int threads = serve ? per_device * static_cast<int>(devices.size()) : 1;

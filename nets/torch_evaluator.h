@@ -45,8 +45,7 @@ struct TorchEvalConfig {
   /// CUDA: this evaluator's passes run on a CUDA stream of its own (from LibTorch's pool)
   /// instead of the default stream, so that the replicas of several server threads
   /// (--server-threads) overlap on the device instead of queueing behind one another. On by
-  /// default (session 27: two server threads on own streams made 16 tree threads 11.9x and
-  /// 11.3x faster than one, against 8.3x and 10.3x with one server thread).
+  /// default, with two server threads a CUDA device (docs/benchmarks.md, "Session 27").
   bool own_stream = true;
   /// The GPN sees only a window x window region of each rotated frame around the target
   /// (0: the whole frame). Multiples of 32 keep the window's features aligned with the full
