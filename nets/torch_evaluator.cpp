@@ -212,6 +212,18 @@ struct TorchEvaluator::Impl {
       c10::cuda::CUDAStreamGuard on(c10::cuda::getStreamFromPool());
       for (int i = 0; i < 2; ++i) pass();
       c10::cuda::getCurrentCUDAStream().synchronize();
+      // What the eager runs took from the device (the allocator keeps its blocks until the
+      // cache is emptied) is about what the capture's pool will hold: the pass stays eager
+      // where the graph and one more eager pass of its size would leave less than
+      // kGraphFreeShare of the device free (session 27: the check before the runs alone let
+      // fp32 at width 1.0 fill 64 GiB of graph pools, and the next eager pass ran out of memory).
+      size_t free_after = 0;
+      if (cudaMemGetInfo(&free_after, &total_bytes) != cudaSuccess ||
+          static_cast<double>(free_bytes) - 2.0 * static_cast<double>(free_bytes > free_after ? free_bytes - free_after : 0) <
+              kGraphFreeShare * static_cast<double>(total_bytes)) {
+        ++graphs_skipped;
+        return nullptr;
+      }
       // The eager runs' cached blocks (cudnn's workspaces among them) go back to the device
       // first: the capture allocates from the graphs' own pool, and an allocation that failed
       // there would make the allocator free cached blocks, which is not allowed while a stream
