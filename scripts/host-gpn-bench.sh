@@ -3,7 +3,8 @@
 # benchmark (22 hard cases at budget 50, fp16, constant prior) with 1 thread answered directly
 # and with 16 threads through the batching server; t16p2 / t16p4: 16 threads, 2 / 4 pending; t16p1: 16
 # threads, 1 pending, channels_last; t16st: t16 with the budget counting started iterations
-# (session 8's search: the threads idle at the end of each decision); t16ra0: t16 (MCTS) without rollouts simulated ahead;
+# (session 8's search: the threads idle at the end of each decision); t16fin: both planners counting finished
+# iterations (plain MCTS's tail dropped, not waited for); t16ra0: t16 (MCTS) without rollouts simulated ahead;
 # t16la0: t16 without the leaves' rollouts simulated ahead (search.leaf_ahead=0, session 21's search and
 # the default since session 24); t16la1: with them (session 22's default);
 # t16bs: t16 with the server thread asleep while it waits for the device (nets.blocking_sync);
@@ -73,6 +74,7 @@ for spec in "${@}"; do
     t1) srch t1 1 ;;
     t16) srch t16 16 ;;
     t16st) srch t16st 16 --set search.budget_counts=started ;;
+    t16fin) srch t16fin 16 --set search.budget_counts=finished ;;
     t16la0) srch t16la0 16 --set search.leaf_ahead=0 ;;
     t16la1) srch t16la1 16 --set search.leaf_ahead=1 ;;
     t16bs) srch t16bs 16 --set nets.blocking_sync=true ;;
