@@ -44,15 +44,35 @@ std::vector<PushCandidate> samplePushes(const sim::Observation& obs, const sim::
                                         uint64_t seed, const PushSamplerConfig& cfg) {
   const int n = obs.size;
   const cv::Mat ids(n, n, CV_8U, const_cast<uint8_t*>(obs.mask.data()));
-  const cv::Mat any = ids > 0;
-  const int max_id = *std::max_element(obs.mask.begin(), obs.mask.end());
+  // Each object's bounding box, in one pass over the mask: its moments, contour and corridor
+  // are then found within the box (one pixel wider, where the image allows: findContours sees
+  // the same neighbourhood) instead of over the whole image once an object.
+  struct Box {
+    int r0, c0, r1, c1;
+  };
+  std::vector<Box> boxes(256, Box{n, n, -1, -1});
+  int max_id = 0;
+  for (int r = 0; r < n; ++r) {
+    const uint8_t* row = obs.mask.data() + static_cast<size_t>(r) * n;
+    for (int c = 0; c < n; ++c)
+      if (const int id = row[c]) {
+        Box& b = boxes[id];
+        b.r0 = std::min(b.r0, r), b.r1 = std::max(b.r1, r);
+        b.c0 = std::min(b.c0, c), b.c1 = std::max(b.c1, c);
+        max_id = std::max(max_id, id);
+      }
+  }
   std::vector<PushCandidate> out;
   for (int id = 1; id <= max_id; ++id) {
-    const cv::Mat mine = ids == id;
+    const Box& b = boxes[id];
+    if (b.r1 < 0) continue;  // not in view
+    const int r0 = std::max(0, b.r0 - 1), c0 = std::max(0, b.c0 - 1);
+    const cv::Rect roi(c0, r0, std::min(n - 1, b.c1 + 1) - c0 + 1, std::min(n - 1, b.r1 + 1) - r0 + 1);
+    const cv::Mat mine = ids(roi) == id;  // the object in its box; (r0, c0) is its origin
     const cv::Moments m = cv::moments(mine, true);
     if (m.m00 < cfg.min_object_pixels) continue;
     // Image coordinates: x = column, y = row. Centroid and principal axis from moments.
-    const double cc = m.m10 / m.m00, cr = m.m01 / m.m00;
+    const double cc = c0 + m.m10 / m.m00, cr = r0 + m.m01 / m.m00;
     const double axis = 0.5 * std::atan2(2 * m.mu11, m.mu20 - m.mu02);  // in (col, row)
     std::vector<double> dirs;  // direction of motion in (row, col): angle = atan2(dc, dr)
     for (int k = 0; k < 4; ++k) {
@@ -60,7 +80,7 @@ std::vector<PushCandidate> samplePushes(const sim::Observation& obs, const sim::
       dirs.push_back(std::atan2(std::cos(a), std::sin(a)));
     }
     std::vector<std::vector<cv::Point>> contours;
-    cv::findContours(mine.clone(), contours, cv::RETR_EXTERNAL, cv::CHAIN_APPROX_NONE);
+    cv::findContours(mine, contours, cv::RETR_EXTERNAL, cv::CHAIN_APPROX_NONE, cv::Point(c0, r0));
     for (const auto& contour : contours)
       for (const cv::Point& p : contour) {
         const double dr = cr - p.y, dc = cc - p.x;
@@ -74,7 +94,7 @@ std::vector<PushCandidate> samplePushes(const sim::Observation& obs, const sim::
       const double dr = std::cos(a), dc = std::sin(a);  // unit motion in (row, col)
       // Walk back from the centroid until the tip's corridor clears the object.
       double back = 0;
-      while (back < n && corridorHits(mine, cr - dr * back, cc - dc * back, dr, dc,
+      while (back < n && corridorHits(mine, cr - r0 - dr * back, cc - c0 - dc * back, dr, dc,
                                       cfg.corridor_half_width))
         back += 1;
       back += cfg.clearance;
@@ -86,7 +106,7 @@ std::vector<PushCandidate> samplePushes(const sim::Observation& obs, const sim::
         const int sc = static_cast<int>(std::lround(cc - dc * b));
         if (sr < cfg.border || sc < cfg.border || sr >= n - cfg.border || sc >= n - cfg.border)
           continue;
-        if (!discFree(any, sr, sc, cfg.tip_radius_px)) continue;
+        if (!discFree(ids, sr, sc, cfg.tip_radius_px)) continue;
         PushCandidate pc;
         pc.object = id - 1;
         pc.start = {sr, sc};

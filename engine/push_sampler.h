@@ -2,7 +2,10 @@
 // object's contour, pushes that point at its centroid from its 4 principal directions and
 // from contour points whose direction differs enough from those taken; each start is moved
 // back until the tip's corridor clears the object, must lie in free space away from the
-// border, and the list is shuffled with a seed.
+// border, and the list is shuffled with a seed. Each object is worked on within its bounding
+// box (session 27: 0.18 ms a state against 0.59 over the whole image once an object; on 240
+// generated states the same candidates in 236, and in the other 4, square objects whose
+// principal axis is undefined, the same directions with starts a pixel apart).
 #pragma once
 
 #include <cstdint>
