@@ -41,7 +41,7 @@ class SearchPlanner : public Planner {
     bool sampled = false;
     p.root_grasp = evaluateRoot(ctx_, o, obs, p.stats.grasp_evals, [&] {
       if (!cfg_.sample_ahead) return;
-      root_cands = search_.rootCandidates(o.state, *obs, seed);
+      root_cands = search_.candidates(o.state, *obs, seed);
       sampled = true;
     });
     searched_ = false;

@@ -445,7 +445,7 @@ void TreeSearch::worker(int thread, uint64_t seed) {
   };
   auto candidates = [&](const sim::Observation& obs, const sim::State& s) {
     const Clock::time_point t0 = Clock::now();
-    auto c = samplePushes(obs, ctx_.renderer->workspace(), seed_ ^ s.hash(), cfg_.sampler);
+    auto c = this->candidates(s, obs, seed_);
     st.sample_s += since(t0);
     return c;
   };
@@ -804,9 +804,9 @@ void TreeSearch::worker(int thread, uint64_t seed) {
   totals_.addTimes(st);  // done_s stays 0 in st: run() adds it after the join
 }
 
-std::vector<PushCandidate> TreeSearch::rootCandidates(const sim::State& root, const sim::Observation& obs,
-                                                      uint64_t seed) const {
-  return samplePushes(obs, ctx_.renderer->workspace(), seed ^ root.hash(), cfg_.sampler);
+std::vector<PushCandidate> TreeSearch::candidates(const sim::State& s, const sim::Observation& obs,
+                                                  uint64_t seed) const {
+  return samplePushes(obs, ctx_.renderer->workspace(), seed ^ s.hash(), cfg_.sampler);
 }
 
 SearchResult TreeSearch::run(const sim::State& root, std::shared_ptr<const sim::Observation> obs,
@@ -831,7 +831,7 @@ SearchResult TreeSearch::run(const sim::State& root, std::shared_ptr<const sim::
     r.status = Node::Status::Expanded;
   }
   // The root's children, with their priors.
-  std::vector<PushCandidate> cands = root_candidates ? *root_candidates : rootCandidates(root, *obs, seed);
+  std::vector<PushCandidate> cands = root_candidates ? *root_candidates : candidates(root, *obs, seed);
   if (root_candidates) ++totals_.sampled_ahead;
   std::vector<float> priors;
   if (rules_->usesPriors() && !cands.empty()) {

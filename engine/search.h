@@ -115,12 +115,13 @@ class TreeSearch {
   ~TreeSearch();
 
   /// Searches from `root` (its observation and grasp evaluation given) and picks a push.
-  /// `root_candidates`, where given, are rootCandidates(root, *root_obs, seed), sampled ahead.
+  /// `root_candidates`, where given, are candidates(root, *root_obs, seed), sampled ahead.
   SearchResult run(const sim::State& root, std::shared_ptr<const sim::Observation> root_obs,
                    const nets::GraspResult& root_grasp, uint64_t seed,
                    const std::vector<PushCandidate>* root_candidates = nullptr);
-  /// The push candidates run() gives the root (its children), for the same seed.
-  std::vector<PushCandidate> rootCandidates(const sim::State& root, const sim::Observation& obs, uint64_t seed) const;
+  /// A state's push candidates in a search of this seed (run(root, ..., seed) gives the root
+  /// these children, and its threads sample every other state the same way).
+  std::vector<PushCandidate> candidates(const sim::State& s, const sim::Observation& obs, uint64_t seed) const;
 
   /// The tree of the last run (valid until the next).
   const Tree& tree() const { return tree_; }
