@@ -214,7 +214,83 @@ bool TreeSearch::budgetStarted() const {
   return (count_finished_ ? done_iterations_ : started_) >= cfg_.budget;
 }
 
-TreeSearch::~TreeSearch() = default;
+TreeSearch::~TreeSearch() {
+  {
+    std::lock_guard<std::mutex> lock(pool_mutex_);
+    pool_quit_ = true;
+  }
+  pool_wake_.notify_all();
+  for (std::thread& t : pool_) t.join();
+}
+
+void TreeSearch::poolLoop(int thread) {
+  uint64_t seen = 0;
+  for (;;) {
+    uint64_t seed = 0;
+    {
+      std::unique_lock<std::mutex> lock(pool_mutex_);
+      pool_wake_.wait(lock, [&] { return pool_quit_ || generation_ != seen; });
+      if (pool_quit_) return;
+      seen = generation_;
+      seed = pool_seed_;
+    }
+    std::exception_ptr error;
+    try {
+      worker(thread, seed);
+    } catch (...) {
+      error = std::current_exception();
+      std::lock_guard<std::mutex> lock(mutex_);
+      stop_ = true;  // the others start nothing more
+      abandon_.store(true, std::memory_order_relaxed);
+    }
+    std::lock_guard<std::mutex> lock(pool_mutex_);
+    if (error && !pool_error_) pool_error_ = error;
+    if (--pool_busy_ == 0) pool_idle_.notify_all();
+  }
+}
+
+void TreeSearch::runThreads(uint64_t seed) {
+  if (!cfg_.thread_pool) {
+    std::vector<std::thread> threads;
+    for (int t = 1; t < cfg_.threads; ++t) threads.emplace_back([this, t, seed] { worker(t, seed); });
+    worker(0, seed);
+    for (std::thread& t : threads) t.join();
+    return;
+  }
+  if (pool_.empty() && cfg_.threads > 1) {
+    // Each pool thread renices itself once and reports it before it waits for a search.
+    pool_reniced_.assign(cfg_.threads - 1, 0);
+    std::atomic<int> ready{0};
+    for (int t = 1; t < cfg_.threads; ++t)
+      pool_.emplace_back([this, t, &ready] {
+        if (cfg_.tree_nice > 0) pool_reniced_[t - 1] = lowerThisThreadsPriority(cfg_.tree_nice) ? 1 : 0;
+        ready.fetch_add(1, std::memory_order_release);
+        poolLoop(t);
+      });
+    while (ready.load(std::memory_order_acquire) < cfg_.threads - 1) std::this_thread::yield();
+  }
+  {
+    std::lock_guard<std::mutex> lock(pool_mutex_);
+    pool_seed_ = seed;
+    pool_busy_ = cfg_.threads - 1;
+    pool_error_ = nullptr;
+    ++generation_;
+  }
+  pool_wake_.notify_all();
+  std::exception_ptr error;
+  try {
+    worker(0, seed);
+  } catch (...) {
+    error = std::current_exception();
+    std::lock_guard<std::mutex> lock(mutex_);
+    stop_ = true;  // the others start nothing more
+    abandon_.store(true, std::memory_order_relaxed);
+  }
+  std::unique_lock<std::mutex> lock(pool_mutex_);
+  pool_idle_.wait(lock, [&] { return pool_busy_ == 0; });
+  if (!error) error = pool_error_;
+  if (error) std::rethrow_exception(error);
+}
 
 int TreeSearch::outstandingVirtualLoss() const {
   int s = 0;
@@ -362,7 +438,11 @@ void TreeSearch::worker(int thread, uint64_t seed) {
   std::mt19937_64 rng(splitmix(seed ^ splitmix(static_cast<uint64_t>(thread) + 1)));
   SearchStats st;
   // A thread of its own (not the caller's, which runs thread 0) may be made nicer.
-  if (thread > 0 && cfg_.tree_nice > 0) st.reniced = lowerThisThreadsPriority(cfg_.tree_nice) ? 1 : 0;
+  // (A pool thread was reniced once, when it started.)
+  if (thread > 0 && cfg_.thread_pool)
+    st.reniced = pool_reniced_[thread - 1];
+  else if (thread > 0 && cfg_.tree_nice > 0)
+    st.reniced = lowerThisThreadsPriority(cfg_.tree_nice) ? 1 : 0;
   const int max_depth = rules_->maxDepth();
   const double thr = cfg_.grasp_threshold;
 
@@ -843,10 +923,7 @@ SearchResult TreeSearch::run(const sim::State& root, std::shared_ptr<const sim::
   }
   tree_.addChildren(0, cands, priors, rules_->initialVisits());
   if (!cands.empty()) {
-    std::vector<std::thread> threads;
-    for (int t = 1; t < cfg_.threads; ++t) threads.emplace_back([this, t, seed] { worker(t, seed); });
-    worker(0, seed);
-    for (std::thread& t : threads) t.join();
+    runThreads(seed);
     const auto end = std::chrono::steady_clock::now();
     for (const auto& e : exits_) totals_.done_s += std::chrono::duration<double>(end - e).count();
   }

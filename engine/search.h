@@ -7,10 +7,13 @@
 
 #include <atomic>
 #include <chrono>
+#include <condition_variable>
+#include <exception>
 #include <cstdint>
 #include <memory>
 #include <mutex>
 #include <string>
+#include <thread>
 #include <unordered_map>
 #include <vector>
 
@@ -134,6 +137,8 @@ class TreeSearch {
   enum class Select { Ok, Stall, Dead };
   Select select(Iteration& it);
   void worker(int thread, uint64_t seed);
+  void poolLoop(int thread);  // search.thread_pool: a tree thread kept between decisions
+  void runThreads(uint64_t seed);  // threads 1.. and the caller's (thread 0), until the search ends
   void backup(Iteration& it, SearchStats& local);
   void checkEarlyStop();  // under mutex_
   bool budgetStarted() const;  // under mutex_: no further iteration may start
@@ -158,6 +163,18 @@ class TreeSearch {
   std::vector<std::chrono::steady_clock::time_point> exits_;  // when each thread found nothing left
   uint64_t seed_ = 0;
   SearchStats totals_;
+
+  // search.thread_pool: threads 1 .. threads-1, started by the first run and kept. Each run
+  // bumps generation_ (under pool_mutex_) and waits for pool_busy_ to fall back to 0.
+  std::vector<std::thread> pool_;
+  std::vector<int> pool_reniced_;  // per pool thread: 1 where it runs at search.tree_nice
+  std::mutex pool_mutex_;
+  std::condition_variable pool_wake_, pool_idle_;
+  uint64_t generation_ = 0;
+  uint64_t pool_seed_ = 0;
+  int pool_busy_ = 0;
+  bool pool_quit_ = false;
+  std::exception_ptr pool_error_;
 };
 
 }  // namespace engine

@@ -100,6 +100,10 @@ struct SearchConfig {
   /// (raising it back would). Default 5 (session 26 on an H100: 16 threads 7% faster a case
   /// than at 0 for MCTS-50, 1-7% for MORE-50).
   int tree_nice = 5;
+  /// The tree threads other than the caller's are started once, by the first search of this
+  /// planner, and wait between its decisions (reniced once), instead of being started, reniced
+  /// and joined at every decision. The search is the same either way.
+  bool thread_pool = true;
 
   PushSamplerConfig sampler;        ///< push candidates
 };

@@ -120,6 +120,8 @@ std::vector<Field> fields(Config& c) {
                "push candidates sampled while a grasp value is on its way: the root's (both planners), plain MCTS's leaves'"});
   i("search.tree_nice", e.tree_nice, 0, 19,
     "tree threads (not the caller's) this much nicer than the process, so the batching server's thread is not queued behind them (0: unchanged)");
+  f.push_back({"search.thread_pool", Field::Bool, &e.thread_pool, 0, 1, false, {},
+               "tree threads started once and kept between decisions (else started and joined at every decision)"});
   f.push_back({"search.budget_counts", Field::String, &e.budget_counts, 0, 0, false,
                {"auto", "started", "finished"},
                "the budget counts iterations started, or finished (those in flight at the end are dropped); auto: finished for MORE, started for MCTS"});
@@ -169,6 +171,8 @@ std::vector<Field> fields(Config& c) {
                "CUDA: each evaluator (a server thread's replica) runs its passes on a stream of its own"});
   f.push_back({"nets.blocking_sync", Field::Bool, &n.blocking_sync, 0, 1, false, {},
                "CUDA: wait for the device asleep (a blocking-sync event) rather than spinning on a core"});
+  i("nets.poll_us", n.poll_us, 0, 10000,
+    "CUDA: wait for the device by looking every this many microseconds, asleep in between (0: spin, or nets.blocking_sync)");
   f.push_back({"nets.profile", Field::Bool, &n.profile, 0, 1, false, {},
                "time each phase of a grasp call (synchronising; bench search prints them)"});
   robot::ArmConfig& a = c.robot.arm;

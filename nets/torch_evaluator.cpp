@@ -19,7 +19,10 @@
 #include <mutex>
 #include <optional>
 #include <stdexcept>
+#include <thread>
 #include <tuple>
+
+#include <sys/prctl.h>
 
 #include "kernels/image_ops.h"
 #include "nets/kernel_inputs.h"
@@ -118,9 +121,23 @@ struct TorchEvaluator::Impl {
   // With cfg.blocking_sync on CUDA: waits for the work queued so far with the calling thread
   // asleep (a blocking-sync event), not spinning on a core the tree threads could use; the copy
   // to the host that follows then finds the results ready.
+  // With cfg.poll_us on CUDA: the thread looks at an event every poll_us, asleep in between
+  // (its timer slack lowered to 1 us, so that the sleeps are about that long).
   void awaitDevice() const {
 #ifdef MORE_TORCH_CUDA
-    if (!cfg.blocking_sync || !device.is_cuda()) return;
+    if (!device.is_cuda()) return;
+    if (cfg.poll_us > 0) {
+      static thread_local bool fine_slack = false;
+      if (!fine_slack) {
+        ::prctl(PR_SET_TIMERSLACK, 1UL, 0, 0, 0);  // (where refused, the sleeps are merely longer)
+        fine_slack = true;
+      }
+      at::cuda::CUDAEvent done(cudaEventDisableTiming);
+      done.record();
+      while (!done.query()) std::this_thread::sleep_for(std::chrono::microseconds(cfg.poll_us));
+      return;
+    }
+    if (!cfg.blocking_sync) return;
     at::cuda::CUDAEvent done(cudaEventBlockingSync | cudaEventDisableTiming);
     done.record();
     done.synchronize();
@@ -324,6 +341,10 @@ TorchEvaluator::TorchEvaluator(std::shared_ptr<Network> gpn, std::shared_ptr<Net
     throw std::invalid_argument("finger_check: expected published or heightmap, got '" + cfg.finger_check + "'");
   if (cfg.finger_rows < 1 || cfg.finger_rows > 41 || cfg.finger_rows % 2 == 0)
     throw std::invalid_argument("finger_rows: expected an odd number in 1..41");
+  if (cfg.poll_us < 0 || cfg.poll_us > 10000)
+    throw std::invalid_argument("nets.poll_us: expected 0..10000, got " + std::to_string(cfg.poll_us));
+  if (cfg.poll_us > 0 && cfg.blocking_sync)
+    throw std::invalid_argument("nets.poll_us and nets.blocking_sync: choose one way to wait for the device");
   if (cfg.finger_free_px < 0 || cfg.finger_free_px > 61)
     throw std::invalid_argument("finger_free_px: expected 0..61");
   if (cfg.image_kernels < 0 || cfg.image_kernels > 2)

@@ -42,6 +42,10 @@ struct TorchEvalConfig {
   /// CUDA: the server thread sleeps while it waits for the device (a blocking-sync event)
   /// instead of spinning on a core.
   bool blocking_sync = false;
+  /// CUDA: the server thread waits for the device by looking at an event every poll_us
+  /// microseconds, asleep in between (0: spin, or blocking_sync), [0, 10000]: a core given
+  /// back to the tree threads for at most poll_us of latency a batch.
+  int poll_us = 0;
   /// CUDA: this evaluator's passes run on a CUDA stream of its own (from LibTorch's pool)
   /// instead of the default stream, so that the replicas of several server threads
   /// (--server-threads) overlap on the device instead of queueing behind one another. On by

@@ -16,7 +16,10 @@
 # the default since session 27); t16s2o / t16s2d: two server threads, each with a replica on a
 # stream of its own (nets.own_stream) / both on the default stream; t16bso: t16s2o with the
 # server threads asleep while they wait (nets.blocking_sync); t16s1 / t16s3 / t16s4: one, three,
-# four server threads (since session 27 two on CUDA, each replica on its own stream); prof25k: bench
+# four server threads (since session 27 two on CUDA, each replica on its own stream); t16pool0: t16
+# with the tree threads started and joined at every decision (search.thread_pool=false, session 27's
+# search); t16poll / t16poll50: t16 with the server threads looking at the device every 20 / 50 us,
+# asleep in between (nets.poll_us); prof25k: bench
 # nets' phases of a grasp call at width 0.25, fp16, batches 1-16; f32w1: the fp32 capture at width 1.0;
 # ncu25: Nsight Compute's time per kernel over bench nets at batch NCU_BATCH (default 8), eager passes;
 # gtest: the CUDA graph test (and the cross-version and window tests) on the device; nets25 / nets1:
@@ -87,6 +90,8 @@ for spec in "${@}"; do
     t16s2o) srch t16s2o 16 --server-threads 2 --set nets.own_stream=true ;;
     t16s2d) srch t16s2d 16 --server-threads 2 ;;
     t16s1|t16s3|t16s4) srch $spec 16 --server-threads ${spec#t16s} ;;
+    t16pool0) srch t16pool0 16 --set search.thread_pool=false ;;
+    t16poll|t16poll50) srch $spec 16 --set nets.poll_us=$([ $spec = t16poll ] && echo 20 || echo 50) ;;
     t16bso) srch t16bso 16 --set nets.blocking_sync=true --server-threads 2 --set nets.own_stream=true ;;
     prof25k) timeout 100 $B bench nets --device cuda --width 0.25 --batch 1,4,8,16 --precision fp16 --iterations 20 --profile --out $OUT/prof25k.json 2>&1 | tail -12 ;;
     f32w1) timeout 100 $B bench nets --device cuda --precision fp32 --width 1.0 --batch 1,4 --iterations 2 --out $OUT/f32w1.json 2>&1 | tail -6 ;;

@@ -373,6 +373,28 @@ TEST(Search, TreeNiceLowersOnlyTheStartedThreadsPriority) {
   EXPECT_THROW(TreeSearch(bad, rig.ctx), std::invalid_argument);
 }
 
+// search.thread_pool: the threads started by the first decision serve every later one of the
+// same search (each reports its renice in every decision), with the full budget each time and
+// the virtual loss back at zero; without the pool each decision starts its own.
+TEST(Search, KeptTreeThreadsServeEveryDecision) {
+  for (bool pool : {true, false}) {
+    SCOPED_TRACE(pool ? "pool" : "no pool");
+    SearchConfig c = config("mcts", 24, 4);
+    c.early_stop = false;
+    c.tree_nice = 5;
+    c.thread_pool = pool;
+    Rig rig(c, true);
+    TreeSearch search(c, rig.ctx);
+    for (uint64_t seed = 1; seed <= 3; ++seed) {
+      const SearchResult r = searchBlocked(search, rig, seed);
+      EXPECT_TRUE(r.found);
+      EXPECT_EQ(r.stats.iterations, 24);
+      EXPECT_EQ(r.stats.reniced, 3);
+      EXPECT_EQ(search.outstandingVirtualLoss(), 0);
+    }
+  }
+}
+
 TEST(Search, EarlyStopInCollectionModeWaitsForTheMinimum) {
   SearchConfig c = config("mcts", 300);
   c.collection = true;

@@ -520,6 +520,14 @@ TEST(TorchEvaluator, RejectsBadSettings) {
   cfg.device = "tpu";
   EXPECT_THROW(TorchEvaluator(g, nullptr, cfg), std::invalid_argument);
   EXPECT_THROW(TorchEvaluator(nullptr, g, TorchEvalConfig{}), std::invalid_argument);  // a GPN as PPN
+  cfg = {};
+  cfg.poll_us = -1;
+  EXPECT_THROW(TorchEvaluator(g, nullptr, cfg), std::invalid_argument);
+  cfg.poll_us = 50;  // two ways to wait at once
+  cfg.blocking_sync = true;
+  EXPECT_THROW(TorchEvaluator(g, nullptr, cfg), std::invalid_argument);
+  cfg.blocking_sync = false;  // polling alone is fine (on the CPU it does nothing)
+  EXPECT_NO_THROW(TorchEvaluator(g, nullptr, cfg));
 }
 
 // A CPU evaluator sets LibTorch's threads from nets.cpu_threads (0: every core); LibTorch's own
