@@ -34,7 +34,7 @@ class SearchPlanner : public Planner {
     const auto t0 = std::chrono::steady_clock::now();
     Plan p;
     std::shared_ptr<const sim::Observation> obs;
-    const uint64_t seed = seed_ + 1000003ULL * step_;
+    const uint64_t seed = seed_ + 1000003ULL * step_;  // (run() is told the next decision's)
     // search.sample_ahead: the root's candidates sampled while its grasp value is on its way
     // (for nothing where the root turns out graspable).
     std::vector<PushCandidate> root_cands;
@@ -50,7 +50,8 @@ class SearchPlanner : public Planner {
       p.action.grasp = graspFromResult(p.root_grasp, ctx_.renderer->workspace());
       p.score = p.root_grasp.value;
     } else {
-      const SearchResult r = search_.run(o.state, obs, p.root_grasp, seed, sampled ? &root_cands : nullptr);
+      const SearchResult r = search_.run(o.state, obs, p.root_grasp, seed, sampled ? &root_cands : nullptr,
+                                           seed_ + 1000003ULL * (step_ + 1));
       searched_ = true;
       p.stats.search = r.stats;
       p.stats.grasp_evals += r.stats.grasp_evals;

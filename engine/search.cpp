@@ -865,6 +865,7 @@ void TreeSearch::worker(int thread, uint64_t seed) {
     for (Iteration& it : wave) backup(it, st);
     st.tree_s += since(tl);
   }
+  ponder(world, st);
   std::lock_guard<std::mutex> lock(mutex_);
   exits_.push_back(Clock::now());
   totals_.expansions += st.expansions;
@@ -881,7 +882,115 @@ void TreeSearch::worker(int thread, uint64_t seed) {
   totals_.chains_unused += st.chains_unused;
   totals_.sampled_ahead += st.sampled_ahead;
   totals_.reniced += st.reniced;
+  totals_.pondered += st.pondered;
+  totals_.pondered_grasps += st.pondered_grasps;
   totals_.addTimes(st);  // done_s stays 0 in st: run() adds it after the join
+}
+
+int TreeSearch::bestRootChild(double* score) const {
+  const Node& r = tree_.node(0);
+  int best = -1;
+  double best_score = 0;
+  for (int c = r.first_child; c >= 0 && c < r.first_child + r.num_children; ++c) {
+    const Node& ch = tree_.node(c);
+    if (ch.status != Node::Status::Expanded || ch.results_seen == 0) continue;
+    const double s = rules_->finalScore(ch);
+    if (best < 0 || s > best_score || (s == best_score && ch.results_seen > tree_.node(best).results_seen)) {
+      best = c;
+      best_score = s;
+    }
+  }
+  if (score) *score = best_score;
+  return best;
+}
+
+void TreeSearch::ponder(sim::World& world, SearchStats& st) {
+  using Clock = std::chrono::steady_clock;
+  {
+    std::lock_guard<std::mutex> lock(mutex_);
+    if (--active_ == 0) {
+      // The last thread of the search: the ones pondering stop (their push is cut short).
+      ponder_stop_.store(true, std::memory_order_relaxed);
+      return;
+    }
+    if (!next_seed_ || early_stop_ || ponder_phase_ == 3) return;
+  }
+  const Clock::time_point t0 = Clock::now();
+  struct Timed {  // ponder_s, on every return
+    SearchStats& st;
+    Clock::time_point t0;
+    ~Timed() { st.ponder_s += std::chrono::duration<double>(Clock::now() - t0).count(); }
+  } timed{st, t0};
+  bool setup = false;
+  {
+    std::lock_guard<std::mutex> lock(mutex_);
+    if (ponder_phase_ == 0) {
+      // The likely next root: today's final choice, unless graspable (the next decision then
+      // grasps) or unknown.
+      const int c = bestRootChild(nullptr);
+      if (c < 0 || tree_.node(c).graspable || tree_.node(c).terminal) {
+        ponder_phase_ = 3;
+        return;
+      }
+      ponder_state_ = tree_.node(c).state;
+      ponder_phase_ = 1;
+      setup = true;
+    }
+  }
+  if (setup) {
+    // Its candidates as the next decision's root will have them, in the order that decision
+    // expands them: candidate order (plain MCTS's unvisited children, MORE's equal priors), or
+    // MORE's priors, highest first.
+    const auto obs = std::make_shared<const sim::Observation>(ctx_.renderer->render(ponder_state_));
+    std::vector<PushCandidate> cands = candidates(ponder_state_, *obs, *next_seed_);
+    if (rules_->usesPriors() && cands.size() > 1) {
+      std::vector<nets::PushPoint> pts;
+      for (const PushCandidate& c : cands) pts.push_back({c.start.row, c.start.col, c.angle});
+      const std::vector<float> v = ctx_.ppn->submitPushes({obs, pts}).get();
+      std::vector<int> order(cands.size());
+      std::iota(order.begin(), order.end(), 0);
+      std::stable_sort(order.begin(), order.end(), [&](int a, int b) { return v[a] > v[b]; });
+      std::vector<PushCandidate> sorted;
+      for (int i : order) sorted.push_back(cands[i]);
+      cands.swap(sorted);
+    }
+    std::lock_guard<std::mutex> lock(mutex_);
+    ponder_cands_ = std::move(cands);
+    ponder_phase_ = 2;
+  }
+  for (;;) {
+    PushCandidate job;
+    bool have = false;
+    {
+      std::lock_guard<std::mutex> lock(mutex_);
+      if (ponder_phase_ == 3) return;
+      if (ponder_phase_ == 2) {
+        if (ponder_next_ >= ponder_cands_.size()) return;
+        job = ponder_cands_[ponder_next_++];
+        have = true;
+      }
+    }
+    if (ponder_stop_.load(std::memory_order_relaxed)) return;
+    if (!have) {  // another thread is sampling the candidates
+      std::this_thread::sleep_for(std::chrono::microseconds(20));
+      continue;
+    }
+    auto t = ctx_.transitions->get(ponder_state_, job.push, world, &ponder_stop_);
+    if (!t) return;  // cut short: the search is over
+    ++st.pondered;
+    if (t->report.start_blocked || t->report.moved.empty() || !t->report.left_workspace.empty()) continue;
+    // Its grasp value, asked for now and read by the next decision (a state already valued is
+    // not asked again).
+    const uint64_t key = t->next.hash();
+    nets::GraspResult known;
+    if (ctx_.grasps->find(key, known)) continue;
+    nets::GraspQuery q;
+    q.obs = std::make_shared<const sim::Observation>(ctx_.renderer->render(t->next));
+    auto f = ctx_.gpn->submitGrasp(std::move(q));
+    ++st.pondered_grasps;
+    std::lock_guard<std::mutex> lock(ponder_grasps_mutex_);
+    ponder_grasps_.emplace_back(key, std::move(f));
+  }
 }
 
 std::vector<PushCandidate> TreeSearch::candidates(const sim::State& s, const sim::Observation& obs,
@@ -891,7 +1000,8 @@ std::vector<PushCandidate> TreeSearch::candidates(const sim::State& s, const sim
 
 SearchResult TreeSearch::run(const sim::State& root, std::shared_ptr<const sim::Observation> obs,
                              const nets::GraspResult& root_grasp, uint64_t seed,
-                             const std::vector<PushCandidate>* root_candidates) {
+                             const std::vector<PushCandidate>* root_candidates,
+                             std::optional<uint64_t> next_seed) {
   const auto t0 = std::chrono::steady_clock::now();
   const long long misses0 = static_cast<long long>(ctx_.transitions->misses());
   const long long hits0 = static_cast<long long>(ctx_.transitions->hits());
@@ -903,6 +1013,19 @@ SearchResult TreeSearch::run(const sim::State& root, std::shared_ptr<const sim::
   abandon_.store(false);
   seed_ = seed;
   totals_ = {};
+  // search.ponder: what the last decision's idle threads asked of the GPN, read into the cache.
+  {
+    std::lock_guard<std::mutex> lock(ponder_grasps_mutex_);
+    for (auto& [key, f] : ponder_grasps_) ctx_.grasps->insert(key, f.get());
+    ponder_grasps_.clear();
+  }
+  next_seed_.reset();
+  if (cfg_.ponder && next_seed) next_seed_ = *next_seed;
+  ponder_stop_.store(false);
+  ponder_phase_ = 0;
+  ponder_next_ = 0;
+  ponder_cands_.clear();
+  active_ = cfg_.threads;
   SearchResult res;
   {
     Node& r = tree_.node(0);
@@ -928,18 +1051,10 @@ SearchResult TreeSearch::run(const sim::State& root, std::shared_ptr<const sim::
     for (const auto& e : exits_) totals_.done_s += std::chrono::duration<double>(end - e).count();
   }
   // The final choice.
-  const Node& r = tree_.node(0);
-  for (int c = r.first_child; c >= 0 && c < r.first_child + r.num_children; ++c) {
-    const Node& ch = tree_.node(c);
-    if (ch.status != Node::Status::Expanded || ch.results_seen == 0) continue;
-    const double s = rules_->finalScore(ch);
-    if (!res.found || s > res.score ||
-        (s == res.score && ch.results_seen > tree_.node(res.child).results_seen)) {
-      res.found = true;
-      res.child = c;
-      res.score = s;
-      res.push = ch.push;
-    }
+  if (const int c = bestRootChild(&res.score); c >= 0) {
+    res.found = true;
+    res.child = c;
+    res.push = tree_.node(c).push;
   }
   totals_.iterations = done_iterations_;
   totals_.early_stop = early_stop_;

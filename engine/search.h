@@ -9,9 +9,11 @@
 #include <chrono>
 #include <condition_variable>
 #include <exception>
+#include <future>
 #include <cstdint>
 #include <memory>
 #include <mutex>
+#include <optional>
 #include <string>
 #include <thread>
 #include <unordered_map>
@@ -86,6 +88,8 @@ struct SearchStats {
   int chains_unused = 0;     ///< of those, leaves found terminal: their rollout was simulated for nothing
   int sampled_ahead = 0;     ///< states (fresh leaves, the root) whose candidates were sampled while their grasp value was on its way (search.sample_ahead)
   int reniced = 0;           ///< tree threads that ran at the lowered priority of search.tree_nice
+  int pondered = 0;          ///< pushes from the likely next root simulated by idle threads (search.ponder)
+  int pondered_grasps = 0;   ///< of their states, those sent to the GPN for the next decision
   int nodes = 0;
   int max_depth = 0;
   bool early_stop = false;
@@ -95,12 +99,15 @@ struct SearchStats {
   // lookup, the query's preparation and queueing; an evaluator answering directly computes
   // the result there), waiting on the evaluators' futures, in the tree's lock (waiting for it
   // and holding it), stalled (every selectable path pending on other threads), and done (a
-  // thread that found nothing left to start, until the search ends).
+  // thread that found nothing left to start, until the search ends; less ponder_s), and
+  // pondering (search.ponder: such a thread working for the next decision).
   double sim_s = 0, render_s = 0, sample_s = 0, submit_s = 0, wait_s = 0, tree_s = 0, stall_s = 0, done_s = 0;
-  /// Adds o's thread-seconds (the eight above) to these.
+  double ponder_s = 0;
+  /// Adds o's thread-seconds (the nine above) to these.
   void addTimes(const SearchStats& o) {
     sim_s += o.sim_s, render_s += o.render_s, sample_s += o.sample_s, submit_s += o.submit_s;
     wait_s += o.wait_s, tree_s += o.tree_s, stall_s += o.stall_s, done_s += o.done_s;
+    ponder_s += o.ponder_s;
   }
 };
 
@@ -119,9 +126,14 @@ class TreeSearch {
 
   /// Searches from `root` (its observation and grasp evaluation given) and picks a push.
   /// `root_candidates`, where given, are candidates(root, *root_obs, seed), sampled ahead.
+  /// `next_seed`, where given, is the seed of the next decision's search: with search.ponder,
+  /// threads left idle at the end of this one simulate the pushes that search will try first
+  /// from the likely next root and ask for their grasp values (the search is the same: only
+  /// the transition and grasp caches learn more).
   SearchResult run(const sim::State& root, std::shared_ptr<const sim::Observation> root_obs,
                    const nets::GraspResult& root_grasp, uint64_t seed,
-                   const std::vector<PushCandidate>* root_candidates = nullptr);
+                   const std::vector<PushCandidate>* root_candidates = nullptr,
+                   std::optional<uint64_t> next_seed = std::nullopt);
   /// A state's push candidates in a search of this seed (run(root, ..., seed) gives the root
   /// these children, and its threads sample every other state the same way).
   std::vector<PushCandidate> candidates(const sim::State& s, const sim::Observation& obs, uint64_t seed) const;
@@ -141,6 +153,8 @@ class TreeSearch {
   void runThreads(uint64_t seed);  // threads 1.. and the caller's (thread 0), until the search ends
   void backup(Iteration& it, SearchStats& local);
   void checkEarlyStop();  // under mutex_
+  int bestRootChild(double* score) const;  // under mutex_ (or after the threads): the final choice, or -1
+  void ponder(sim::World& world, SearchStats& st);  // a thread's end: for the next decision (search.ponder)
   bool budgetStarted() const;  // under mutex_: no further iteration may start
 
   SearchConfig cfg_;
@@ -163,6 +177,19 @@ class TreeSearch {
   std::vector<std::chrono::steady_clock::time_point> exits_;  // when each thread found nothing left
   uint64_t seed_ = 0;
   SearchStats totals_;
+
+  // search.ponder (under mutex_ but ponder_stop_): the threads still in their search loop; the
+  // last one to leave it stops the pondering ones. Phase 0: nothing yet, 1: a thread is
+  // sampling the likely next root's candidates, 2: they are ready, 3: nothing to ponder.
+  std::optional<uint64_t> next_seed_;
+  int active_ = 0;
+  std::atomic<bool> ponder_stop_{false};
+  int ponder_phase_ = 0;
+  sim::State ponder_state_;
+  std::vector<PushCandidate> ponder_cands_;
+  size_t ponder_next_ = 0;
+  std::mutex ponder_grasps_mutex_;  // guards ponder_grasps_: read into the grasp cache by the next run
+  std::vector<std::pair<uint64_t, std::future<nets::GraspResult>>> ponder_grasps_;
 
   // search.thread_pool: threads 1 .. threads-1, started by the first run and kept. Each run
   // bumps generation_ (under pool_mutex_) and waits for pool_busy_ to fall back to 0.

@@ -104,6 +104,13 @@ struct SearchConfig {
   /// planner, and wait between its decisions (reniced once), instead of being started, reniced
   /// and joined at every decision. The search is the same either way.
   bool thread_pool = true;
+  /// Tree threads that find nothing left to start while others finish the decision's last
+  /// iterations work for the next decision: from the likely next root (the final choice so
+  /// far, unless graspable) they simulate the pushes the next search will try first (its
+  /// candidates under the next decision's seed, in the order it expands them) and ask for
+  /// their states' grasp values. Transitions and grasp values are cached, so the searches are
+  /// the same either way. With one thread nothing is idle, and nothing happens.
+  bool ponder = true;
 
   PushSamplerConfig sampler;        ///< push candidates
 };

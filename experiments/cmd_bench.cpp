@@ -85,7 +85,7 @@ int benchSearch(int argc, char** argv) {
         double plan_s = 0;
         long long decisions = 0, iterations = 0, simulated = 0, evals_n = 0;
         int actions = 0, successes = 0, early_stops = 0, abandoned = 0, leaves_ahead = 0, chains_unused = 0,
-            sampled_ahead = 0;
+            sampled_ahead = 0, pondered = 0, pondered_grasps = 0;
         long long drawn = 0, grasp_states = 0;  // grasp states sent, and of them drawn by the evaluator
         double search_s = 0;     // thread-seconds of the searches
         engine::SearchStats tt;  // and where they went
@@ -109,6 +109,8 @@ int benchSearch(int argc, char** argv) {
               leaves_ahead += ss.leaves_ahead;
               chains_unused += ss.chains_unused;
               sampled_ahead += ss.sampled_ahead;
+              pondered += ss.pondered;
+              pondered_grasps += ss.pondered_grasps;
               drawn += ss.device_renders;
               grasp_states += ss.grasp_evals;
             }
@@ -125,16 +127,17 @@ int benchSearch(int argc, char** argv) {
         // the untimed steps between).
         const json split = {{"thread_seconds", search_s}, {"sim_s", tt.sim_s}, {"render_s", tt.render_s},
                             {"sample_s", tt.sample_s}, {"submit_s", tt.submit_s}, {"wait_s", tt.wait_s}, {"tree_s", tt.tree_s}, {"stall_s", tt.stall_s}, {"done_s", tt.done_s},
-                            {"grasp_states", grasp_states}, {"drawn_by_evaluator", drawn}};
+                            {"ponder_s", tt.ponder_s}, {"grasp_states", grasp_states}, {"drawn_by_evaluator", drawn}};
         if (search_s > 0)
           spdlog::info("{} {} x{}: tree threads {:.1f} s: physics {:.0f}%, render {:.0f}%, push sampling {:.0f}%, "
                        "submitting evaluations {:.0f}%, waiting on evaluations {:.0f}%, "
-                       "tree lock {:.0f}%, stalled {:.0f}%, done {:.0f}%, the rest {:.0f}%",
+                       "tree lock {:.0f}%, stalled {:.0f}%, done {:.0f}%, pondering {:.0f}%, the rest {:.0f}%",
                        method, budget, t, search_s, 100 * tt.sim_s / search_s, 100 * tt.render_s / search_s,
                        100 * tt.sample_s / search_s, 100 * tt.submit_s / search_s, 100 * tt.wait_s / search_s,
                        100 * tt.tree_s / search_s, 100 * tt.stall_s / search_s, 100 * tt.done_s / search_s,
+                       100 * tt.ponder_s / search_s,
                        100 * (search_s - tt.sim_s - tt.render_s - tt.sample_s - tt.submit_s - tt.wait_s - tt.tree_s -
-                              tt.stall_s - tt.done_s) / search_s);
+                              tt.stall_s - tt.done_s - tt.ponder_s) / search_s);
         json phases = json::object();
         for (nets::TorchEvaluator* te : evals.replicas())
           for (const auto& [name, sec] : te->graspProfile())
@@ -148,6 +151,9 @@ int benchSearch(int argc, char** argv) {
         }
         spdlog::info("{} {} x{}: {} of {} searches stopped early, {} iterations in flight dropped", method,
                      budget, t, early_stops, decisions, abandoned);
+        if (pondered > 0)
+          spdlog::info("{} {} x{}: {} pushes from the likely next roots simulated by idle threads, {} of their states "
+                       "sent to the GPN (search.ponder)", method, budget, t, pondered, pondered_grasps);
         if (leaves_ahead > 0)
           spdlog::info("{} {} x{}: {} leaves' rollouts simulated before their grasp value, {} of them for nothing "
                        "(the leaf was terminal)", method, budget, t, leaves_ahead, chains_unused);
@@ -185,7 +191,7 @@ int benchSearch(int argc, char** argv) {
                     {"abandoned_iterations", abandoned},
                     {"leaves_ahead", leaves_ahead},
                     {"leaf_chains_unused", chains_unused},
-                    {"sampled_ahead", sampled_ahead},
+                    {"sampled_ahead", sampled_ahead}, {"pondered", pondered}, {"pondered_grasps", pondered_grasps},
                     {"per_case", per_case}};
         if (cfg.nets.profile) row["gpn_phases_s"] = phases;
         if (evals.server()) {

@@ -122,6 +122,8 @@ std::vector<Field> fields(Config& c) {
     "tree threads (not the caller's) this much nicer than the process, so the batching server's thread is not queued behind them (0: unchanged)");
   f.push_back({"search.thread_pool", Field::Bool, &e.thread_pool, 0, 1, false, {},
                "tree threads started once and kept between decisions (else started and joined at every decision)"});
+  f.push_back({"search.ponder", Field::Bool, &e.ponder, 0, 1, false, {},
+               "threads idle at a decision's end simulate the likely next root's first pushes and ask for their grasp values"});
   f.push_back({"search.budget_counts", Field::String, &e.budget_counts, 0, 0, false,
                {"auto", "started", "finished"},
                "the budget counts iterations started, or finished (those in flight at the end are dropped); auto: finished for MORE, started for MCTS"});

@@ -60,7 +60,8 @@ nlohmann::json stepJson(const engine::StepRecord& r, const sim::Workspace& ws) {
                  {"grasp_evals", p.stats.grasp_evals}, {"grasp_cache_hits", s.grasp_cache_hits},
                  {"push_evals", p.stats.push_evals}, {"pushes_valued", s.pushes_valued},
                  {"stalls", s.stalls},               {"nodes", s.nodes},
-                 {"max_depth", s.max_depth},         {"early_stop", s.early_stop}};
+                 {"max_depth", s.max_depth},         {"early_stop", s.early_stop},
+                 {"pondered", s.pondered},           {"pondered_grasps", s.pondered_grasps}};
   (void)ws;
   return j;
 }

@@ -18,7 +18,7 @@
 # server threads asleep while they wait (nets.blocking_sync); t16s1 / t16s3 / t16s4: one, three,
 # four server threads (since session 27 two on CUDA, each replica on its own stream); t16pool0: t16
 # with the tree threads started and joined at every decision (search.thread_pool=false, session 27's
-# search); t16poll / t16poll50: t16 with the server threads looking at the device every 20 / 50 us,
+# search); t16pf0: t16 without idle threads pondering the next decision (search.ponder=false); t16poll / t16poll50: t16 with the server threads looking at the device every 20 / 50 us,
 # asleep in between (nets.poll_us); prof25k: bench
 # nets' phases of a grasp call at width 0.25, fp16, batches 1-16; f32w1: the fp32 capture at width 1.0;
 # ncu25: Nsight Compute's time per kernel over bench nets at batch NCU_BATCH (default 8), eager passes;
@@ -90,6 +90,7 @@ for spec in "${@}"; do
     t16s2o) srch t16s2o 16 --server-threads 2 --set nets.own_stream=true ;;
     t16s2d) srch t16s2d 16 --server-threads 2 ;;
     t16s1|t16s3|t16s4) srch $spec 16 --server-threads ${spec#t16s} ;;
+    t16pf0) srch t16pf0 16 --set search.ponder=false ;;
     t16pool0) srch t16pool0 16 --set search.thread_pool=false ;;
     t16poll|t16poll50) srch $spec 16 --set nets.poll_us=$([ $spec = t16poll ] && echo 20 || echo 50) ;;
     t16bso) srch t16bso 16 --set nets.blocking_sync=true --server-threads 2 --set nets.own_stream=true ;;

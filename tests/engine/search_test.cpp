@@ -14,6 +14,7 @@
 #include "robot/sim_executor.h"
 #include "sim/renderer.h"
 #include "tests/sim/test_scenes.h"
+#include "tests/test_paths.h"
 
 namespace engine {
 namespace {
@@ -393,6 +394,42 @@ TEST(Search, KeptTreeThreadsServeEveryDecision) {
       EXPECT_EQ(search.outstandingVirtualLoss(), 0);
     }
   }
+}
+
+// search.ponder: threads left idle at the end of a search simulate the likely next root's
+// first pushes. One thread is never idle; switched off, nothing is pondered; with four threads
+// on a published hard case (whose first push leaves the target ungraspable) it happens, and
+// the tree's bookkeeping is untouched by it.
+TEST(Search, IdleThreadsPonderOnlyWithSeveralThreads) {
+  const std::string dir = testing_paths::sharedCases("hard");
+  if (dir.empty()) GTEST_SKIP() << "the published cases are not beside the checkout";
+  auto scene = std::make_shared<const sim::Scene>(sim::loadScene(dir + "/test14.txt"));
+  auto searchCase = [&](TreeSearch& search, Rig& rig, uint64_t seed) {
+    robot::SimExecutor exec(scene, sim::SimConfig{});
+    const robot::Observed o = exec.observe();
+    return search.run(o.state, std::make_shared<const sim::Observation>(o.image),
+                      rig.oracle.evaluate(o.image, false), seed, nullptr, seed + 1000003ULL);
+  };
+  int pondered = 0;
+  for (int threads : {1, 4})
+    for (bool on : {true, false}) {
+      SCOPED_TRACE(std::to_string(threads) + (on ? " threads, pondering" : " threads, not pondering"));
+      SearchConfig c = config("mcts", 30, threads);
+      c.early_stop = false;
+      c.ponder = on;
+      Rig rig(c, true);
+      TreeSearch search(c, rig.ctx);
+      for (uint64_t seed = 1; seed <= 4; ++seed) {
+        const SearchResult r = searchCase(search, rig, seed);
+        EXPECT_TRUE(r.found);
+        EXPECT_EQ(r.stats.iterations, 30);
+        EXPECT_EQ(search.outstandingVirtualLoss(), 0);
+        EXPECT_LE(r.stats.pondered_grasps, r.stats.pondered);
+        if (threads == 1 || !on) EXPECT_EQ(r.stats.pondered, 0);
+        if (threads == 4 && on) pondered += r.stats.pondered;
+      }
+    }
+  EXPECT_GT(pondered, 0);
 }
 
 TEST(Search, EarlyStopInCollectionModeWaitsForTheMinimum) {
