@@ -234,27 +234,36 @@ void TreeSearch::poolLoop(int thread) {
       seen = generation_;
       seed = pool_seed_;
     }
-    std::exception_ptr error;
-    try {
-      worker(thread, seed);
-    } catch (...) {
-      error = std::current_exception();
-      std::lock_guard<std::mutex> lock(mutex_);
-      stop_ = true;  // the others start nothing more
-      abandon_.store(true, std::memory_order_relaxed);
-    }
+    const std::exception_ptr error = workerCaught(thread, seed);
     std::lock_guard<std::mutex> lock(pool_mutex_);
     if (error && !pool_error_) pool_error_ = error;
     if (--pool_busy_ == 0) pool_idle_.notify_all();
   }
 }
 
+std::exception_ptr TreeSearch::workerCaught(int thread, uint64_t seed) {
+  try {
+    worker(thread, seed);
+    return nullptr;
+  } catch (...) {
+    std::lock_guard<std::mutex> lock(mutex_);
+    stop_ = true;  // the others start nothing more, and stop what they ponder
+    abandon_.store(true, std::memory_order_relaxed);
+    ponder_stop_.store(true, std::memory_order_relaxed);
+    return std::current_exception();
+  }
+}
+
 void TreeSearch::runThreads(uint64_t seed) {
   if (!cfg_.thread_pool) {
+    std::vector<std::exception_ptr> errors(cfg_.threads);
     std::vector<std::thread> threads;
-    for (int t = 1; t < cfg_.threads; ++t) threads.emplace_back([this, t, seed] { worker(t, seed); });
-    worker(0, seed);
+    for (int t = 1; t < cfg_.threads; ++t)
+      threads.emplace_back([this, t, seed, &errors] { errors[t] = workerCaught(t, seed); });
+    errors[0] = workerCaught(0, seed);
     for (std::thread& t : threads) t.join();
+    for (const std::exception_ptr& e : errors)
+      if (e) std::rethrow_exception(e);
     return;
   }
   if (pool_.empty() && cfg_.threads > 1) {
@@ -277,15 +286,7 @@ void TreeSearch::runThreads(uint64_t seed) {
     ++generation_;
   }
   pool_wake_.notify_all();
-  std::exception_ptr error;
-  try {
-    worker(0, seed);
-  } catch (...) {
-    error = std::current_exception();
-    std::lock_guard<std::mutex> lock(mutex_);
-    stop_ = true;  // the others start nothing more
-    abandon_.store(true, std::memory_order_relaxed);
-  }
+  std::exception_ptr error = workerCaught(0, seed);
   std::unique_lock<std::mutex> lock(pool_mutex_);
   pool_idle_.wait(lock, [&] { return pool_busy_ == 0; });
   if (!error) error = pool_error_;

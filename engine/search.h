@@ -149,6 +149,7 @@ class TreeSearch {
   enum class Select { Ok, Stall, Dead };
   Select select(Iteration& it);
   void worker(int thread, uint64_t seed);
+  std::exception_ptr workerCaught(int thread, uint64_t seed);  // worker(); on a throw stops the search
   void poolLoop(int thread);  // search.thread_pool: a tree thread kept between decisions
   void runThreads(uint64_t seed);  // threads 1.. and the caller's (thread 0), until the search ends
   void backup(Iteration& it, SearchStats& local);

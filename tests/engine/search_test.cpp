@@ -396,6 +396,41 @@ TEST(Search, KeptTreeThreadsServeEveryDecision) {
   }
 }
 
+// A grasp evaluator that fails after its first `good` queries (a device lost mid-search).
+class FailingGrasps : public nets::AsyncEvaluator {
+ public:
+  FailingGrasps(nets::AsyncEvaluator& inner, int good) : inner_(inner), good_(good) {}
+  std::future<nets::GraspResult> submitGrasp(nets::GraspQuery q) override {
+    if (calls_.fetch_add(1) < good_) return inner_.submitGrasp(std::move(q));
+    std::promise<nets::GraspResult> p;
+    p.set_exception(std::make_exception_ptr(std::runtime_error("device lost")));
+    return p.get_future();
+  }
+  std::future<std::vector<float>> submitPushes(nets::PushQuery q) override { return inner_.submitPushes(std::move(q)); }
+  std::string name() const override { return "failing"; }
+
+ private:
+  nets::AsyncEvaluator& inner_;
+  int good_;
+  std::atomic<int> calls_{0};
+};
+
+// An evaluation that fails on any tree thread ends the search with that error, raised by run()
+// after every thread has stopped, whether the threads are kept or started per decision.
+TEST(Search, AnEvaluationErrorOnAnyThreadEndsTheSearch) {
+  for (bool pool : {true, false}) {
+    SCOPED_TRACE(pool ? "pool" : "no pool");
+    SearchConfig c = config("mcts", 40, 4);
+    c.early_stop = false;
+    c.thread_pool = pool;
+    Rig rig(c, true);
+    FailingGrasps failing(*rig.server, 12);
+    rig.ctx.gpn = &failing;
+    TreeSearch search(c, rig.ctx);
+    EXPECT_THROW(searchBlocked(search, rig, 3), std::runtime_error);
+  }
+}
+
 // search.ponder: threads left idle at the end of a search simulate the likely next root's
 // first pushes. One thread is never idle; switched off, nothing is pondered; with four threads
 // on a published hard case (whose first push leaves the target ungraspable) it happens, and
