@@ -34,7 +34,7 @@ class SearchPlanner : public Planner {
     const auto t0 = std::chrono::steady_clock::now();
     Plan p;
     std::shared_ptr<const sim::Observation> obs;
-    const uint64_t seed = seed_ + 1000003ULL * step_;  // (run() is told the next decision's)
+    const uint64_t seed = seed_ + 1000003ULL * step_;  // run() is given the next one too (search.ponder)
     // search.sample_ahead: the root's candidates sampled while its grasp value is on its way
     // (for nothing where the root turns out graspable).
     std::vector<PushCandidate> root_cands;

@@ -1017,7 +1017,13 @@ SearchResult TreeSearch::run(const sim::State& root, std::shared_ptr<const sim::
   // search.ponder: what the last decision's idle threads asked of the GPN, read into the cache.
   {
     std::lock_guard<std::mutex> lock(ponder_grasps_mutex_);
-    for (auto& [key, f] : ponder_grasps_) ctx_.grasps->insert(key, f.get());
+    for (auto& [key, f] : ponder_grasps_) {
+      try {
+        ctx_.grasps->insert(key, f.get());
+      } catch (const std::exception&) {
+        // Work done ahead only: the state is asked for again where the search reaches it.
+      }
+    }
     ponder_grasps_.clear();
   }
   next_seed_.reset();

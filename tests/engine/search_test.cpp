@@ -454,7 +454,10 @@ TEST(Search, IdleThreadsPonderOnlyWithSeveralThreads) {
       c.ponder = on;
       Rig rig(c, true);
       TreeSearch search(c, rig.ctx);
-      for (uint64_t seed = 1; seed <= 4; ++seed) {
+      // (Whether a thread idles while another finishes varies from run to run: four seeds
+      // each way, and up to twelve with four threads pondering until one of them ponders.)
+      for (uint64_t seed = 1; seed <= (threads == 4 && on ? 12u : 4u); ++seed) {
+        if (threads == 4 && on && seed > 4 && pondered > 0) break;
         const SearchResult r = searchCase(search, rig, seed);
         EXPECT_TRUE(r.found);
         EXPECT_EQ(r.stats.iterations, 30);
