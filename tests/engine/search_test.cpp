@@ -463,7 +463,9 @@ TEST(Search, IdleThreadsPonderOnlyWithSeveralThreads) {
         EXPECT_EQ(r.stats.iterations, 30);
         EXPECT_EQ(search.outstandingVirtualLoss(), 0);
         EXPECT_LE(r.stats.pondered_grasps, r.stats.pondered);
-        if (threads == 1 || !on) EXPECT_EQ(r.stats.pondered, 0);
+        if (threads == 1 || !on) {
+          EXPECT_EQ(r.stats.pondered, 0);
+        }
         if (threads == 4 && on) pondered += r.stats.pondered;
       }
     }
