@@ -181,6 +181,13 @@ struct TreeSearch::Iteration {
 };
 
 namespace {
+// Adds the seconds of its scope to `to` (a thread-time counter), however the scope is left.
+struct AddSeconds {
+  double& to;
+  std::chrono::steady_clock::time_point t0 = std::chrono::steady_clock::now();
+  ~AddSeconds() { to += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count(); }
+};
+
 // Makes the calling thread `by` nicer than it is (Linux: PRIO_PROCESS with a thread id acts on
 // that thread alone); true when it then runs at that niceness.
 bool lowerThisThreadsPriority(int by) {
@@ -453,12 +460,7 @@ void TreeSearch::worker(int thread, uint64_t seed) {
   // goes, and the evaluator's drawing comes back with the result where want_obs.
   auto submit = [&](const sim::State& s, const std::shared_ptr<const sim::Observation>& obs, bool want_obs) {
     GraspTicket g;
-    const Clock::time_point t0 = Clock::now();
-    struct Timed {  // submit_s, on every return
-      SearchStats& st;
-      Clock::time_point t0;
-      ~Timed() { st.submit_s += std::chrono::duration<double>(Clock::now() - t0).count(); }
-    } timed{st, t0};
+    const AddSeconds timed{st.submit_s};  // on every return
     g.key = s.hash();
     if (ctx_.grasps->find(g.key, g.result)) {
       g.ready = true;
@@ -906,7 +908,6 @@ int TreeSearch::bestRootChild(double* score) const {
 }
 
 void TreeSearch::ponder(sim::World& world, SearchStats& st) {
-  using Clock = std::chrono::steady_clock;
   {
     std::lock_guard<std::mutex> lock(mutex_);
     if (--active_ == 0) {
@@ -916,12 +917,7 @@ void TreeSearch::ponder(sim::World& world, SearchStats& st) {
     }
     if (!next_seed_ || early_stop_ || ponder_phase_ == 3) return;
   }
-  const Clock::time_point t0 = Clock::now();
-  struct Timed {  // ponder_s, on every return
-    SearchStats& st;
-    Clock::time_point t0;
-    ~Timed() { st.ponder_s += std::chrono::duration<double>(Clock::now() - t0).count(); }
-  } timed{st, t0};
+  const AddSeconds timed{st.ponder_s};  // on every return
   bool setup = false;
   {
     std::lock_guard<std::mutex> lock(mutex_);
