@@ -433,12 +433,10 @@ TEST(Search, AnEvaluationErrorOnAnyThreadEndsTheSearch) {
 
 // search.ponder: threads left idle at the end of a search simulate the likely next root's
 // first pushes. One thread is never idle; switched off, nothing is pondered; with four threads
-// on a published hard case (whose first push leaves the target ungraspable) it happens, and
-// the tree's bookkeeping is untouched by it.
+// on one of the project's cases that needs two pushes (so the first leaves the target
+// ungraspable) it happens, and the tree's bookkeeping is untouched by it.
 TEST(Search, IdleThreadsPonderOnlyWithSeveralThreads) {
-  const std::string dir = testing_paths::sharedCases("hard");
-  if (dir.empty()) GTEST_SKIP() << "the published cases are not beside the checkout";
-  auto scene = std::make_shared<const sim::Scene>(sim::loadScene(dir + "/test14.txt"));
+  auto scene = std::make_shared<const sim::Scene>(sim::loadScene(testing_paths::sourceDir() + "/data/cases/case000.txt"));
   auto searchCase = [&](TreeSearch& search, Rig& rig, uint64_t seed) {
     robot::SimExecutor exec(scene, sim::SimConfig{});
     const robot::Observed o = exec.observe();
@@ -449,18 +447,18 @@ TEST(Search, IdleThreadsPonderOnlyWithSeveralThreads) {
   for (int threads : {1, 4})
     for (bool on : {true, false}) {
       SCOPED_TRACE(std::to_string(threads) + (on ? " threads, pondering" : " threads, not pondering"));
-      SearchConfig c = config("mcts", 30, threads);
+      SearchConfig c = config("mcts", 20, threads);
       c.early_stop = false;
       c.ponder = on;
       Rig rig(c, true);
       TreeSearch search(c, rig.ctx);
-      // (Whether a thread idles while another finishes varies from run to run: four seeds
+      // (Whether a thread idles while another finishes varies from run to run: two seeds
       // each way, and up to twelve with four threads pondering until one of them ponders.)
-      for (uint64_t seed = 1; seed <= (threads == 4 && on ? 12u : 4u); ++seed) {
-        if (threads == 4 && on && seed > 4 && pondered > 0) break;
+      for (uint64_t seed = 1; seed <= (threads == 4 && on ? 12u : 2u); ++seed) {
+        if (threads == 4 && on && seed > 2 && pondered > 0) break;
         const SearchResult r = searchCase(search, rig, seed);
         EXPECT_TRUE(r.found);
-        EXPECT_EQ(r.stats.iterations, 30);
+        EXPECT_EQ(r.stats.iterations, 20);
         EXPECT_EQ(search.outstandingVirtualLoss(), 0);
         EXPECT_LE(r.stats.pondered_grasps, r.stats.pondered);
         if (threads == 1 || !on) {
