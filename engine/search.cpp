@@ -181,6 +181,26 @@ struct TreeSearch::Iteration {
 };
 
 namespace {
+// A push the tree does not keep: its start was blocked, it moved nothing, or an object left.
+bool rejected(const Transition& t) {
+  return t.report.start_blocked || t.report.moved.empty() || !t.report.left_workspace.empty();
+}
+
+// The PPN's query points of a state's candidates.
+std::vector<nets::PushPoint> pushPoints(const std::vector<PushCandidate>& cands) {
+  std::vector<nets::PushPoint> pts;
+  for (const PushCandidate& c : cands) pts.push_back({c.start.row, c.start.col, c.angle});
+  return pts;
+}
+
+// Push indices in greedy order: by value, ties in candidate order.
+std::vector<int> byValue(const std::vector<float>& v) {
+  std::vector<int> order(v.size());
+  std::iota(order.begin(), order.end(), 0);
+  std::stable_sort(order.begin(), order.end(), [&](int a, int b) { return v[a] > v[b]; });
+  return order;
+}
+
 // Adds the seconds of its scope to `to` (a thread-time counter), however the scope is left.
 struct AddSeconds {
   double& to;
@@ -523,9 +543,6 @@ void TreeSearch::worker(int thread, uint64_t seed) {
   auto obsUnlessDrawn = [&](const sim::State& s, bool needed_now) {
     return device_render_ && !needed_now ? nullptr : renderOf(s);
   };
-  auto rejected = [](const Transition& t) {
-    return t.report.start_blocked || t.report.moved.empty() || !t.report.left_workspace.empty();
-  };
   auto candidates = [&](const sim::Observation& obs, const sim::State& s) {
     const Clock::time_point t0 = Clock::now();
     auto c = this->candidates(s, obs, seed_);
@@ -561,11 +578,6 @@ void TreeSearch::worker(int thread, uint64_t seed) {
   const bool leaf_ahead = cfg_.leaf_ahead == 2 || (cfg_.leaf_ahead == 1 && cfg_.threads > 1);
   const bool ahead = leaf_ahead ||
                      (!greedy && (cfg_.rollout_ahead == 2 || (cfg_.rollout_ahead == 1 && cfg_.threads > 1)));
-  auto pushPoints = [](const std::vector<PushCandidate>& cands) {
-    std::vector<nets::PushPoint> pts;
-    for (const PushCandidate& c : cands) pts.push_back({c.start.row, c.start.col, c.angle});
-    return pts;
-  };
   // With several threads (or pending leaves) MORE values the pushes of a state below the depth
   // limit as its grasp value is asked for, not after it comes back: the two queries then wait
   // together. If the state turns out to be graspable, the push values are not needed and their
@@ -592,13 +604,6 @@ void TreeSearch::worker(int thread, uint64_t seed) {
     it.priors = {};
   };
   auto valued = [](const Iteration& it) { return it.values.size() == it.cands.size(); };
-  // Push indices in greedy order: by value, ties in candidate order.
-  auto byValue = [](const std::vector<float>& v) {
-    std::vector<int> order(v.size());
-    std::iota(order.begin(), order.end(), 0);
-    std::stable_sort(order.begin(), order.end(), [&](int a, int b) { return v[a] > v[b]; });
-    return order;
-  };
   auto known = [](GraspTicket& g) {
     return g.ready || (g.future.valid() && g.future.wait_for(std::chrono::seconds(0)) == std::future_status::ready);
   };
@@ -941,14 +946,8 @@ void TreeSearch::ponder(sim::World& world, SearchStats& st) {
     const auto obs = std::make_shared<const sim::Observation>(ctx_.renderer->render(ponder_state_));
     std::vector<PushCandidate> cands = candidates(ponder_state_, *obs, *next_seed_);
     if (rules_->usesPriors() && cands.size() > 1) {
-      std::vector<nets::PushPoint> pts;
-      for (const PushCandidate& c : cands) pts.push_back({c.start.row, c.start.col, c.angle});
-      const std::vector<float> v = ctx_.ppn->submitPushes({obs, pts}).get();
-      std::vector<int> order(cands.size());
-      std::iota(order.begin(), order.end(), 0);
-      std::stable_sort(order.begin(), order.end(), [&](int a, int b) { return v[a] > v[b]; });
       std::vector<PushCandidate> sorted;
-      for (int i : order) sorted.push_back(cands[i]);
+      for (int i : byValue(ctx_.ppn->submitPushes({obs, pushPoints(cands)}).get())) sorted.push_back(cands[i]);
       cands.swap(sorted);
     }
     std::lock_guard<std::mutex> lock(mutex_);
@@ -975,7 +974,7 @@ void TreeSearch::ponder(sim::World& world, SearchStats& st) {
     auto t = ctx_.transitions->get(ponder_state_, job.push, world, &ponder_stop_);
     if (!t) return;  // cut short: the search is over
     ++st.pondered;
-    if (t->report.start_blocked || t->report.moved.empty() || !t->report.left_workspace.empty()) continue;
+    if (rejected(*t)) continue;
     // Its grasp value, asked for now and read by the next decision (a state already valued is
     // not asked again).
     const uint64_t key = t->next.hash();
@@ -1041,9 +1040,7 @@ SearchResult TreeSearch::run(const sim::State& root, std::shared_ptr<const sim::
   if (root_candidates) ++totals_.sampled_ahead;
   std::vector<float> priors;
   if (rules_->usesPriors() && !cands.empty()) {
-    std::vector<nets::PushPoint> pts;
-    for (const PushCandidate& c : cands) pts.push_back({c.start.row, c.start.col, c.angle});
-    priors = ctx_.ppn->submitPushes({obs, pts}).get();
+    priors = ctx_.ppn->submitPushes({obs, pushPoints(cands)}).get();
     totals_.push_evals++;
     totals_.pushes_valued += cands.size();
   }
