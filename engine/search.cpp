@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <functional>
 #include <future>
 #include <numeric>
 #include <random>
@@ -173,6 +174,7 @@ struct TreeSearch::Iteration {
   float value = 0;            // max R of the current state
   bool terminal = false;      // the leaf node ends the search path
   bool rolling = false;
+  bool recorded = false;      // the fresh leaf is in the tree (recordLeaf)
   std::vector<PushCandidate> cands;
   std::future<std::vector<float>> priors;
   std::vector<float> values;  // PPN values of cands, once known
@@ -573,11 +575,11 @@ void TreeSearch::worker(int thread, uint64_t seed) {
   auto dropped = [&] { return abandon_.load(std::memory_order_relaxed); };
   const bool greedy = rules_->greedyRollout();
   // search.leaf_ahead: a fresh leaf's rollout is simulated before the leaf's grasp value is
-  // awaited (both rollout kinds). search.rollout_ahead: a random rollout is simulated whole
-  // before any of its grasp values is awaited.
+  // awaited (both rollout kinds). search.rollout_ahead: a rollout is simulated whole before any
+  // of its grasp values is awaited (a greedy one still waits on each state's push values).
   const bool leaf_ahead = cfg_.leaf_ahead == 2 || (cfg_.leaf_ahead == 1 && cfg_.threads > 1);
-  const bool ahead = leaf_ahead ||
-                     (!greedy && (cfg_.rollout_ahead == 2 || (cfg_.rollout_ahead == 1 && cfg_.threads > 1)));
+  const bool ahead = leaf_ahead || ((!greedy || cfg_.greedy_ahead) &&
+                                    (cfg_.rollout_ahead == 2 || (cfg_.rollout_ahead == 1 && cfg_.threads > 1)));
   // With several threads (or pending leaves) MORE values the pushes of a state below the depth
   // limit as its grasp value is asked for, not after it comes back: the two queries then wait
   // together. If the state turns out to be graspable, the push values are not needed and their
@@ -612,12 +614,12 @@ void TreeSearch::worker(int thread, uint64_t seed) {
   // greedy rollout needs each later state's push values to order its pushes: they are asked
   // for with the state's grasp value and awaited (at once with the constant prior); a state
   // whose grasp value is back by then and graspable ends the chain. Sets it.abandoned where
-  // dropped.
+  // dropped. `stop`, where given, is asked before each push: true ends the chain there.
   struct Step {
     int depth;
     GraspTicket grasp;
   };
-  auto simulateChain = [&](Iteration& it, std::vector<Step>& chain) {
+  auto simulateChain = [&](Iteration& it, std::vector<Step>& chain, const std::function<bool()>& stop) {
     sim::State s = it.state;
     if (it.cands.empty()) observe(it);
     std::shared_ptr<const sim::Observation> obs = it.obs;
@@ -629,6 +631,7 @@ void TreeSearch::worker(int thread, uint64_t seed) {
         it.abandoned = true;
         return;
       }
+      if (stop && stop()) return;
       if (cands.empty()) cands = candidates(*obs, s);
       if (greedy && values.size() != cands.size()) {
         if (!asked.valid()) asked = ask(obs, cands);
@@ -657,6 +660,51 @@ void TreeSearch::worker(int thread, uint64_t seed) {
         asked = ask(obs, cands);
       }
     }
+  };
+
+  // A fresh leaf's grasp value awaited: a graspable leaf, or one at the depth limit, ends its
+  // path; any other gets its children's candidates (and with priors their values asked for).
+  auto settleLeaf = [&](Iteration& it) {
+    it.leaf_grasp = awaitGrasp(it);
+    it.value = it.leaf_grasp.value;
+    const bool graspable = it.value > thr;
+    it.terminal = graspable || it.depth >= max_depth;
+    if (it.terminal) dropPriors(it);
+    else if (rules_->usesPriors()) {
+      if (it.cands.empty() || !valued(it)) submitPriors(it);  // (asked for already with early_priors)
+    } else if (it.cands.empty()) {
+      it.cands = candidatesOf(it);
+    }
+  };
+  // The settled leaf into the tree: its state, value, children (with their priors), and the
+  // early stop's check. `chained`: its rollout was simulated ahead.
+  auto recordLeaf = [&](Iteration& it, bool chained) {
+    it.recorded = true;
+    if (chained && it.terminal) ++st.chains_unused;
+    if (!it.terminal && rules_->usesPriors() && !it.cands.empty() && !valued(it)) awaitPriors(it);
+    const std::vector<float>& priors = it.values;
+    const Clock::time_point t0 = Clock::now();
+    std::lock_guard<std::mutex> lock(mutex_);
+    Node& n = tree_.node(it.leaf);
+    n.state = it.state;
+    n.grasp = it.leaf_grasp;
+    n.graspable = it.value > thr;
+    n.terminal = it.terminal || it.cands.empty();
+    n.reward = static_cast<float>(terminalReward(it.value, thr, cfg_.reward_delta));
+    if (!n.terminal) tree_.addChildren(it.leaf, it.cands, priors, rules_->initialVisits());
+    tree_.node(it.leaf).status = Node::Status::Expanded;
+    it.terminal = tree_.node(it.leaf).terminal;
+    if (it.terminal) {
+      it.reward = n.reward;
+      it.reward_depth = n.depth;
+    }
+    it.rolling = !it.terminal;
+    const Node& done = tree_.node(it.leaf);  // (addChildren may have moved n)
+    if (done.graspable && std::find(graspable_parents_.begin(), graspable_parents_.end(), done.parent) ==
+                              graspable_parents_.end())
+      graspable_parents_.push_back(done.parent);
+    checkEarlyStop();
+    st.tree_s += since(t0);
   };
 
   for (;;) {
@@ -726,8 +774,20 @@ void TreeSearch::worker(int thread, uint64_t seed) {
         else if (it.cands.empty()) it.cands = candidatesOf(it);
         if (it.cands.empty()) continue;  // a dead end: terminal below
         if (greedy && !valued(it)) awaitPriors(it);
-        simulateChain(it, chains[w]);
+        // Before each of the chain's pushes: a leaf whose grasp value (and priors) came back
+        // goes into the tree at once, so that the early stop sees it, and a terminal one ends
+        // its chain.
         chained[w] = 1;
+        const auto settled = [&] {
+          const bool priors_back = !rules_->usesPriors() || valued(it) || !it.priors.valid() ||
+                                   it.priors.wait_for(std::chrono::seconds(0)) == std::future_status::ready;
+          if (!it.recorded && priors_back && known(it.grasp)) {
+            settleLeaf(it);
+            recordLeaf(it, true);
+          }
+          return it.recorded && it.terminal;
+        };
+        simulateChain(it, chains[w], settled);
         ++st.leaves_ahead;
       }
     // search.sample_ahead: a random rollout's leaf still being evaluated has its candidates
@@ -741,47 +801,11 @@ void TreeSearch::worker(int thread, uint64_t seed) {
         it.cands = candidates(*it.obs, it.state);
         ++st.sampled_ahead;
       }
-    for (Iteration& it : wave) {
-      if (!it.fresh || it.rejected || it.abandoned) continue;
-      it.leaf_grasp = awaitGrasp(it);
-      it.value = it.leaf_grasp.value;
-      const bool graspable = it.value > thr;
-      it.terminal = graspable || it.depth >= max_depth;
-      if (it.terminal) dropPriors(it);
-      else if (rules_->usesPriors()) {
-        if (it.cands.empty() || !valued(it)) submitPriors(it);  // (asked for already with early_priors)
-      } else if (it.cands.empty()) {
-        it.cands = candidatesOf(it);
-      }
-    }
+    for (Iteration& it : wave)
+      if (it.fresh && !it.rejected && !it.abandoned && !it.recorded) settleLeaf(it);
     for (size_t w = 0; w < wave.size(); ++w) {
       Iteration& it = wave[w];
-      if (!it.fresh || it.rejected || it.abandoned) continue;
-      if (chained[w] && it.terminal) ++st.chains_unused;
-      if (!it.terminal && rules_->usesPriors() && !it.cands.empty() && !valued(it)) awaitPriors(it);
-      const std::vector<float>& priors = it.values;
-      tl = Clock::now();
-      std::lock_guard<std::mutex> lock(mutex_);
-      Node& n = tree_.node(it.leaf);
-      n.state = it.state;
-      n.grasp = it.leaf_grasp;
-      n.graspable = it.value > thr;
-      n.terminal = it.terminal || it.cands.empty();
-      n.reward = static_cast<float>(terminalReward(it.value, thr, cfg_.reward_delta));
-      if (!n.terminal) tree_.addChildren(it.leaf, it.cands, priors, rules_->initialVisits());
-      tree_.node(it.leaf).status = Node::Status::Expanded;
-      it.terminal = tree_.node(it.leaf).terminal;
-      if (it.terminal) {
-        it.reward = n.reward;
-        it.reward_depth = n.depth;
-      }
-      it.rolling = !it.terminal;
-      const Node& done = tree_.node(it.leaf);  // (addChildren may have moved n)
-      if (done.graspable && std::find(graspable_parents_.begin(), graspable_parents_.end(), done.parent) ==
-                                graspable_parents_.end())
-        graspable_parents_.push_back(done.parent);
-      checkEarlyStop();
-      st.tree_s += since(tl);
+      if (it.fresh && !it.rejected && !it.abandoned && !it.recorded) recordLeaf(it, chained[w]);
     }
 
     if (ahead) {
@@ -789,7 +813,7 @@ void TreeSearch::worker(int thread, uint64_t seed) {
       // leaf_ahead, before the leaf's came back), then read up to the first graspable state.
       for (size_t w = 0; w < wave.size(); ++w) {
         Iteration& it = wave[w];
-        if (it.rolling && !chained[w]) simulateChain(it, chains[w]);
+        if (it.rolling && !chained[w]) simulateChain(it, chains[w], nullptr);
       }
       for (size_t w = 0; w < wave.size(); ++w) {
         Iteration& it = wave[w];

@@ -48,9 +48,9 @@ struct SearchConfig {
 
   int action_cap = 16;              ///< actions per episode, [1, 1000]
   int rollout_tries = 8;            ///< candidates tried per rollout step before it ends, [1, 1000]
-  /// Random rollouts (plain MCTS) simulate their whole chain of pushes before waiting on any of
-  /// its grasp values (the next push does not depend on them): one wait per rollout instead of
-  /// one per step. The reward is the same (the chain is cut at its first graspable state); the
+  /// Rollouts simulate their whole chain of pushes before waiting on any of its grasp values
+  /// (the next push does not depend on them): one wait per rollout instead of one per step.
+  /// (MORE's greedy rollouts still wait on each state's push values, with `greedy_ahead`.) The reward is the same (the chain is cut at its first graspable state); the
   /// pushes beyond that state are simulated for nothing, so it pays only where evaluations
   /// take a while to come back (several threads through the batching server).
   /// 0 never, 1 with more than one tree thread (the default), 2 always. On the H100 host,
@@ -59,6 +59,12 @@ struct SearchConfig {
   /// was worse (0.133 against 0.117 in one run): each thread then simulates two chains before
   /// it waits.
   int rollout_ahead = 1;
+  /// rollout_ahead applies to MORE's greedy rollouts too. A greedy rollout orders each state's
+  /// pushes by their PPN values, which come back with (or, from a constant prior, before) the
+  /// state's grasp value, so it waits on those at each step; what it no longer waits on is
+  /// each state's grasp value, read at the chain's end. The rewards are the same; the pushes
+  /// simulated beyond a graspable state are the price. (Session 29; off: session 28's search.)
+  bool greedy_ahead = true;
   /// A fresh leaf's rollout is simulated before the leaf's own grasp value comes back (both
   /// rollout kinds): the thread then simulates while its leaf is evaluated, instead of waiting
   /// twice an iteration (once on the leaf, once on the rollout's last state). Where the leaf
@@ -67,8 +73,12 @@ struct SearchConfig {
   /// still waits on those: at once with the constant prior; with a PPN they come back with
   /// the state's grasp value, and a state already known to be graspable ends the chain. The
   /// rewards are those of the rollouts read step by step (the chain is cut at its first
-  /// graspable state). 0 never (the default: on the CUDA host, session 24, it made 16 threads
-  /// slower, MCTS-50 0.095 s a case against 0.083 s), 1 with more than one tree thread, 2 always.
+  /// graspable state). Before each of the chain's pushes the leaf's grasp value is looked at:
+  /// once it is back the leaf goes into the tree (so that the early stop sees it), and a
+  /// terminal leaf ends its chain there (since session 29; session 24's version read the
+  /// leaf only after the whole chain). 0 never (the default: on the CUDA host, session 24,
+  /// the old version made 16 threads slower, MCTS-50 0.095 s a case against 0.083 s), 1 with
+  /// more than one tree thread, 2 always.
   int leaf_ahead = 0;
   /// Plain MCTS samples a fresh leaf's push candidates (its children, and its random rollout's
   /// first step) while the leaf's grasp value is on its way, instead of after it came back:

@@ -113,7 +113,9 @@ std::vector<Field> fields(Config& c) {
   i("search.action_cap", e.action_cap, 1, 1000, "actions per episode");
   i("search.rollout_tries", e.rollout_tries, 1, 1000, "candidates tried per rollout step");
   i("search.rollout_ahead", e.rollout_ahead, 0, 2,
-    "random rollouts simulated whole before waiting on their grasp values: 0 never, 1 with several threads, 2 always");
+    "rollouts simulated whole before waiting on their grasp values: 0 never, 1 with several threads, 2 always");
+  f.push_back({"search.greedy_ahead", Field::Bool, &e.greedy_ahead, 0, 1, false, {},
+               "search.rollout_ahead applies to MORE's greedy rollouts too (they still wait on each state's push values)"});
   i("search.leaf_ahead", e.leaf_ahead, 0, 2,
     "a fresh leaf's rollout simulated before its own grasp value comes back: 0 never (default), 1 with several threads, 2 always");
   f.push_back({"search.sample_ahead", Field::Bool, &e.sample_ahead, 0, 1, false, {},

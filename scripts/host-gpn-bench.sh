@@ -80,6 +80,7 @@ for spec in "${@}"; do
     t16fin) srch t16fin 16 --set search.budget_counts=finished ;;
     t16la0) srch t16la0 16 --set search.leaf_ahead=0 ;;
     t16la1) srch t16la1 16 --set search.leaf_ahead=1 ;;
+    t16ga0) srch t16ga0 16 --set search.greedy_ahead=false ;;
     t16bs) srch t16bs 16 --set nets.blocking_sync=true ;;
     t16n5|t16n10) srch $spec 16 --set search.tree_nice=${spec#t16n} ;;
     t16m0) srch t16m0 16 --set server.max_wait_ms=0 ;;

@@ -148,23 +148,32 @@ TEST(Search, LeafRolloutsAheadFreeTheBlockedTarget) {
 }
 
 // MORE's greedy rollouts read ahead give the rewards of the step-by-step rollouts, so with one
-// thread the search is the same: the same push, score, iterations and backed-up tree.
+// thread the search is the same: the same push, score, iterations and backed-up tree. Both
+// ways ahead: the leaves' rollouts before the leaves' values (leaf_ahead), and the rollouts
+// whole before their grasp values (rollout_ahead with greedy_ahead).
 TEST(Search, GreedyRolloutsAheadChangeNoDecision) {
+  for (const bool leaf : {true, false})
   for (const int budget : {12, 30}) {
+    SCOPED_TRACE(leaf ? "leaf_ahead" : "rollout_ahead");
     SearchConfig a = config("more", budget), b = a;
     a.leaf_ahead = 0;
-    b.leaf_ahead = 2;
+    a.rollout_ahead = 0;
+    b.leaf_ahead = leaf ? 2 : 0;
+    b.rollout_ahead = leaf ? 0 : 2;
+    b.greedy_ahead = true;
     Rig ra(a), rb(b);
     TreeSearch sa(a, ra.ctx), sb(b, rb.ctx);
     const SearchResult x = searchBlocked(sa, ra, 9), y = searchBlocked(sb, rb, 9);
     ASSERT_TRUE(x.found);
     ASSERT_TRUE(y.found);
     EXPECT_EQ(x.stats.leaves_ahead, 0);
-    EXPECT_GT(y.stats.leaves_ahead, 0);
+    EXPECT_EQ(y.stats.leaves_ahead > 0, leaf);
     EXPECT_EQ(x.child, y.child) << budget;
     EXPECT_EQ(x.score, y.score) << budget;
     EXPECT_EQ(x.stats.iterations, y.stats.iterations) << budget;
-    EXPECT_GE(y.stats.rollout_steps, x.stats.rollout_steps) << budget;  // (chains of leaves found terminal)
+    // Answered directly, each grasp value is back before the next push: a graspable state
+    // ends its chain there, and a terminal leaf's chain is never simulated.
+    EXPECT_EQ(y.stats.rollout_steps, x.stats.rollout_steps) << budget;
     ASSERT_EQ(sa.tree().size(), sb.tree().size()) << budget;
     for (int i = 0; i < sa.tree().size(); ++i) {
       EXPECT_EQ(sa.tree().node(i).visits, sb.tree().node(i).visits) << budget << " node " << i;
