@@ -1,0 +1,34 @@
+#!/usr/bin/env bash
+# Session 29's PPN call (docs/cuda-host.md, item 1): build, PPN v3 on sessions 24's and 28's
+# records (session 25's line plus --best), with every 6th of session 28's scenes (index % 6 == 3)
+# moved out of the training data for `eval ppn`; then eval ppn of PPN v2, v3 and v3's best epoch
+# on those scenes. Resumable: the same command goes on where --stop-after ended it.
+#   SHA=<commit> OUT=dir [BUDGET=seconds] scripts/host-s29-ppn.sh
+set -uo pipefail
+cd "$(dirname "$0")/.."
+T0=$(date +%s); BUDGET=${BUDGET:-560}
+left() { echo $(( BUDGET - ($(date +%s) - T0) )); }
+[ -x build-cuda/moretree ] || OUT=$OUT bash scripts/host-gpn-bench.sh 2>&1 | tail -8
+B=build-cuda/moretree
+mkdir -p runs/v3 runs/held28
+[ -d runs/mcts_s24 ] || tar xzf data/records/mcts_s24.tgz -C runs
+[ -d runs/mcts_s28 ] || tar xzf data/records/mcts_s28.tgz -C runs
+for f in runs/mcts_s28/scene_*.shard; do
+  i=$(basename $f .shard); i=$((10#${i#scene_}))
+  [ $((i % 6)) = 3 ] && mv $f runs/held28/
+done
+echo "records: $(ls runs/mcts_s24 | wc -l) + $(ls runs/mcts_s28 | wc -l) files, held: $(ls runs/held28 | wc -l)"
+P=(--data runs/mcts_s24,runs/mcts_s28 --width 0.25 --device cuda --min-visits 2 --batch 64,224 --lr 2.8e-4,2.8e-5 --epochs 8,2)
+r=(); [ -f runs/v3/ppn_v3.pt.train.json ] && r=(--resume)
+m=$(( ($(left) - 60) / 60 ))
+echo "== ppn_v3 (stop after $m min, ${r[*]:-fresh})"
+$B train ppn "${P[@]}" --out runs/v3/ppn_v3.pt --best runs/v3/ppn_v3_best.pt --stop-after $m \
+  --curve runs/v3/ppn_v3_curve.csv "${r[@]}" 2>&1 | grep -vE "^\s*(step|\[)" | tail -16
+echo "== trained at $(( $(date +%s) - T0 )) s"
+for m in data/models/ppn_v2.pt runs/v3/ppn_v3.pt runs/v3/ppn_v3_best.pt; do
+  [ -f $m ] && timeout 60 $B eval ppn --model $m --data runs/held28 --min-visits 2 --device cuda \
+    --out runs/v3/eval_$(basename $m .pt).json 2>&1 | tail -3
+done
+cp runs/v3/ppn_v3.pt runs/v3/ppn_v3_best.pt $OUT/ 2>/dev/null
+tar czf $OUT/small.tgz -C runs/v3 $(cd runs/v3 && ls *.csv *.json 2>/dev/null)
+echo "done at $(( $(date +%s) - T0 )) s"
