@@ -131,12 +131,27 @@ std::vector<T> perStage(const std::string& flag, const std::string& text, size_t
   return out;
 }
 
-// Every push record of the shard files, in order.
-std::vector<nets::PushRecord> readPushRecords(const std::vector<std::string>& files) {
+// Scene indices of the k-th --data folder are moved up by k times this, so that two
+// collections' scene 3 stay two scenes (in the held-out split, the counts and the fractions).
+// A multiple of 10^6 keeps every scene's index modulo any --holdout that divides it.
+constexpr int kFolderSceneStride = 1000000;
+
+// Every push record of the comma-separated folders' shards, in order.
+std::vector<nets::PushRecord> readPushRecords(const std::string& folders) {
   std::vector<nets::PushRecord> records;
-  for (const std::string& f : files) {
-    auto r = nets::readPushShard(f);
-    records.insert(records.end(), std::make_move_iterator(r.begin()), std::make_move_iterator(r.end()));
+  int k = 0;
+  for (const std::string& dir : splitList(folders)) {
+    for (const std::string& f : shardFiles(dir, "scene_")) {
+      auto r = nets::readPushShard(f);
+      for (nets::PushRecord& rec : r) {
+        if (rec.scene < 0 || rec.scene >= kFolderSceneStride)
+          throw std::invalid_argument(f + ": scene index " + std::to_string(rec.scene) + " outside [0, " +
+                                      std::to_string(kFolderSceneStride) + ")");
+        rec.scene += k * kFolderSceneStride;
+      }
+      records.insert(records.end(), std::make_move_iterator(r.begin()), std::make_move_iterator(r.end()));
+    }
+    ++k;
   }
   return records;
 }
@@ -188,7 +203,7 @@ int trainPpn(int argc, char** argv) {
   if (adam != "fused" && adam != "loop") throw std::invalid_argument("--adam: expected fused or loop, got '" + adam + "'");
   const Config cfg = resolveConfig(args);
   const std::vector<std::string> files = shardFiles(args["data"].as<std::string>(), "scene_");
-  const std::vector<nets::PushRecord> records = readPushRecords(files);
+  const std::vector<nets::PushRecord> records = readPushRecords(args["data"].as<std::string>());
   const std::vector<int> epochs = perStage<int>("epochs", args["epochs"].as<std::string>(), 2);
   const std::vector<int> batch = perStage<int>("batch", args["batch"].as<std::string>(), 2);
   const std::vector<double> lr = perStage<double>("lr", args["lr"].as<std::string>(), 2);
@@ -525,7 +540,7 @@ int evalPpnCommand(int argc, char** argv) {
   const std::string model = args["model"].as<std::string>();
   nets::Network net = nets::Network::load(model);
   if (net.spec().kind != "ppn") throw std::invalid_argument("--model: " + model + " is not a PPN");
-  const std::vector<nets::PushRecord> records = readPushRecords(shardFiles(args["data"].as<std::string>(), "scene_"));
+  const std::vector<nets::PushRecord> records = readPushRecords(args["data"].as<std::string>());
   nets::PpnTrainConfig tc;
   tc.device = args["device"].as<std::string>();
   tc.eta = cfg.search.eta;

@@ -220,6 +220,12 @@ add_test(NAME cli.eval_ppn COMMAND ${MT} eval ppn --model ${PROJECT_SOURCE_DIR}/
          --data ${RUNS}/collect --out ${RUNS}/eval_ppn.json)
 set_tests_properties(cli.eval_ppn PROPERTIES DEPENDS cli.collect_mcts_resume PASS_REGULAR_EXPRESSION
                      "eval ppn: [1-9][0-9]* labels of [1-9][0-9]* states in 3 scenes; .* at [1-9][0-9]* tree roots")
+# Two folders are two collections: their scene 0, 1 and 2 are six scenes (here the same
+# folder twice, which the counts must not merge).
+add_test(NAME cli.eval_ppn_two_folders COMMAND ${MT} eval ppn --model ${PROJECT_SOURCE_DIR}/tests/nets/data/host_ppn.pt
+         --data ${RUNS}/collect,${RUNS}/collect)
+set_tests_properties(cli.eval_ppn_two_folders PROPERTIES DEPENDS cli.collect_mcts_resume PASS_REGULAR_EXPRESSION
+                     "eval ppn: [1-9][0-9]* labels of [1-9][0-9]* states in 6 scenes")
 add_test(NAME cli.eval_ppn_not_ppn COMMAND ${MT} eval ppn --model ${PROJECT_SOURCE_DIR}/data/models/gpn.pt --data ${RUNS}/collect)
 set_tests_properties(cli.eval_ppn_not_ppn PROPERTIES DEPENDS cli.collect_mcts_resume
                      PASS_REGULAR_EXPRESSION "--model: .*gpn.pt is not a PPN")
