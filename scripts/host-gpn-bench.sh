@@ -6,7 +6,9 @@
 # (session 8's search: the threads idle at the end of each decision); t16fin: both planners counting finished
 # iterations (plain MCTS's tail dropped, not waited for); t16ra0: t16 (MCTS) without rollouts simulated ahead;
 # t16la0: t16 without the leaves' rollouts simulated ahead (search.leaf_ahead=0, session 21's search and
-# the default since session 24); t16la1: with them (session 22's default);
+# the default since session 24); t16la1: with them (session 22's default; since session 29 the leaf is read
+# as it comes back); t16ga0: t16 without MORE's greedy rollouts simulated ahead (search.greedy_ahead=false,
+# session 28's search);
 # t16bs: t16 with the server thread asleep while it waits for the device (nets.blocking_sync);
 # t16n5 / t16n10: t16 with the tree threads 5 / 10 nicer than the server's (search.tree_nice);
 # t16m0: t16 with the server not waiting for a fuller batch (server.max_wait_ms=0, the default since
