@@ -9,6 +9,7 @@
 #include <array>
 #include <atomic>
 #include <chrono>
+#include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <functional>
@@ -202,6 +203,9 @@ int collectGrasps(int argc, char** argv) {
        cxxopts::value<bool>()->default_value("true"))
       ("top", "with --gpn CHECKPOINT: also run the network's K best distinct grasps of each state "
               "(on-policy: where its maximum is wrong)", cxxopts::value<int>()->default_value("0"))
+      ("robust", "a grasp that holds counts as a success only if the same grasp moved 1..K px either "
+                 "way along its closing axis holds too; else it gets the first failing one's outcome "
+                 "(0: off)", cxxopts::value<int>()->default_value("0"))
       ("workers", "scenes at once (0: one per core)", cxxopts::value<int>()->default_value("0"))
       ("out", "output folder (resumable)", cxxopts::value<std::string>()->default_value("runs/collect_grasps"));
   addEvalOptions(opts);
@@ -219,6 +223,8 @@ int collectGrasps(int argc, char** argv) {
   if (around < 0 || around > 1000) throw std::invalid_argument("--around: expected 0..1000");
   const int top = args["top"].as<int>();
   if (top < 0 || top > 1000) throw std::invalid_argument("--top: expected 0..1000");
+  const int robust = args["robust"].as<int>();
+  if (robust < 0 || robust > 8) throw std::invalid_argument("--robust: expected 0..8 px");
   const EvalOptions eo = evalOptions(args);
   if (top > 0 && eo.gpn == "oracle") throw std::invalid_argument("--top: needs --gpn CHECKPOINT");
   // One evaluator (behind the batching server) for every worker.
@@ -230,6 +236,7 @@ int collectGrasps(int argc, char** argv) {
   constexpr double kPi = 3.14159265358979323846;
   std::atomic<int> done{0};
   std::atomic<long long> attempts{0}, successes{0}, physics{0}, top_run{0}, top_held{0};
+  std::atomic<long long> robust_checked{0}, robust_relabelled{0}, robust_physics{0};
   const auto t0 = std::chrono::steady_clock::now();
   auto elapsed = [&] { return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count(); };
   const int skipped = forEachMissingShard(scenes, workers, out, "grasps", [&]() -> SceneWork {
@@ -290,10 +297,31 @@ int collectGrasps(int argc, char** argv) {
             ++attempts;
             successes += at.success();
           };
+          // With --robust K a grasp that holds is run again moved 1..K px either way along its
+          // closing axis (nearest first); the first of those that fails gives the label. The
+          // world is restored after every grasp, and the extra runs draw nothing from rng.
+          const double res = ws.resolution;
           auto runPhysics = [&](int px, int a) {
             ++physics;
             nets::GraspAttempt at{px / n, px % n, a, 0};
-            at.outcome = static_cast<uint8_t>(world.grasp(graspAt(px, a)).outcome);
+            const sim::Grasp g = graspAt(px, a);
+            at.outcome = static_cast<uint8_t>(world.grasp(g).outcome);
+            if (at.success() && robust > 0) {
+              ++robust_checked;
+              for (int d = 1; d <= robust && at.success(); ++d)
+                for (const int sign : {-1, 1}) {
+                  sim::Grasp q = g;
+                  q.x += sign * d * res * std::cos(g.theta);
+                  q.y += sign * d * res * std::sin(g.theta);
+                  ++robust_physics;
+                  const sim::GraspOutcome o = world.grasp(q).outcome;
+                  if (o != sim::GraspOutcome::Success) {
+                    at.outcome = static_cast<uint8_t>(o);
+                    ++robust_relabelled;
+                    break;
+                  }
+                }
+            }
             record(at);
           };
           // On the target: every stride-th pixel at every angle. A colliding descent is a
@@ -372,12 +400,18 @@ int collectGrasps(int argc, char** argv) {
                          {"new_successes", successes.load()}, {"physics_grasps", physics.load()},
                          {"top", top}, {"model", top > 0 ? eo.gpn : ""},
                          {"top_grasps", top_run.load()}, {"top_held", top_held.load()},
+                         {"robust", robust}, {"robust_checked", robust_checked.load()},
+                         {"robust_relabelled", robust_relabelled.load()}, {"robust_physics", robust_physics.load()},
                          {"seconds", elapsed()}};
   writeText(out + "/manifest.json", manifest.dump(2) + "\n");
   std::printf("collect grasps: %d scenes (%d already there), %lld new attempts (%lld successful, "
               "%lld run with physics) in %.1f s with %d workers; shards in %s\n",
               scenes, skipped, attempts.load(), successes.load(), physics.load(), elapsed(),
               workers, out.c_str());
+  if (robust > 0)
+    std::printf("collect grasps: robust labels (%d px either way along the closing axis): %lld of %lld "
+                "grasps that held relabelled as failures (%lld more physics grasps)\n",
+                robust, robust_relabelled.load(), robust_checked.load(), robust_physics.load());
   if (top > 0)
     std::printf("collect grasps: the network's %d best per state: %lld of %lld held (%.1f%%)\n", top,
                 top_held.load(), top_run.load(), top_run ? 100.0 * top_held / top_run : 0.0);

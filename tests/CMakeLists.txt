@@ -262,6 +262,25 @@ set_tests_properties(cli.collect_grasps_top_clean PROPERTIES FIXTURES_SETUP gras
 add_test(NAME cli.collect_grasps_top COMMAND ${MT} collect grasps --scenes 1 --pushes 3 --physics 2 --around 0 --top 3 --seed 3
          --gpn ${PROJECT_SOURCE_DIR}/data/models/gpn.pt --out ${RUNS}/collect_grasps_top)
 set_tests_properties(cli.collect_grasps_top PROPERTIES FIXTURES_REQUIRED grasps_top_fresh PASS_REGULAR_EXPRESSION "the network.s 3 best per state: [0-9]+ of [1-9][0-9]* held")
+# Robust labels (--robust 1): the same collection (same seed) with every grasp that held run
+# again 1 px either way along its closing axis. The attempts are the same, every success of
+# the plain run was checked, and the successes are the plain run's less those relabelled.
+add_test(NAME cli.collect_grasps_robust_clean COMMAND ${CMAKE_COMMAND} -E rm -rf ${RUNS}/grasps_plain ${RUNS}/grasps_robust)
+set_tests_properties(cli.collect_grasps_robust_clean PROPERTIES FIXTURES_SETUP grasps_robust_fresh)
+add_test(NAME cli.collect_grasps_plain COMMAND ${MT} collect grasps --scenes 2 --pushes 1 --physics 24 --around 0 --seed 3
+         --out ${RUNS}/grasps_plain)
+set_tests_properties(cli.collect_grasps_plain PROPERTIES FIXTURES_REQUIRED grasps_robust_fresh FIXTURES_SETUP grasps_plain
+                     PASS_REGULAR_EXPRESSION "\\([1-9][0-9]* successful")
+add_test(NAME cli.collect_grasps_robust COMMAND ${MT} collect grasps --scenes 2 --pushes 1 --physics 24 --around 0 --seed 3
+         --robust 1 --out ${RUNS}/grasps_robust)
+set_tests_properties(cli.collect_grasps_robust PROPERTIES FIXTURES_REQUIRED grasps_robust_fresh FIXTURES_SETUP grasps_robust
+                     PASS_REGULAR_EXPRESSION "robust labels \\(1 px either way along the closing axis\\): [0-9]+ of [1-9][0-9]* grasps")
+add_test(NAME cli.collect_grasps_robust_counts COMMAND /usr/bin/python3 -c
+         "import json; a = json.load(open('${RUNS}/grasps_plain/manifest.json')); b = json.load(open('${RUNS}/grasps_robust/manifest.json')); assert a['new_attempts'] == b['new_attempts'], (a, b); assert b['robust_checked'] == a['new_successes'], (a, b); assert b['new_successes'] == a['new_successes'] - b['robust_relabelled'], (a, b); assert b['robust_physics'] >= b['robust_checked'], b; print('robust', b['robust_relabelled'], 'of', b['robust_checked'])")
+set_tests_properties(cli.collect_grasps_robust_counts PROPERTIES FIXTURES_REQUIRED "grasps_plain;grasps_robust"
+                     PASS_REGULAR_EXPRESSION "robust [0-9]+ of [1-9]")
+add_test(NAME cli.collect_grasps_robust_bad COMMAND ${MT} collect grasps --scenes 1 --robust 9 --out ${RUNS}/grasps_robust_bad)
+set_tests_properties(cli.collect_grasps_robust_bad PROPERTIES PASS_REGULAR_EXPRESSION "--robust: expected 0..8 px")
 add_test(NAME cli.collect_grasps_top_needs_model COMMAND ${MT} collect grasps --scenes 1 --top 3 --out ${RUNS}/collect_grasps_bad)
 set_tests_properties(cli.collect_grasps_top_needs_model PROPERTIES PASS_REGULAR_EXPRESSION "--top: needs --gpn CHECKPOINT")
 # A warm start from the shipped GPN on both folders.
