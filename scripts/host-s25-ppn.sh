@@ -6,10 +6,7 @@
 #   SHA=<commit> OUT=dir [BUDGET=seconds] scripts/host-s25-ppn.sh
 set -uo pipefail
 cd "$(dirname "$0")/.."
-T0=$(date +%s); BUDGET=${BUDGET:-560}
-left() { echo $(( BUDGET - ($(date +%s) - T0) )); }
-[ -x build-cuda/moretree ] || OUT=$OUT bash scripts/host-gpn-bench.sh 2>&1 | tail -8
-B=build-cuda/moretree
+source scripts/host-budget.sh
 mkdir -p runs/v2 runs/held
 [ -d runs/mcts_s24 ] || tar xzf data/records/mcts_s24.tgz -C runs
 cp runs/mcts_s24/scene_00[01][0-9]0.shard runs/held/

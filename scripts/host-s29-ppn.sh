@@ -6,10 +6,7 @@
 #   SHA=<commit> OUT=dir [BUDGET=seconds] scripts/host-s29-ppn.sh
 set -uo pipefail
 cd "$(dirname "$0")/.."
-T0=$(date +%s); BUDGET=${BUDGET:-560}
-left() { echo $(( BUDGET - ($(date +%s) - T0) )); }
-[ -x build-cuda/moretree ] || OUT=$OUT bash scripts/host-gpn-bench.sh 2>&1 | tail -8
-B=build-cuda/moretree
+source scripts/host-budget.sh
 mkdir -p runs/v3 runs/held28
 [ -d runs/mcts_s24 ] || tar xzf data/records/mcts_s24.tgz -C runs
 [ -d runs/mcts_s28 ] || tar xzf data/records/mcts_s28.tgz -C runs
