@@ -136,9 +136,11 @@ std::vector<T> perStage(const std::string& flag, const std::string& text, size_t
 // A multiple of 10^6 keeps every scene's index modulo any --holdout that divides it.
 constexpr int kFolderSceneStride = 1000000;
 
-// Every push record of the comma-separated folders' shards, in order.
-std::vector<nets::PushRecord> readPushRecords(const std::string& folders) {
+// Every push record of the comma-separated folders' shards, in order; `shards`, where given,
+// gets the number of shard files read.
+std::vector<nets::PushRecord> readPushRecords(const std::string& folders, size_t* shards = nullptr) {
   std::vector<nets::PushRecord> records;
+  if (shards) *shards = 0;
   int k = 0;
   for (const std::string& dir : splitList(folders)) {
     for (const std::string& f : shardFiles(dir, "scene_")) {
@@ -150,6 +152,7 @@ std::vector<nets::PushRecord> readPushRecords(const std::string& folders) {
         rec.scene += k * kFolderSceneStride;
       }
       records.insert(records.end(), std::make_move_iterator(r.begin()), std::make_move_iterator(r.end()));
+      if (shards) ++*shards;
     }
     ++k;
   }
@@ -202,8 +205,8 @@ int trainPpn(int argc, char** argv) {
   const std::string adam = args["adam"].as<std::string>();
   if (adam != "fused" && adam != "loop") throw std::invalid_argument("--adam: expected fused or loop, got '" + adam + "'");
   const Config cfg = resolveConfig(args);
-  const std::vector<std::string> files = shardFiles(args["data"].as<std::string>(), "scene_");
-  const std::vector<nets::PushRecord> records = readPushRecords(args["data"].as<std::string>());
+  size_t shards = 0;
+  const std::vector<nets::PushRecord> records = readPushRecords(args["data"].as<std::string>(), &shards);
   const std::vector<int> epochs = perStage<int>("epochs", args["epochs"].as<std::string>(), 2);
   const std::vector<int> batch = perStage<int>("batch", args["batch"].as<std::string>(), 2);
   const std::vector<double> lr = perStage<double>("lr", args["lr"].as<std::string>(), 2);
@@ -278,7 +281,7 @@ int trainPpn(int argc, char** argv) {
     std::printf("train ppn: %s has finished its schedule; nothing to resume\n", out.c_str());
     return 0;
   }
-  std::printf("train ppn: %zu push records from %zu shards%s\n", records.size(), files.size(),
+  std::printf("train ppn: %zu push records from %zu shards%s\n", records.size(), shards,
               resume ? (", resuming stage " + std::to_string(stages[first_stage]) + " after " +
                         std::to_string(first_epoch) + " epochs").c_str()
                      : "");
