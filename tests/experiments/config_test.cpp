@@ -51,6 +51,17 @@ TEST(Config, FingersPresetIsTheHeightmapGate) {
   EXPECT_EQ(configToJson(d), configToJson(Config{}));
 }
 
+// configs/fingers_margin.json: the same gate with a pixel of margin across the pads (13 rows).
+TEST(Config, FingersMarginPresetWidensOnlyTheRows) {
+  const std::string dir = testing_paths::sourceDir() + "/configs/";
+  const Config m = loadConfig(dir + "fingers_margin.json", {});
+  EXPECT_EQ(m.nets.finger_rows, 13);
+  Config f = loadConfig(dir + "fingers.json", {});
+  EXPECT_NE(configToJson(f), configToJson(m));
+  f.nets.finger_rows = 13;
+  EXPECT_EQ(configToJson(f), configToJson(m));
+}
+
 TEST(Config, SetOverridesAndTypes) {
   const Config c = loadConfig("", {"sim.time_step=0.005", "sim.solver_iterations=20",
                                    "sim.inertia=unit", "seed=77"});
