@@ -1,7 +1,9 @@
 // moretree: MORE (guided MCTS for object retrieval from clutter) and its tools.
+#include <malloc.h>
 #include <spdlog/spdlog.h>
 
 #include <cstdio>
+#include <cstdlib>
 #include <cstring>
 #include <cxxopts.hpp>
 #include <iostream>
@@ -38,6 +40,18 @@ const std::vector<Command>& commands() {
 
 namespace {
 
+// glibc's allocator keeps up to 512 MiB of freed memory at the top of its heaps instead of
+// handing it back at once (its default trims above 128 KiB), and stops moving its mmap
+// threshold. A CPU grasp call allocates and frees tens of MB of tensors (16 rotations of a
+// 320 px frame); trimmed each time, every next call faulted its pages in again: on 2 cores
+// `eval gpn --scenes 5` spent 3.3 s of its 7.9 s in the kernel, 650,000 minor faults (session
+// 30). GLIBC_TUNABLES naming glibc.malloc leaves the allocator to the user.
+void keepFreedMemory() {
+  if (const char* t = std::getenv("GLIBC_TUNABLES"); t && std::strstr(t, "glibc.malloc.")) return;
+  mallopt(M_MMAP_THRESHOLD, 32 << 20);
+  mallopt(M_TRIM_THRESHOLD, 512 << 20);
+}
+
 void usage() {
   std::printf("usage: moretree <subcommand> [flags]\n\nsubcommands:\n");
   for (const auto& c : experiments::commands()) std::printf("  %-8s %s\n", c.name, c.summary);
@@ -50,6 +64,7 @@ int main(int argc, char** argv) {
   // Line-buffered even into a file or pipe, so that a long command's status lines (collect,
   // train, bench) reach its log as they are printed, not at exit.
   std::setvbuf(stdout, nullptr, _IOLBF, 0);
+  keepFreedMemory();
   if (argc < 2 || !std::strcmp(argv[1], "--help") || !std::strcmp(argv[1], "-h")) {
     usage();
     return argc < 2 ? 2 : 0;
