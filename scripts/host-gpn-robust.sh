@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# A GPN round on robust labels (issue 3; docs/cuda-host.md, item 4), on the CUDA host after a
+# A GPN round on robust labels (issue 3; run in session 30, docs/training.md "Session 30"), on the CUDA host after a
 # build in build-cuda: random grasp attempts and round 1's own 8 best grasps per state, both
 # collected with --robust (a grasp that held counts only if it also holds moved 1 px either way
 # along its closing axis), then round 1 fine-tuned on both, then eval gpn under the project's
