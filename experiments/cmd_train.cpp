@@ -59,6 +59,9 @@ int trainGpn(int argc, char** argv) {
       ("batch", "(state, angle) images per step", cxxopts::value<int>()->default_value("32"))
       ("collision-weight", "loss: mean over the grasps run with physics + this x mean over the "
                            "colliding descents", cxxopts::value<double>()->default_value("0.5"))
+      ("rare-positives", "each success of a state with k successes weighs max(1, this / k) in the "
+                         "mean over the grasps run with physics (0: off)",
+       cxxopts::value<double>()->default_value("0"))
       ("minutes", "stop training after this long (0: the epochs decide)", cxxopts::value<double>()->default_value("0"))
       ("lr", "Adam learning rate", cxxopts::value<double>()->default_value("1e-3"))
       ("device", "cpu | cuda", cxxopts::value<std::string>()->default_value("cpu"))
@@ -70,6 +73,9 @@ int trainGpn(int argc, char** argv) {
   if (!parseOrHelp(opts, argc, argv, args)) return 0;
   if (!args.count("data") || !args.count("out")) throw std::invalid_argument("--data and --out are required");
   const Config cfg = resolveConfig(args);
+  const double rare = args["rare-positives"].as<double>();
+  if (!(rare >= 0) || !std::isfinite(rare))
+    throw std::invalid_argument("--rare-positives: expected a finite number >= 0, got " + std::to_string(rare));
   const std::vector<std::string> files = shardFiles(args["data"].as<std::string>(), "grasps_");
   std::vector<nets::GraspSample> samples;
   for (const std::string& f : files) {
@@ -85,6 +91,7 @@ int trainGpn(int argc, char** argv) {
   tc.seed = cfg.seed;
   tc.holdout_every = args["holdout"].as<int>();
   tc.collision_weight = args["collision-weight"].as<double>();
+  tc.rare_positives = rare;
   tc.window = args.count("window") ? args["window"].as<int>() : cfg.nets.window;
   tc.max_seconds = 60.0 * args["minutes"].as<double>();
   tc.log_every = 500;
@@ -101,6 +108,9 @@ int trainGpn(int argc, char** argv) {
   });
   std::printf("train gpn: %lld training images cropped to a %d px window, %lld whole\n", r.windowed_items,
               tc.window, r.whole_items);
+  if (tc.rare_positives > 0)
+    std::printf("train gpn: %lld successes weigh more than 1 (--rare-positives %g), %.0f in all\n",
+                r.weighted_successes, tc.rare_positives, r.success_weight);
   net.save(args["out"].as<std::string>());
   std::printf("train gpn: %lld training / %lld held-out attempts, %d steps, loss %.4f -> %.4f, "
               "%.1f s; held out, value > %.2f against the outcome: precision %.3f, recall %.3f (tp %lld "

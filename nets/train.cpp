@@ -44,6 +44,13 @@ struct Confusion {
 
 }  // namespace
 
+double rarePositiveWeight(long long successes, double rare) {
+  if (!(rare >= 0) || !std::isfinite(rare))
+    throw std::invalid_argument("train gpn: rare_positives must be a finite number >= 0");
+  if (rare == 0 || successes <= 0) return 1.0;
+  return std::max(1.0, rare / static_cast<double>(successes));
+}
+
 TrainReport trainGpn(Network& net, const std::vector<GraspSample>& samples, const TrainConfig& cfg,
                      const std::function<void(const std::string&)>& log) {
   if (net.spec().kind != "gpn" || net.spec().channels != 4)
@@ -51,6 +58,7 @@ TrainReport trainGpn(Network& net, const std::vector<GraspSample>& samples, cons
   if (cfg.batch < 1 || cfg.epochs < 1 || !(cfg.lr > 0)) throw std::invalid_argument("train gpn: bad batch, epochs or lr");
   if (cfg.window < 0 || cfg.window % 32 != 0)
     throw std::invalid_argument("train gpn: window " + std::to_string(cfg.window) + ": expected 0 or a multiple of 32");
+  rarePositiveWeight(1, cfg.rare_positives);  // checks it
   const auto t0 = std::chrono::steady_clock::now();
   TrainReport rep;
   std::vector<Item> train, test;
@@ -123,12 +131,15 @@ TrainReport trainGpn(Network& net, const std::vector<GraspSample>& samples, cons
   for (int a = 0; a < kGraspAngles; ++a) phi16.push_back(rotationToColumns(2 * kPi * a / kGraspAngles));
   const torch::Tensor grids = detail::rotationGrid(torch::tensor(phi16, torch::kFloat64), big, fo);
   struct Labels {
-    torch::Tensor pixel, label, ran;  // per attempt, on the device; pixel: in its item's image
+    torch::Tensor pixel, label, ran, weight;  // per attempt, on the device; pixel: in its item's image
   };
+  std::vector<long long> successes(samples.size(), 0);
+  for (size_t i = 0; i < samples.size(); ++i)
+    for (const GraspAttempt& a : samples[i].attempts) successes[i] += a.success() ? 1 : 0;
   const int64_t w = cfg.window > 0 && cfg.window < big ? cfg.window : big;
   auto labelItems = [&](std::vector<Item>& items) {
     std::vector<int64_t> pix, rows, cols;
-    std::vector<float> lab, ran;
+    std::vector<float> lab, ran, wt;
     for (Item& it : items) {
       it.offset = static_cast<int64_t>(pix.size());
       const GraspSample& s = samples[it.sample];
@@ -141,6 +152,7 @@ TrainReport trainGpn(Network& net, const std::vector<GraspSample>& samples, cons
         cols.push_back(std::clamp<int64_t>(std::llround(pc), 0, big - 1));
         lab.push_back(a.success() ? 1.0f : 0.0f);
         ran.push_back(a.outcome == kCollisionOnDescent ? 0.0f : 1.0f);
+        wt.push_back(a.success() ? static_cast<float>(rarePositiveWeight(successes[it.sample], cfg.rare_positives)) : 1.0f);
       }
       if (w < big) {
         constexpr int64_t kReach = 31;  // the finger check's reach along the closing axis
@@ -154,17 +166,24 @@ TrainReport trainGpn(Network& net, const std::vector<GraspSample>& samples, cons
       const int64_t side = it.windowed ? w : big;
       for (size_t k = 0; k < rows.size(); ++k) pix.push_back((rows[k] - it.row0) * side + (cols[k] - it.col0));
     }
-    return Labels{torch::tensor(pix).to(device), torch::tensor(lab).to(device), torch::tensor(ran).to(device)};
+    return Labels{torch::tensor(pix).to(device), torch::tensor(lab).to(device), torch::tensor(ran).to(device),
+                  torch::tensor(wt).to(device)};
   };
   const Labels train_labels = labelItems(train), test_labels = labelItems(test);
+  {
+    const torch::Tensor w_cpu = train_labels.weight.to(torch::kCPU);
+    const torch::Tensor heavy = w_cpu > 1.0f;
+    rep.weighted_successes = heavy.sum().item<int64_t>();
+    rep.success_weight = w_cpu.masked_select(heavy).sum().item<double>();
+  }
   for (const Item& it : train) ++(it.windowed ? rep.windowed_items : rep.whole_items);
 
   // One batch: each item's state rotated so that its grasp angle's closing axis lies along the
   // columns (cropped to its window); the logits at its attempts' pixels, their labels and
   // physics flags. The windowed and the whole images run as two passes.
   auto forwardItems = [&](const std::vector<Item>& items, const Labels& lb, size_t begin, size_t end,
-                          torch::Tensor& labels, torch::Tensor& simulated) {
-    std::vector<torch::Tensor> logits, ys, sims;
+                          torch::Tensor& labels, torch::Tensor& simulated, torch::Tensor& weights) {
+    std::vector<torch::Tensor> logits, ys, sims, wts;
     for (const bool windowed : {true, false}) {
       std::vector<int64_t> which_state, which_angle, attempt_idx, item_of;
       std::vector<const Item*> group;
@@ -192,10 +211,12 @@ TrainReport trainGpn(Network& net, const std::vector<GraspSample>& samples, cons
       const torch::Tensor idx = torch::tensor(attempt_idx).to(device);
       ys.push_back(lb.label.index_select(0, idx));
       sims.push_back(lb.ran.index_select(0, idx));
+      wts.push_back(lb.weight.index_select(0, idx));
       logits.push_back(out.index({torch::tensor(item_of).to(device), lb.pixel.index_select(0, idx)}));
     }
     labels = torch::cat(ys);
     simulated = torch::cat(sims);
+    weights = torch::cat(wts);
     return torch::cat(logits);
   };
 
@@ -207,16 +228,17 @@ TrainReport trainGpn(Network& net, const std::vector<GraspSample>& samples, cons
     for (size_t i = train.size(); i > 1; --i) std::swap(train[i - 1], train[rng() % i]);
     steps.newEpoch();
     for (size_t b = 0; b < train.size() && !stop; b += cfg.batch) {
-      torch::Tensor y, simulated;
-      const torch::Tensor logit = forwardItems(train, train_labels, b, std::min(train.size(), b + cfg.batch), y, simulated);
+      torch::Tensor y, simulated, weight;
+      const torch::Tensor logit =
+          forwardItems(train, train_labels, b, std::min(train.size(), b + cfg.batch), y, simulated, weight);
       // Cosine decay of the learning rate to a tenth, over the epochs or the time cap.
       steps.setCosineRate(opt, cfg.lr, 0.1 * cfg.lr);
-      // The mean over the attempts run with physics plus collision_weight times the mean over
-      // the colliding descents (far more numerous; labelled without physics).
+      // The (weighted) mean over the attempts run with physics plus collision_weight times the
+      // mean over the colliding descents (far more numerous; labelled without physics).
       const torch::Tensor each = F::binary_cross_entropy_with_logits(
           logit, y, F::BinaryCrossEntropyWithLogitsFuncOptions().reduction(torch::kNone));
-      const torch::Tensor& ran = simulated;
-      const torch::Tensor hit = 1 - ran;
+      const torch::Tensor ran = simulated * weight;  // colliding descents are never successes: weight 1
+      const torch::Tensor hit = 1 - simulated;
       const torch::Tensor loss = (each * ran).sum() / ran.sum().clamp_min(1) +
                                  cfg.collision_weight * (each * hit).sum() / hit.sum().clamp_min(1);
       stop = steps.step(opt, loss);
@@ -233,8 +255,10 @@ TrainReport trainGpn(Network& net, const std::vector<GraspSample>& samples, cons
     torch::NoGradGuard ng;
     Confusion all, sim;
     for (size_t b = 0; b < test.size(); b += 32) {
-      torch::Tensor y, simulated;
-      const torch::Tensor v = torch::sigmoid(forwardItems(test, test_labels, b, std::min(test.size(), b + 32), y, simulated)).to(torch::kCPU);
+      torch::Tensor y, simulated, weight;
+      const torch::Tensor v =
+          torch::sigmoid(forwardItems(test, test_labels, b, std::min(test.size(), b + 32), y, simulated, weight))
+              .to(torch::kCPU);
       const torch::Tensor yc = y.to(torch::kCPU), sc = simulated.to(torch::kCPU);
       const auto va = v.accessor<float, 1>(), ya = yc.accessor<float, 1>(), sa = sc.accessor<float, 1>();
       for (int64_t i = 0; i < v.size(0); ++i) {

@@ -33,6 +33,10 @@ struct TrainConfig {
   /// Loss: the mean over attempts run with physics plus collision_weight times the mean over
   /// colliding descents (labelled without physics).
   double collision_weight = 0.5;
+  /// Rare positives: each success of a state with k successes (over all its angles) weighs
+  /// rarePositiveWeight(k, rare_positives) in the mean over the attempts run with physics, so
+  /// that a state whose grasps seldom hold counts about as much as one where most do. 0: off.
+  double rare_positives = 0.0;
   /// Keep the network's normalisation (a warm start from a trained checkpoint) instead of
   /// computing it from the training observations.
   bool keep_normalisation = false;
@@ -44,6 +48,8 @@ struct TrainReport {
   int steps = 0;
   long long train_attempts = 0, test_attempts = 0;
   long long windowed_items = 0, whole_items = 0;  ///< training (state, angle) images by TrainConfig::window
+  long long weighted_successes = 0;  ///< training successes weighing more than 1 (rare_positives)
+  double success_weight = 0;         ///< their summed weight
   // Held-out scenes, "value > threshold" against the physics outcome.
   long long tp = 0, fp = 0, fn = 0, tn = 0;
   double precision() const { return tp + fp ? double(tp) / (tp + fp) : 0.0; }
@@ -54,6 +60,10 @@ struct TrainReport {
   double simRecall() const { return sim_tp + sim_fn ? double(sim_tp) / (sim_tp + sim_fn) : 0.0; }
   double seconds = 0;
 };
+
+/// The weight of each success in a state with `successes` of them: max(1, rare / successes)
+/// (1 when rare <= 0). Throws on a negative or non-finite `rare`.
+double rarePositiveWeight(long long successes, double rare);
 
 /// Trains `net` (a GPN) in place on the samples; normalisation is computed from the training
 /// samples and stored in the network. `log` receives one line per epoch.

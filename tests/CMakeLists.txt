@@ -288,6 +288,8 @@ add_test(NAME cli.train_gpn_init COMMAND ${MT} train gpn --data ${RUNS}/collect_
          --init ${PROJECT_SOURCE_DIR}/data/models/gpn.pt --epochs 1 --batch 16 --out ${RUNS}/gpn_init.pt)
 set_tests_properties(cli.train_gpn_init PROPERTIES DEPENDS "cli.collect_grasps;cli.collect_grasps_top"
                      PASS_REGULAR_EXPRESSION "observations from [0-9]+ shards.*train gpn: [0-9]+ training / [0-9]+ held-out attempts")
+add_test(NAME cli.train_gpn_rare_bad COMMAND ${MT} train gpn --data ${RUNS}/nowhere --rare-positives -2 --out ${RUNS}/x.pt)
+set_tests_properties(cli.train_gpn_rare_bad PROPERTIES PASS_REGULAR_EXPRESSION "--rare-positives: expected a finite number >= 0, got -2")
 add_test(NAME cli.robot_check COMMAND ${MT} robot check --emulator --time-scale 5
          --case ${PROJECT_SOURCE_DIR}/data/cases/case001.txt)
 set_tests_properties(cli.robot_check PROPERTIES PASS_REGULAR_EXPRESSION "powered on, brakes released: RUNNING.*moved home.*check passed")

@@ -2,6 +2,7 @@
 
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <filesystem>
 #include <fstream>
 
@@ -61,6 +62,30 @@ TEST(TrainGpn, TheTinyPresetOverfitsATinySet) {
   std::printf("tiny GPN: loss %.4f -> %.4f in %d steps, %.1f s\n", r.first_loss, r.last_loss, r.steps, r.seconds);
   EXPECT_LT(r.last_loss, r.first_loss / 10);
   EXPECT_GT(net.normalisation().stdev[3], 0.0f);  // computed from the data
+}
+
+TEST(TrainGpn, RarePositivesWeighTheSuccessesOfStatesWithFew) {
+  EXPECT_DOUBLE_EQ(rarePositiveWeight(1, 8), 8.0);
+  EXPECT_DOUBLE_EQ(rarePositiveWeight(4, 8), 2.0);
+  EXPECT_DOUBLE_EQ(rarePositiveWeight(16, 8), 1.0);  // never below 1
+  EXPECT_DOUBLE_EQ(rarePositiveWeight(0, 8), 1.0);
+  EXPECT_DOUBLE_EQ(rarePositiveWeight(3, 0), 1.0);   // off
+  EXPECT_THROW(rarePositiveWeight(3, -1), std::invalid_argument);
+  EXPECT_THROW(rarePositiveWeight(3, std::nan("")), std::invalid_argument);
+  // The tiny set: two states, each with 2 successes of 4 attempts; with 6, each success
+  // weighs 3. The weighted loss still overfits.
+  Network net(gpnSpec(0.125), 5);
+  TrainConfig cfg = tinyConfig(150);
+  cfg.rare_positives = 6;
+  const TrainReport r = trainGpn(net, tinySet(), cfg);
+  EXPECT_EQ(r.weighted_successes, 4);
+  EXPECT_DOUBLE_EQ(r.success_weight, 12.0);
+  EXPECT_LT(r.last_loss, r.first_loss / 10);
+  cfg.rare_positives = 2;  // 2 / 2 = 1: nothing weighs more
+  cfg.epochs = 1;
+  EXPECT_EQ(trainGpn(net, tinySet(), cfg).weighted_successes, 0);
+  cfg.rare_positives = -1;
+  EXPECT_THROW(trainGpn(net, tinySet(), cfg), std::invalid_argument);
 }
 
 // With a window, the images are cropped around their labels (here 128 of the 160 px frame)
