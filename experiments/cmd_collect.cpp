@@ -14,6 +14,7 @@
 #include <filesystem>
 #include <functional>
 #include <mutex>
+#include <optional>
 #include <random>
 #include <thread>
 
@@ -203,6 +204,10 @@ int collectGrasps(int argc, char** argv) {
        cxxopts::value<bool>()->default_value("true"))
       ("top", "with --gpn CHECKPOINT: also run the network's K best distinct grasps of each state "
               "(on-policy: where its maximum is wrong)", cxxopts::value<int>()->default_value("0"))
+      ("pick", "with --gpn CHECKPOINT: each push is the best of K random valid pushes by the "
+               "network's max R in the state it leads to (the states a search on that value "
+               "reaches, where the network is most often too sure; 1: random)",
+       cxxopts::value<int>()->default_value("1"))
       ("robust", "a grasp that holds counts as a success only if the same grasp moved 1..K px either "
                  "way along its closing axis holds too; else it gets the first failing one's outcome "
                  "(0: off)", cxxopts::value<int>()->default_value("0"))
@@ -227,8 +232,11 @@ int collectGrasps(int argc, char** argv) {
   if (robust < 0 || robust > 8) throw std::invalid_argument("--robust: expected 0..8 px");
   const EvalOptions eo = evalOptions(args);
   if (top > 0 && eo.gpn == "oracle") throw std::invalid_argument("--top: needs --gpn CHECKPOINT");
+  const int pick = args["pick"].as<int>();
+  if (pick < 1 || pick > 100) throw std::invalid_argument("--pick: expected 1..100");
+  if (pick > 1 && eo.gpn == "oracle") throw std::invalid_argument("--pick: needs --gpn CHECKPOINT");
   // One evaluator (behind the batching server) for every worker.
-  std::unique_ptr<EvalStack> evals = top > 0 ? std::make_unique<EvalStack>(cfg, eo) : nullptr;
+  std::unique_ptr<EvalStack> evals = top > 0 || pick > 1 ? std::make_unique<EvalStack>(cfg, eo) : nullptr;
   int workers = args["workers"].as<int>();
   const std::string out = args["out"].as<std::string>();
   makeOutputDir(out);
@@ -237,6 +245,7 @@ int collectGrasps(int argc, char** argv) {
   std::atomic<int> done{0};
   std::atomic<long long> attempts{0}, successes{0}, physics{0}, top_run{0}, top_held{0};
   std::atomic<long long> robust_checked{0}, robust_relabelled{0}, robust_physics{0};
+  std::atomic<long long> picked_pushes{0}, candidate_pushes{0};
   const auto t0 = std::chrono::steady_clock::now();
   auto elapsed = [&] { return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count(); };
   const int skipped = forEachMissingShard(scenes, workers, out, "grasps", [&]() -> SceneWork {
@@ -254,13 +263,36 @@ int collectGrasps(int argc, char** argv) {
         std::mt19937_64 rng(cfg.seed * 7919ULL + static_cast<uint64_t>(i));
         std::vector<nets::GraspSample> samples;
         for (int p = 0; p <= pushes; ++p) {
-          if (p > 0) {
+          auto targetLeft = [&] {
+            const sim::Pose t = world.state().pose(0);
+            return t.x < ws.x_min || t.x > ws.x_max || t.y < ws.y_min || t.y > ws.y_max;
+          };
+          if (p > 0 && pick > 1) {
+            // The best of `pick` random pushes by the network's max R where it leads (a push
+            // that takes the target out of the workspace is not a candidate).
+            const sim::State before = world.state();
+            std::optional<sim::State> best;
+            float best_value = -1;
+            for (int k = 0; k < pick; ++k) {
+              const auto push = sim::randomValidPush(world, rng);
+              if (!push) break;
+              world.push(*push);
+              ++candidate_pushes;
+              if (!targetLeft()) {
+                const auto obs = std::make_shared<const sim::Observation>(renderer.render(world.state()));
+                const float v = evals->gpn().submitGrasp({obs, false}).get().value;
+                if (v > best_value) best_value = v, best = world.state();
+              }
+              world.restore(before);
+            }
+            if (!best) break;
+            world.restore(*best);
+            ++picked_pushes;
+          } else if (p > 0) {
             const auto push = sim::randomValidPush(world, rng);
             if (!push) break;
             world.push(*push);
-            if (world.state().pose(0).x < ws.x_min || world.state().pose(0).x > ws.x_max ||
-                world.state().pose(0).y < ws.y_min || world.state().pose(0).y > ws.y_max)
-              break;  // the target left
+            if (targetLeft()) break;  // the target left
           }
           const sim::State st = world.state();
           nets::GraspSample smp;
@@ -402,6 +434,8 @@ int collectGrasps(int argc, char** argv) {
                          {"top_grasps", top_run.load()}, {"top_held", top_held.load()},
                          {"robust", robust}, {"robust_checked", robust_checked.load()},
                          {"robust_relabelled", robust_relabelled.load()}, {"robust_physics", robust_physics.load()},
+                         {"pick", pick}, {"picked_pushes", picked_pushes.load()},
+                         {"candidate_pushes", candidate_pushes.load()},
                          {"seconds", elapsed()}};
   writeText(out + "/manifest.json", manifest.dump(2) + "\n");
   std::printf("collect grasps: %d scenes (%d already there), %lld new attempts (%lld successful, "
@@ -412,6 +446,9 @@ int collectGrasps(int argc, char** argv) {
     std::printf("collect grasps: robust labels (%d px either way along the closing axis): %lld of %lld "
                 "grasps that held relabelled as failures (%lld more physics grasps)\n",
                 robust, robust_relabelled.load(), robust_checked.load(), robust_physics.load());
+  if (pick > 1)
+    std::printf("collect grasps: %lld pushes, each the best of up to %d by the network's max R (%lld "
+                "simulated)\n", picked_pushes.load(), pick, candidate_pushes.load());
   if (top > 0)
     std::printf("collect grasps: the network's %d best per state: %lld of %lld held (%.1f%%)\n", top,
                 top_held.load(), top_run.load(), top_run ? 100.0 * top_held / top_run : 0.0);

@@ -281,6 +281,14 @@ set_tests_properties(cli.collect_grasps_robust_counts PROPERTIES FIXTURES_REQUIR
                      PASS_REGULAR_EXPRESSION "robust [0-9]+ of [1-9]")
 add_test(NAME cli.collect_grasps_robust_bad COMMAND ${MT} collect grasps --scenes 1 --robust 9 --out ${RUNS}/grasps_robust_bad)
 set_tests_properties(cli.collect_grasps_robust_bad PROPERTIES PASS_REGULAR_EXPRESSION "--robust: expected 0..8 px")
+# States reached by a search on the network's value: each push the best of 3 by max R.
+add_test(NAME cli.collect_grasps_pick_clean COMMAND ${CMAKE_COMMAND} -E rm -rf ${RUNS}/grasps_pick)
+set_tests_properties(cli.collect_grasps_pick_clean PROPERTIES FIXTURES_SETUP grasps_pick_fresh)
+add_test(NAME cli.collect_grasps_pick COMMAND ${MT} collect grasps --scenes 2 --pushes 2 --physics 8 --around 0
+         --pick 3 --top 2 --gpn ${PROJECT_SOURCE_DIR}/data/models/gpn.pt --seed 3 --out ${RUNS}/grasps_pick)
+set_tests_properties(cli.collect_grasps_pick PROPERTIES FIXTURES_REQUIRED grasps_pick_fresh PASS_REGULAR_EXPRESSION "[1-4] pushes, each the best of up to 3 by the network's max R \\(([3-9]|1[0-2]) simulated\\)")
+add_test(NAME cli.collect_grasps_pick_needs_model COMMAND ${MT} collect grasps --scenes 1 --pick 3 --out ${RUNS}/collect_grasps_bad)
+set_tests_properties(cli.collect_grasps_pick_needs_model PROPERTIES PASS_REGULAR_EXPRESSION "--pick: needs --gpn CHECKPOINT")
 add_test(NAME cli.collect_grasps_top_needs_model COMMAND ${MT} collect grasps --scenes 1 --top 3 --out ${RUNS}/collect_grasps_bad)
 set_tests_properties(cli.collect_grasps_top_needs_model PROPERTIES PASS_REGULAR_EXPRESSION "--top: needs --gpn CHECKPOINT")
 # A warm start from the shipped GPN on both folders.
