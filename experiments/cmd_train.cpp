@@ -7,6 +7,7 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <optional>
 #include <random>
 #include <type_traits>
 
@@ -377,6 +378,8 @@ int evalGpn(int argc, char** argv) {
   opts.add_options()("model", "GPN checkpoint", cxxopts::value<std::string>())
       ("scenes", "fresh scenes (from --seed)", cxxopts::value<int>()->default_value("20"))
       ("pushes", "random pushes per scene", cxxopts::value<int>()->default_value("3"))
+      ("pick", "each push the best of K random valid pushes by the model's max R where it leads: "
+               "the states a search on its value reaches (1: random)", cxxopts::value<int>()->default_value("1"))
       ("cases", "folder of cases whose initial states must not look graspable", cxxopts::value<std::string>()->default_value(""))
       ("device", "cpu | cuda", cxxopts::value<std::string>()->default_value("cpu"))
       ("gating", "the published finger-window gating of the map (default: nets.gating)", cxxopts::value<bool>())
@@ -402,12 +405,15 @@ int evalGpn(int argc, char** argv) {
   sim::GraspSearch exhaustive = cfg.cases.grasp_search;
   exhaustive.max_candidates = 100000;
   const bool gate_cap = args.count("gate-cap") > 0;
+  const int pick = args["pick"].as<int>();
+  if (pick < 1 || pick > 100) throw std::invalid_argument("--pick: expected 1..100");
   // A grasp pose's orientation as the map's index, in [0, kGraspAngles).
   auto angleIndex = [](const sim::Grasp& s) {
     const int k = nets::kGraspAngles;
     return (static_cast<int>(std::lround(s.theta * k / (2 * M_PI))) % k + k) % k;
   };
   int feasible = 0, held = 0, states = 0, admitted = 0;
+  int sure = 0, sure_held = 0;  // feasible states with max R > R_g*: where a planner grasps
   json per_state = json::array();  // the feasible states: the GPN's best grasp and its outcome
   sim::CaseGeneratorConfig gen = cfg.cases;
   gen.adversarial = false;
@@ -415,7 +421,22 @@ int evalGpn(int argc, char** argv) {
     world.load(std::make_shared<const sim::Scene>(sim::generateCase(cfg.seed, i, gen, cfg.sim).scene));
     std::mt19937_64 rng(cfg.seed * 31 + i);
     for (int p = 0; p <= args["pushes"].as<int>(); ++p) {
-      if (p > 0) {
+      if (p > 0 && pick > 1) {
+        const sim::State before = world.state();
+        std::optional<sim::State> best;
+        float best_value = -1;
+        for (int k = 0; k < pick; ++k) {
+          const auto push = sim::randomValidPush(world, rng);
+          if (!push) break;
+          world.push(*push);
+          const auto o = std::make_shared<const sim::Observation>(renderer.render(world.state()));
+          const float v = ev.evaluateGrasps({{o, false}}).front().value;
+          if (v > best_value) best_value = v, best = world.state();
+          world.restore(before);
+        }
+        if (!best) break;
+        world.restore(*best);
+      } else if (p > 0) {
         const auto push = sim::randomValidPush(world, rng);
         if (!push) break;
         world.push(*push);
@@ -432,6 +453,7 @@ int evalGpn(int argc, char** argv) {
       sim::GraspOutcome outcome = sim::GraspOutcome::Empty;
       if (g.angle >= 0) outcome = world.grasp(engine::graspFromResult(g, cfg.sim.workspace)).outcome;
       held += outcome == sim::GraspOutcome::Success;
+      if (g.value > thr) ++sure, sure_held += outcome == sim::GraspOutcome::Success;
       if (!pictures.empty() && outcome != sim::GraspOutcome::Success) {
         const std::string name = "scene" + std::to_string(i) + "_push" + std::to_string(p) + "_" +
                                  (g.angle >= 0 ? sim::graspOutcomeName(outcome) : "none") + ".png";
@@ -491,9 +513,13 @@ int evalGpn(int argc, char** argv) {
   json report = {{"model", args["model"].as<std::string>()}, {"states", states},
                  {"feasible_states", feasible}, {"best_grasp_held", held},
                  {"best_grasp_success", feasible ? double(held) / feasible : 0.0},
+                 {"pick", pick}, {"feasible_above_threshold", sure}, {"above_threshold_held", sure_held},
                  {"feasible", per_state}};
   std::printf("eval gpn: %d states, %d with a feasible grasp; the GPN's best grasp held the "
               "target in %d (%.1f%%)\n", states, feasible, held, feasible ? 100.0 * held / feasible : 0.0);
+  std::printf("eval gpn: of the %d feasible states with max R > %.2f (where a planner grasps), the best grasp "
+              "held in %d (%.1f%%)%s\n", sure, thr, sure_held, sure ? 100.0 * sure_held / sure : 0.0,
+              pick > 1 ? (", pushes picked as the best of " + std::to_string(pick) + " by max R").c_str() : "");
   if (gate_cap) {
     report["gate_admits"] = admitted;
     std::printf("eval gpn: the gate admits a successful grasp in %d of the %d (%.1f%%: the most the best grasp "

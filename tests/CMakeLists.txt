@@ -93,6 +93,13 @@ add_test(NAME cli.eval_gpn_pictures COMMAND ${MT} eval gpn --model ${PROJECT_SOU
 set_tests_properties(cli.eval_gpn_pictures PROPERTIES PASS_REGULAR_EXPRESSION "8 states, 3 with a feasible grasp.*held the target in 2")
 add_test(NAME cli.eval_gpn_pictures_files COMMAND ${CMAKE_COMMAND} -E sha256sum ${RUNS}/gpn_pictures/scene1_push3_empty.png)
 set_tests_properties(cli.eval_gpn_pictures_files PROPERTIES DEPENDS cli.eval_gpn_pictures PASS_REGULAR_EXPRESSION "scene1_push3_empty.png")
+# --pick: each push the best of 3 by the model's max R; the states where max R > R_g* are counted.
+add_test(NAME cli.eval_gpn_pick COMMAND ${MT} eval gpn --model ${PROJECT_SOURCE_DIR}/data/models/gpn_r1.pt --seed 1000
+         --scenes 1 --pushes 2 --pick 3 --out ${RUNS}/eval_gpn_pick.json)
+set_tests_properties(cli.eval_gpn_pick PROPERTIES PASS_REGULAR_EXPRESSION
+                     "eval gpn: 3 states.*of the [0-3] feasible states with max R > 0.80 \\(where a planner grasps\\), the best grasp held in [0-3] .*pushes picked as the best of 3 by max R")
+add_test(NAME cli.eval_gpn_pick_bad COMMAND ${MT} eval gpn --model ${PROJECT_SOURCE_DIR}/data/models/gpn_r1.pt --pick 0)
+set_tests_properties(cli.eval_gpn_pick_bad PROPERTIES PASS_REGULAR_EXPRESSION "--pick: expected 1..100")
 add_test(NAME cli.eval_gpn_no_model COMMAND ${MT} eval gpn --scenes 1)
 set_tests_properties(cli.eval_gpn_no_model PROPERTIES PASS_REGULAR_EXPRESSION "--model is required")
 add_test(NAME cli.sim_render COMMAND ${MT} sim render --case ${PROJECT_SOURCE_DIR}/data/cases/case000.txt --out ${RUNS}/render)
