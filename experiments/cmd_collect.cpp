@@ -270,23 +270,14 @@ int collectGrasps(int argc, char** argv) {
           if (p > 0 && pick > 1) {
             // The best of `pick` random pushes by the network's max R where it leads (a push
             // that takes the target out of the workspace is not a candidate).
-            const sim::State before = world.state();
-            std::optional<sim::State> best;
-            float best_value = -1;
-            for (int k = 0; k < pick; ++k) {
-              const auto push = sim::randomValidPush(world, rng);
-              if (!push) break;
-              world.push(*push);
-              ++candidate_pushes;
-              if (!targetLeft()) {
-                const auto obs = std::make_shared<const sim::Observation>(renderer.render(world.state()));
-                const float v = evals->gpn().submitGrasp({obs, false}).get().value;
-                if (v > best_value) best_value = v, best = world.state();
-              }
-              world.restore(before);
-            }
-            if (!best) break;
-            world.restore(*best);
+            long long simulated = 0;
+            const bool moved = sim::pushBestOfRandom(world, rng, pick, [&](const sim::World&) -> std::optional<double> {
+              if (targetLeft()) return std::nullopt;
+              const auto obs = std::make_shared<const sim::Observation>(renderer.render(world.state()));
+              return evals->gpn().submitGrasp({obs, false}).get().value;
+            }, &simulated);
+            candidate_pushes += simulated;
+            if (!moved) break;
             ++picked_pushes;
           } else if (p > 0) {
             const auto push = sim::randomValidPush(world, rng);

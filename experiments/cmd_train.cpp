@@ -422,20 +422,11 @@ int evalGpn(int argc, char** argv) {
     std::mt19937_64 rng(cfg.seed * 31 + i);
     for (int p = 0; p <= args["pushes"].as<int>(); ++p) {
       if (p > 0 && pick > 1) {
-        const sim::State before = world.state();
-        std::optional<sim::State> best;
-        float best_value = -1;
-        for (int k = 0; k < pick; ++k) {
-          const auto push = sim::randomValidPush(world, rng);
-          if (!push) break;
-          world.push(*push);
-          const auto o = std::make_shared<const sim::Observation>(renderer.render(world.state()));
-          const float v = ev.evaluateGrasps({{o, false}}).front().value;
-          if (v > best_value) best_value = v, best = world.state();
-          world.restore(before);
-        }
-        if (!best) break;
-        world.restore(*best);
+        const bool moved = sim::pushBestOfRandom(world, rng, pick, [&](const sim::World& w) -> std::optional<double> {
+          const auto o = std::make_shared<const sim::Observation>(renderer.render(w.state()));
+          return ev.evaluateGrasps({{o, false}}).front().value;
+        });
+        if (!moved) break;
       } else if (p > 0) {
         const auto push = sim::randomValidPush(world, rng);
         if (!push) break;

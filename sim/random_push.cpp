@@ -31,4 +31,23 @@ std::optional<Push> randomValidPush(const World& world, std::mt19937_64& rng, do
   return std::nullopt;
 }
 
+bool pushBestOfRandom(World& world, std::mt19937_64& rng, int k,
+                      const std::function<std::optional<double>(const World&)>& score, long long* simulated) {
+  const State before = world.state();
+  std::optional<State> best;
+  double best_score = 0;
+  for (int j = 0; j < k; ++j) {
+    const std::optional<Push> push = randomValidPush(world, rng);
+    if (!push) break;
+    world.push(*push);
+    if (simulated) ++*simulated;
+    const std::optional<double> v = score(world);
+    if (v && (!best || *v > best_score)) best_score = *v, best = world.state();
+    world.restore(before);
+  }
+  if (!best) return false;
+  world.restore(*best);
+  return true;
+}
+
 }  // namespace sim

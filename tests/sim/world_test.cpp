@@ -2,6 +2,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <random>
 
@@ -51,6 +52,37 @@ TEST(World, RestoreAndPushIsBitIdenticalInOneWorldAndAcrossWorlds) {
     b.push(s, *push);
     EXPECT_EQ(b.state(), first) << "push " << k << " differs across worlds";
   }
+}
+
+// The best of k random pushes by a score of the state they lead to: the world ends in the
+// state of the highest score, each candidate's push simulated from the same start.
+TEST(World, PushBestOfRandomKeepsTheBestScoredState) {
+  World w;
+  const State s = w.load(testing::scene({object(ShapeType::Cube, 0.50, 0.0), object(ShapeType::Cube, 0.45, 0.05),
+                                         object(ShapeType::Rect, 0.55, -0.05, 0.3)}));
+  auto targetX = [](const World& x) -> std::optional<double> { return x.state().pose(0).x; };
+  // The candidates the same seed draws, one by one from s.
+  std::mt19937_64 rng(11), again(11);
+  double best = -1;
+  std::vector<State> seen;
+  for (int k = 0; k < 4; ++k) {
+    w.restore(s);
+    const auto push = randomValidPush(w, again);
+    ASSERT_TRUE(push);
+    w.push(*push);
+    seen.push_back(w.state());
+    best = std::max(best, w.state().pose(0).x);
+  }
+  w.restore(s);
+  long long simulated = 0;
+  ASSERT_TRUE(pushBestOfRandom(w, rng, 4, targetX, &simulated));
+  EXPECT_EQ(simulated, 4);
+  EXPECT_DOUBLE_EQ(w.state().pose(0).x, best);
+  EXPECT_NE(std::find(seen.begin(), seen.end(), w.state()), seen.end());
+  // No candidate: false, and the world as it was.
+  w.restore(s);
+  EXPECT_FALSE(pushBestOfRandom(w, rng, 3, [](const World&) -> std::optional<double> { return std::nullopt; }));
+  EXPECT_EQ(w.state(), s);
 }
 
 TEST(World, PushingALoneCubeMovesItThePushLessTheContactOffset) {
