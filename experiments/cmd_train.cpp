@@ -200,6 +200,9 @@ int trainPpn(int argc, char** argv) {
       ("holdout", "scenes with index % N == 0 are held out (0: none)", cxxopts::value<int>()->default_value("10"))
       ("min-visits", "leave out searched pushes visited fewer times than this (1: all, the paper's)",
        cxxopts::value<int>()->default_value("1"))
+      ("max-depth", "train only on the trees' states at most this deep (0: the roots; -1: all, the paper's); "
+                    "the held-out figures keep every depth", cxxopts::value<int>()->default_value("-1"))
+      ("weight-decay", "Adam's L2 penalty on the weights (0: none, the paper's)", cxxopts::value<double>()->default_value("0"))
       ("best", "also keep the network of the epoch with the lowest held-out loss here (over the stages and "
                "across --resume): the held-out loss is lowest within a few epochs and then rises as the "
                "network learns the training scenes", cxxopts::value<std::string>()->default_value(""));
@@ -213,6 +216,8 @@ int trainPpn(int argc, char** argv) {
   if (!best_path.empty() && best_path == args["out"].as<std::string>())
     throw std::invalid_argument("--best: " + best_path + " is --out itself; name another file");
   if (args["min-visits"].as<int>() < 1) throw std::invalid_argument("--min-visits: expected at least 1");
+  if (args["max-depth"].as<int>() < -1) throw std::invalid_argument("--max-depth: expected -1 (all) or at least 0");
+  if (!(args["weight-decay"].as<double>() >= 0)) throw std::invalid_argument("--weight-decay: expected at least 0");
   const std::string adam = args["adam"].as<std::string>();
   if (adam != "fused" && adam != "loop") throw std::invalid_argument("--adam: expected fused or loop, got '" + adam + "'");
   const Config cfg = resolveConfig(args);
@@ -238,6 +243,11 @@ int trainPpn(int argc, char** argv) {
                          {"min-visits", args["min-visits"].as<int>()},
                          {"minutes", args["minutes"].as<double>()},
                          {"seed", cfg.seed}};
+  // Flags added later enter the schedule only when set, so that a run begun by an older build
+  // still resumes; one set at the start must be set alike at the resume.
+  json schedule_set = schedule;
+  if (args["max-depth"].as<int>() != -1) schedule_set["max-depth"] = args["max-depth"].as<int>();
+  if (args["weight-decay"].as<double>() != 0) schedule_set["weight-decay"] = args["weight-decay"].as<double>();
   const std::string state_path = out + ".train.json";
   // --resume: the checkpoint, Adam's state and the progress that the last run wrote after its
   // last finished epoch.
@@ -265,10 +275,15 @@ int trainPpn(int argc, char** argv) {
       // The schedule must match, or the resumed run would not be the run it continues: the flag
       // that differs is named with the value it was started with.
       const json& started = st.at("schedule");
-      for (const auto& [flag, value] : schedule.items())
-        if (started.at(flag) != value)
-          throw std::invalid_argument("it was started with --" + flag + " " + started.at(flag).dump() + ", not " +
-                                      value.dump());
+      for (const auto& [flag, value] : schedule_set.items())
+        if (!started.contains(flag) || started.at(flag) != value)
+          throw std::invalid_argument("it was started with " +
+                                      (started.contains(flag) ? "--" + flag + " " + started.at(flag).dump()
+                                                              : "no --" + flag) +
+                                      ", not " + value.dump());
+      for (const auto& [flag, value] : started.items())
+        if (!schedule_set.contains(flag))
+          throw std::invalid_argument("it was started with --" + flag + " " + value.dump() + ", not without it");
       first_stage = st.at("stage_index").get<size_t>();
       first_epoch = st.at("epochs_done").get<int>();
       seconds = st.value("seconds", 0.0);
@@ -284,7 +299,7 @@ int trainPpn(int argc, char** argv) {
   if (!resume) net.setCommand(commandLine("train", argc, argv));
   auto saveState = [&](size_t stage_index, int epochs_done, double seconds_done) {
     const json st = {{"stage_index", stage_index}, {"epochs_done", epochs_done}, {"seconds", seconds_done},
-                     {"finished", stage_index >= stages.size()}, {"schedule", schedule}, {"curve", csv},
+                     {"finished", stage_index >= stages.size()}, {"schedule", schedule_set}, {"curve", csv},
                      {"best", best}};
     writeText(state_path, st.dump(2) + "\n");
   };
@@ -314,6 +329,8 @@ int trainPpn(int argc, char** argv) {
     tc.holdout_every = args["holdout"].as<int>();
     tc.fraction = args["fraction"].as<double>();
     tc.min_visits = args["min-visits"].as<int>();
+    tc.max_depth = args["max-depth"].as<int>();
+    tc.weight_decay = args["weight-decay"].as<double>();
     tc.subset_seed = cfg.seed;
     tc.max_seconds = 60.0 * args["minutes"].as<double>() * tc.epochs / epochs_all;
     tc.log_every = 500;

@@ -96,6 +96,11 @@ struct PpnTrainConfig {
   /// Searched pushes with fewer visits than this are left out of training and of the held-out
   /// figures (1: every one, the paper's; the collision and thin-air labels always stay).
   int min_visits = 1;
+  /// Train only on the states of the trees at most this deep (0: the roots, whose pushes carry
+  /// most of the visits; -1: every state, the paper's). The held-out figures keep every depth,
+  /// so that runs with other depths compare on the same labels.
+  int max_depth = -1;
+  double weight_decay = 0.0;    ///< Adam's L2 penalty on the weights (0: none, the paper's)
   uint64_t subset_seed = 1;     ///< which scenes that share is (the same for every stage of a run)
   int max_steps = 0;            ///< stop after this many steps (0: the epochs decide)
   int log_every = 0;            ///< a progress line every this many steps (0: per epoch only)

@@ -45,6 +45,8 @@ PpnTrainReport runPpn(Network& net, const std::vector<PushRecord>& records, cons
     throw std::invalid_argument("train ppn: bad batch, epochs or learning rate");
   if (!(cfg.fraction > 0) || cfg.fraction > 1) throw std::invalid_argument("train ppn: fraction must be in (0, 1]");
   if (cfg.min_visits < 1) throw std::invalid_argument("train ppn: min_visits must be at least 1");
+  if (cfg.max_depth < -1) throw std::invalid_argument("train ppn: max_depth must be -1 (every state) or at least 0");
+  if (!(cfg.weight_decay >= 0)) throw std::invalid_argument("train ppn: weight_decay must be at least 0");
   if (records.empty()) throw std::invalid_argument("train ppn: no push records");
   const auto t0 = std::chrono::steady_clock::now();
   PpnTrainReport rep;
@@ -93,6 +95,7 @@ PpnTrainReport runPpn(Network& net, const std::vector<PushRecord>& records, cons
     const bool is_test = inSet(test_scenes, r.scene);
     if (!is_test && !inSet(train_scenes, r.scene)) continue;
     if (r.kind == PushRecord::Searched && r.visits < cfg.min_visits) continue;
+    if (!is_test && cfg.max_depth >= 0 && r.depth > cfg.max_depth) continue;
     Label l;
     l.root = r.depth == 0;
     l.state = label_state[i];
@@ -285,7 +288,7 @@ PpnTrainReport runPpn(Network& net, const std::vector<PushRecord>& records, cons
     return rep;
   }
 
-  torch::optim::Adam opt(model->parameters(), torch::optim::AdamOptions(cfg.lr));
+  torch::optim::Adam opt(model->parameters(), torch::optim::AdamOptions(cfg.lr).weight_decay(cfg.weight_decay));
   if (cfg.first_epoch < 0 || cfg.first_epoch > cfg.epochs) throw std::invalid_argument("train ppn: first_epoch out of range");
   const std::string adam = cfg.checkpoint + ".adam";
   if (cfg.first_epoch > 0 && !cfg.checkpoint.empty()) {

@@ -188,6 +188,18 @@ add_test(NAME cli.train_ppn COMMAND ${MT} train ppn --data ${RUNS}/collect --out
          --epochs 1 --stages 1 --holdout 3 --curve ${RUNS}/ppn_curve.csv)
 set_tests_properties(cli.train_ppn PROPERTIES DEPENDS cli.collect_mcts_resume
                      PASS_REGULAR_EXPRESSION "train ppn: stage 1 \\(batch 8, lr 0.0001\\): [0-9]+ training labels of [0-9]+ states in 2 scenes, [0-9]+ held-out labels")
+# Roots only with an L2 penalty: fewer training labels than cli.train_ppn's, the same held-out
+# ones; a resume without the flags it was started with is refused, naming the flag.
+add_test(NAME cli.train_ppn_roots COMMAND ${MT} train ppn --data ${RUNS}/collect --out ${RUNS}/ppn_roots.pt --width 0.125
+         --epochs 1 --stages 1 --holdout 3 --max-depth 0 --weight-decay 1e-4)
+set_tests_properties(cli.train_ppn_roots PROPERTIES DEPENDS cli.collect_mcts_resume
+                     PASS_REGULAR_EXPRESSION "train ppn: stage 1 \\(batch 8, lr 0.0001\\): [0-9]+ training labels of [0-9]+ states in 2 scenes, [0-9]+ held-out labels")
+add_test(NAME cli.train_ppn_roots_resume COMMAND ${MT} train ppn --data ${RUNS}/collect --out ${RUNS}/ppn_roots.pt
+         --epochs 1 --stages 1 --holdout 3 --resume)
+set_tests_properties(cli.train_ppn_roots_resume PROPERTIES DEPENDS cli.train_ppn_roots
+                     PASS_REGULAR_EXPRESSION "it was started with --max-depth 0, not without it")
+add_test(NAME cli.train_ppn_depth_bad COMMAND ${MT} train ppn --data ${RUNS}/nowhere --out ${RUNS}/x.pt --max-depth -3)
+set_tests_properties(cli.train_ppn_depth_bad PROPERTIES PASS_REGULAR_EXPRESSION "--max-depth: expected -1 \\(all\\) or at least 0")
 # Stopped after its first epoch, then resumed to the end of the schedule.
 add_test(NAME cli.train_ppn_stop COMMAND ${MT} train ppn --data ${RUNS}/collect --out ${RUNS}/ppn_resumed.pt --width 0.125
          --epochs 2,1 --holdout 3 --stop-after 0.00001 --curve ${RUNS}/ppn_resumed_curve.csv)

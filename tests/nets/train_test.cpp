@@ -261,6 +261,56 @@ TEST(TrainPpn, MinVisitsLeavesOutRarelyVisitedPushesAndRootsAreDepthZero) {
   EXPECT_THROW(trainPpn(net, pushes, cfg), std::invalid_argument);
 }
 
+// --max-depth: the training keeps only the states of the trees at most that deep; the held-out
+// figures keep every depth. --weight-decay pulls the weights towards zero.
+TEST(TrainPpn, MaxDepthTrainsOnShallowStatesOnlyAndWeightDecayShrinksTheWeights) {
+  auto pushes = tinyPushes();
+  for (PushRecord& r : pushes) r.depth = r.scene == 2 ? 1 : 0;  // the second state is a child
+  PpnTrainConfig cfg;
+  cfg.epochs = 1;
+  cfg.pad = 16;
+  cfg.holdout_every = 0;
+  Network net(ppnSpec(0.125), 7);
+  const PpnTrainReport all = trainPpn(net, pushes, cfg);
+  EXPECT_EQ(all.train_states, 2);
+  EXPECT_EQ(all.train_labels, 8);
+  cfg.max_depth = 0;
+  Network roots(ppnSpec(0.125), 7);
+  const PpnTrainReport r = trainPpn(roots, pushes, cfg);
+  EXPECT_EQ(r.train_states, 1);
+  EXPECT_EQ(r.train_labels, 4);
+  // Held out (scene 2, the child, by holdout_every = 2), a deeper state still counts there.
+  for (PushRecord& p : pushes) p.scene = p.scene == 2 ? 4 : 3;
+  cfg.holdout_every = 2;
+  Network held(ppnSpec(0.125), 7);
+  const PpnTrainReport h = trainPpn(held, pushes, cfg);
+  EXPECT_EQ(h.train_labels, 4);
+  EXPECT_EQ(h.test_labels, 4);
+  EXPECT_EQ(h.epochs.back().root_states, 0);
+  cfg.max_depth = -2;
+  EXPECT_THROW(trainPpn(held, pushes, cfg), std::invalid_argument);
+  // The same run with and without a strong L2 penalty: the weights' norm ends smaller with it.
+  auto norm = [](Network& n) {
+    double s = 0;
+    for (const auto& p : n.impl().net->parameters()) s += p.pow(2).sum().item<double>();
+    return s;
+  };
+  cfg = PpnTrainConfig{};
+  cfg.epochs = 20;
+  cfg.pad = 16;
+  cfg.holdout_every = 0;
+  cfg.lr = 3e-3;
+  cfg.lr_final = 3e-3;
+  Network plain(ppnSpec(0.125), 7), decayed(ppnSpec(0.125), 7);
+  trainPpn(plain, pushes, cfg);
+  cfg.weight_decay = 1.0;
+  trainPpn(decayed, pushes, cfg);
+  std::printf("weights squared: %.2f plain, %.2f with weight decay 1\n", norm(plain), norm(decayed));
+  EXPECT_LT(norm(decayed), 0.9 * norm(plain));
+  cfg.weight_decay = -1;
+  EXPECT_THROW(trainPpn(decayed, pushes, cfg), std::invalid_argument);
+}
+
 // evaluatePpn (`moretree eval ppn`): every scene held out, the network and its normalisation
 // left as they are, so a second evaluation gives the same figures.
 TEST(TrainPpn, EvaluationHoldsOutEverySceneAndLeavesTheNetworkAsItIs) {
