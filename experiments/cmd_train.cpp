@@ -404,6 +404,8 @@ int evalGpn(int argc, char** argv) {
        "states where the gate admits a successful one: the most the best grasp can hold under this gate (slow)")
       ("pictures", "folder for a picture of every feasible state whose best grasp failed: the map on the "
        "target, the best grasp (white) drawn over a grasp that holds (green)", cxxopts::value<std::string>()->default_value(""))
+      ("pair-angles", "score each grasp with orientations k and k + 8 (one grasp, the fingers swapped) "
+       "together: off (the published maximum), min or mean of the two", cxxopts::value<std::string>()->default_value("off"))
       ("out", "JSON report", cxxopts::value<std::string>()->default_value("runs/eval_gpn.json"));
   addCommonOptions(opts);
   cxxopts::ParseResult args;
@@ -415,7 +417,41 @@ int evalGpn(int argc, char** argv) {
   nets::TorchEvalConfig tc = torchEvalConfig(cfg);
   tc.device = args["device"].as<std::string>();
   if (args.count("gating")) tc.gating = args["gating"].as<bool>();
-  nets::TorchEvaluator ev(std::make_shared<nets::Network>(nets::Network::load(args["model"].as<std::string>())), nullptr, tc);
+  nets::TorchEvaluator net(std::make_shared<nets::Network>(nets::Network::load(args["model"].as<std::string>())), nullptr, tc);
+  // --pair-angles: orientations k and k + 8 are one grasp of the parallel gripper (the fingers
+  // swapped), seen by the network in two frames turned 180 degrees apart. min / mean score each
+  // with the lesser / the mean of its two values, and the best grasp is picked from that map
+  // (also by --pick); off: the published maximum over all 16.
+  const std::string pair = args["pair-angles"].as<std::string>();
+  if (pair != "off" && pair != "min" && pair != "mean")
+    throw std::invalid_argument("--pair-angles: expected off, min or mean, got '" + pair + "'");
+  struct Paired {
+    nets::TorchEvaluator& net;
+    std::string pair;
+    std::vector<nets::GraspResult> evaluateGrasps(std::vector<nets::GraspQuery> qs) {
+      if (pair == "off") return net.evaluateGrasps(qs);
+      for (auto& q : qs) q.want_map = true;
+      std::vector<nets::GraspResult> rs = net.evaluateGrasps(qs);
+      const int k = nets::kGraspAngles;
+      for (auto& r : rs) {
+        const size_t plane = r.map.size() / k;
+        const int n = static_cast<int>(std::lround(std::sqrt(static_cast<double>(plane))));
+        std::vector<float> m(r.map.size());
+        for (int a = 0; a < k; ++a)
+          for (size_t i = 0; i < plane; ++i) {
+            const float x = r.map[a * plane + i], y = r.map[((a + k / 2) % k) * plane + i];
+            m[a * plane + i] = pair == "min" ? std::min(x, y) : 0.5f * (x + y);
+          }
+        const size_t best = static_cast<size_t>(std::max_element(m.begin(), m.end()) - m.begin());
+        r.value = m[best] > 0 ? m[best] : 0.0f;
+        r.angle = m[best] > 0 ? static_cast<int>(best / plane) : -1;
+        r.row = m[best] > 0 ? static_cast<int>((best % plane) / n) : -1;
+        r.col = m[best] > 0 ? static_cast<int>(best % n) : -1;
+        r.map = std::move(m);
+      }
+      return rs;
+    }
+  } ev{net, pair};
   const double thr = cfg.search.grasp_threshold;
   sim::World world(cfg.sim);
   sim::Renderer renderer(cfg.sim.workspace);
@@ -521,7 +557,7 @@ int evalGpn(int argc, char** argv) {
   json report = {{"model", args["model"].as<std::string>()}, {"states", states},
                  {"feasible_states", feasible}, {"best_grasp_held", held},
                  {"best_grasp_success", feasible ? double(held) / feasible : 0.0},
-                 {"pick", pick}, {"feasible_above_threshold", sure}, {"above_threshold_held", sure_held},
+                 {"pick", pick}, {"pair_angles", pair}, {"feasible_above_threshold", sure}, {"above_threshold_held", sure_held},
                  {"feasible", per_state}};
   std::printf("eval gpn: %d states, %d with a feasible grasp; the GPN's best grasp held the "
               "target in %d (%.1f%%)\n", states, feasible, held, feasible ? 100.0 * held / feasible : 0.0);

@@ -100,6 +100,20 @@ set_tests_properties(cli.eval_gpn_pick PROPERTIES PASS_REGULAR_EXPRESSION
                      "eval gpn: 3 states.*of the [0-3] feasible states with max R > 0.80 \\(where a planner grasps\\), the best grasp held in [0-3] .*pushes picked as the best of 3 by max R")
 add_test(NAME cli.eval_gpn_pick_bad COMMAND ${MT} eval gpn --model ${PROJECT_SOURCE_DIR}/data/models/gpn_r1.pt --pick 0)
 set_tests_properties(cli.eval_gpn_pick_bad PROPERTIES PASS_REGULAR_EXPRESSION "--pick: expected 1..100")
+# --pair-angles min: the same states (random pushes), each best grasp's value at most the
+# published maximum's, and only grasps the two orientations both admit.
+add_test(NAME cli.eval_gpn_pair_plain COMMAND ${MT} eval gpn --model ${PROJECT_SOURCE_DIR}/data/models/gpn_r1.pt --seed 1000
+         --scenes 2 --pushes 3 --out ${RUNS}/eval_gpn_pair_off.json)
+set_tests_properties(cli.eval_gpn_pair_plain PROPERTIES FIXTURES_SETUP gpn_pair_off PASS_REGULAR_EXPRESSION "eval gpn: 8 states")
+add_test(NAME cli.eval_gpn_pair_min COMMAND ${MT} eval gpn --model ${PROJECT_SOURCE_DIR}/data/models/gpn_r1.pt --seed 1000
+         --scenes 2 --pushes 3 --pair-angles min --out ${RUNS}/eval_gpn_pair_min.json)
+set_tests_properties(cli.eval_gpn_pair_min PROPERTIES FIXTURES_SETUP gpn_pair_min PASS_REGULAR_EXPRESSION "eval gpn: 8 states")
+add_test(NAME cli.eval_gpn_pair_values COMMAND /usr/bin/python3 -c
+         "import json; a = json.load(open('${RUNS}/eval_gpn_pair_off.json')); b = json.load(open('${RUNS}/eval_gpn_pair_min.json')); assert b['pair_angles'] == 'min' and a['pair_angles'] == 'off'; assert a['states'] == b['states'] and len(a['feasible']) == len(b['feasible']); pairs = list(zip(a['feasible'], b['feasible'])); assert all((x['scene'], x['pushes']) == (y['scene'], y['pushes']) and y['max_r'] <= x['max_r'] + 1e-6 for x, y in pairs), pairs; print('paired', len(pairs), 'states, lower or equal')")
+set_tests_properties(cli.eval_gpn_pair_values PROPERTIES FIXTURES_REQUIRED "gpn_pair_off;gpn_pair_min"
+                     PASS_REGULAR_EXPRESSION "paired [0-9]+ states, lower or equal")
+add_test(NAME cli.eval_gpn_pair_bad COMMAND ${MT} eval gpn --model ${PROJECT_SOURCE_DIR}/data/models/gpn_r1.pt --pair-angles max)
+set_tests_properties(cli.eval_gpn_pair_bad PROPERTIES PASS_REGULAR_EXPRESSION "--pair-angles: expected off, min or mean, got 'max'")
 add_test(NAME cli.eval_gpn_no_model COMMAND ${MT} eval gpn --scenes 1)
 set_tests_properties(cli.eval_gpn_no_model PROPERTIES PASS_REGULAR_EXPRESSION "--model is required")
 add_test(NAME cli.sim_render COMMAND ${MT} sim render --case ${PROJECT_SOURCE_DIR}/data/cases/case000.txt --out ${RUNS}/render)
