@@ -149,6 +149,9 @@ std::vector<Field> fields(Config& c) {
   f.push_back({"nets.finger_check", Field::String, &n.finger_check, 0, 0, false, {"published", "heightmap"},
                "finger check: no object pixel under the fingers (published), or nothing above the fingertips"});
   i("nets.finger_rows", n.finger_rows, 1, 41, "finger check rows across the closing axis (odd; published 11)");
+  i("nets.finger_rows_soft", n.finger_rows_soft, 0, 39,
+    "a softer finger check (odd, fewer rows than nets.finger_rows; 0 none): a grasp that fails the full check but passes this one keeps nets.finger_soft_value of its value");
+  d("nets.finger_soft_value", n.finger_soft_value, 0, 1, false, "the share of its value a grasp keeps that passes only nets.finger_rows_soft (below R_g*: never 'graspable')");
   i("nets.finger_free_px", n.finger_free_px, 0, 61, "finger check: free middle of its 63 columns (published 40)");
   d("nets.window_halve", n.window_halve, 0, 1, false, "GPN gate: halve a grasp when more than this share of the 13 x 40 window across the fingers is other objects (published 0.05; 1 never)");
   d("nets.window_zero", n.window_zero, 0, 1, false, "GPN gate: zero a grasp above this share of other objects in the window (published 0.1; 1 never)");

@@ -341,6 +341,12 @@ TorchEvaluator::TorchEvaluator(std::shared_ptr<Network> gpn, std::shared_ptr<Net
     throw std::invalid_argument("finger_check: expected published or heightmap, got '" + cfg.finger_check + "'");
   if (cfg.finger_rows < 1 || cfg.finger_rows > 41 || cfg.finger_rows % 2 == 0)
     throw std::invalid_argument("finger_rows: expected an odd number in 1..41");
+  if (cfg.finger_rows_soft != 0 &&
+      (cfg.finger_rows_soft < 1 || cfg.finger_rows_soft >= cfg.finger_rows || cfg.finger_rows_soft % 2 == 0))
+    throw std::invalid_argument("finger_rows_soft: expected 0 (none) or an odd number below finger_rows (" +
+                                std::to_string(cfg.finger_rows) + "), got " + std::to_string(cfg.finger_rows_soft));
+  if (!(cfg.finger_soft_value >= 0 && cfg.finger_soft_value <= 1))
+    throw std::invalid_argument("finger_soft_value: expected 0..1");
   if (cfg.poll_us < 0 || cfg.poll_us > 10000)
     throw std::invalid_argument("nets.poll_us: expected 0..10000, got " + std::to_string(cfg.poll_us));
   if (cfg.poll_us > 0 && cfg.blocking_sync)
@@ -353,12 +359,12 @@ TorchEvaluator::TorchEvaluator(std::shared_ptr<Network> gpn, std::shared_ptr<Net
   if (!(cfg.window_halve >= 0 && cfg.window_zero >= 0))
     throw std::invalid_argument("window_halve, window_zero: expected shares of 0 or more");
   // The kernels' gate has only the published finger check and window shares.
-  const bool published_gate = cfg.finger_check == "published" &&
+  const bool published_gate = cfg.finger_check == "published" && cfg.finger_rows_soft == 0 &&
                               cfg.window_halve == TorchEvalConfig{}.window_halve &&
                               cfg.window_zero == TorchEvalConfig{}.window_zero;
   if (cfg.image_kernels == 2 && !published_gate)
-    throw std::invalid_argument("image_kernels=2: the kernels' gate has only finger_check published and the "
-                                "published window shares (1/20, 1/10); got finger_check '" + cfg.finger_check +
+    throw std::invalid_argument("image_kernels=2: the kernels' gate has only finger_check published, no "
+                                "finger_rows_soft and the published window shares (1/20, 1/10); got finger_check '" + cfg.finger_check +
                                 "', window_halve " + std::to_string(cfg.window_halve) + ", window_zero " +
                                 std::to_string(cfg.window_zero) + " (use image_kernels=0 or 1)");
   impl_->use_kernels = cfg.image_kernels == 2 || (cfg.image_kernels == 1 && impl_->device.is_cuda() && published_gate);
@@ -594,7 +600,15 @@ std::pair<torch::Tensor, torch::Tensor> TorchEvaluator::Impl::gatedMaps(
     torch::Tensor gate = torch::where(cnt > area * m.cfg.window_zero, torch::zeros_like(cnt),
                                       torch::where(cnt > area * m.cfg.window_halve, 0.5 * torch::ones_like(cnt),
                                                    torch::ones_like(cnt)));
-    gate = gate * (hit < 0.5).to(torch::kFloat32);
+    torch::Tensor fingers = (hit < 0.5).to(torch::kFloat32);
+    if (m.cfg.finger_rows_soft > 0) {
+      // Where the full check fails, the narrower one's pass keeps finger_soft_value.
+      const int64_t hs = m.cfg.finger_rows_soft / 2;
+      const torch::Tensor hit_soft = boxSums(ia, 2 * hs + 1, 63, hs, 31, 31, 31, frame, frame) -
+                                     boxSums(ia, 2 * hs + 1, free, hs, 31 - free0, 31, 31, frame, frame);
+      fingers = fingers + (1.0 - fingers) * (hit_soft < 0.5).to(torch::kFloat32) * m.cfg.finger_soft_value;
+    }
+    gate = gate * fingers;
     out = out * gate;
   }
   return {out, ids};

@@ -21,6 +21,12 @@ struct TorchEvalConfig {
   bool gating = true;              ///< the published finger-window gating of the grasp map
   int finger_free_px = 40;         ///< free middle of the 63 px finger check (published: 40)
   int finger_rows = 11;            ///< rows of the finger check across the closing axis (published: 11)
+  /// A softer finger check beside it (0: none): a grasp whose finger_rows check fails but whose
+  /// check over this many rows (odd, fewer than finger_rows) passes keeps finger_soft_value of
+  /// its value instead of 0. With finger_soft_value below R_g* such a grasp never looks
+  /// "graspable" to a planner, but it stays the best grasp of a state that has no other.
+  int finger_rows_soft = 0;
+  double finger_soft_value = 0.5;
   /// The 13 x 40 window across the fingers: a grasp's value is halved when more than this share
   /// of the window is other objects' pixels (published 1/20), and zeroed above window_zero
   /// (published 1/10). A share of 1 or more never acts.

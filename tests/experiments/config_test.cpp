@@ -62,6 +62,19 @@ TEST(Config, FingersMarginPresetWidensOnlyTheRows) {
   EXPECT_EQ(configToJson(f), configToJson(m));
 }
 
+TEST(Config, FingersSoftPresetAddsOnlyTheSoftRowsToTheMargin) {
+  const std::string dir = testing_paths::sourceDir() + "/configs/";
+  const Config s = loadConfig(dir + "fingers_soft.json", {});
+  EXPECT_EQ(s.nets.finger_rows, 13);
+  EXPECT_EQ(s.nets.finger_rows_soft, 11);
+  Config m = loadConfig(dir + "fingers_margin.json", {});
+  EXPECT_EQ(m.nets.finger_rows_soft, 0);
+  EXPECT_NE(configToJson(m), configToJson(s));
+  m.nets.finger_rows_soft = 11;
+  m.nets.finger_soft_value = 0.5;
+  EXPECT_EQ(configToJson(m), configToJson(s));
+}
+
 TEST(Config, SetOverridesAndTypes) {
   const Config c = loadConfig("", {"sim.time_step=0.005", "sim.solver_iterations=20",
                                    "sim.inertia=unit", "seed=77"});

@@ -117,6 +117,57 @@ TEST(TorchEvaluator, TheHeightmapFingerCheckIgnoresWhatLiesBelowTheFingertips) {
   EXPECT_GT(p.evaluateGrasps({{fingerScene(0.003f), true}})[0].map[8 * 64 * 64 + 32 * 64 + 32], 0.0f);  // other axis
 }
 
+// nets.finger_rows_soft: a grasp that fails the full finger check (13 rows) but passes the
+// narrower one (11 rows) keeps finger_soft_value of the value the 11-row gate gives it; one
+// that passes the full check keeps its value, one that fails both is 0. Exactly so at the
+// orientations a quarter turn apart, whose frames map pixel to pixel (between them the map is
+// rotated back bilinearly, which mixes each pixel's neighbours' gates).
+TEST(TorchEvaluator, TheSoftFingerRowsKeepAShareWhereOnlyTheNarrowCheckPasses) {
+  auto o = std::make_shared<sim::Observation>();
+  o->size = 64;
+  o->color.assign(3 * 64 * 64, 128);
+  o->height.assign(64 * 64, 0.0f);
+  o->mask.assign(64 * 64, 0);
+  for (int r = 16; r <= 46; ++r)
+    for (int c = 28; c <= 36; ++c) o->mask[r * 64 + c] = 1, o->height[r * 64 + c] = 0.045f;
+  for (int r = 30; r <= 34; ++r)
+    for (int c = 54; c <= 58; ++c) o->mask[r * 64 + c] = 2, o->height[r * 64 + c] = 0.03f;
+  TorchEvalConfig hard, soft, narrow;
+  hard.pad = soft.pad = narrow.pad = 16;
+  hard.finger_rows = soft.finger_rows = 13;
+  narrow.finger_rows = 11;
+  soft.finger_rows_soft = 11;
+  soft.finger_soft_value = 0.5;
+  const std::shared_ptr<const sim::Observation> obs = o;
+  const auto a = tiny(hard).evaluateGrasps({{obs, true}})[0].map, b = tiny(soft).evaluateGrasps({{obs, true}})[0].map,
+             c = tiny(narrow).evaluateGrasps({{obs, true}})[0].map;
+  ASSERT_EQ(a.size(), b.size());
+  ASSERT_EQ(a.size(), c.size());
+  int kept = 0, halved = 0;
+  for (size_t i = 0; i < a.size(); ++i) {
+    if ((i / (64 * 64)) % 4 != 0) continue;
+    if (a[i] > 0) {
+      EXPECT_NEAR(b[i], a[i], 1e-5) << i;
+      ++kept;
+    } else if (c[i] > 0) {
+      EXPECT_NEAR(b[i], 0.5f * c[i], 1e-5) << i;
+      ++halved;
+    } else {
+      EXPECT_EQ(b[i], 0.0f) << i;
+    }
+  }
+  std::printf("soft finger rows: %d grasps kept, %d kept at half\n", kept, halved);
+  EXPECT_GT(kept, 0);
+  EXPECT_GT(halved, 0);
+  soft.finger_rows_soft = 13;  // not fewer rows than the full check
+  EXPECT_THROW(tiny(soft), std::invalid_argument);
+  soft.finger_rows_soft = 10;
+  EXPECT_THROW(tiny(soft), std::invalid_argument);
+  soft.finger_rows_soft = 11;
+  soft.image_kernels = 2;  // the kernels' gate has no soft rows
+  EXPECT_THROW(tiny(soft), std::invalid_argument);
+}
+
 TEST(TorchEvaluator, BucketedPassesGiveTheSameResults) {
   EXPECT_EQ(bucketSize(1, 512), 1);
   EXPECT_EQ(bucketSize(5, 512), 6);
