@@ -7,7 +7,8 @@
 # round 1 fine-tuned on both once per value of RARES (train gpn --rare-positives R: each success
 # of a state with k successes weighs max(1, R / k); 0 is the control). The checkpoints and the
 # shards (tar | xz) go to OUT; eval gpn runs on the development machine.
-#   OUT=dir [RARES="0 16"] [PICK=8] [CAP_RANDOM=130] [CAP_TOP=70] [MINUTES=1.3] scripts/host-gpn-rare.sh
+# CONFIG (default configs/fingers_margin.json) is the gate of the on-policy collection.
+#   OUT=dir [RARES="0 16"] [PICK=8] [CAP_RANDOM=130] [CAP_TOP=70] [MINUTES=1.3] [CONFIG=file] scripts/host-gpn-rare.sh
 set -uo pipefail
 cd "$(dirname "$0")/.."
 B=${BIN:-build-cuda/moretree}
@@ -19,7 +20,7 @@ fi
 timeout "${CAP_RANDOM:-130}" $B collect grasps --scenes 2400 --physics 48 --seed 1 \
   --out runs/grasps_random_s31 2>/dev/null | tail -2
 stamp random
-timeout "${CAP_TOP:-70}" $B collect grasps --config configs/fingers_margin.json --scenes 800 --physics 8 \
+timeout "${CAP_TOP:-70}" $B collect grasps --config "${CONFIG:-configs/fingers_margin.json}" --scenes 800 --physics 8 \
   --around 0 --top 8 --pick "${PICK:-8}" --gpn data/models/gpn_r1.pt --device "${DEVICE:-cuda}" --precision "${PRECISION:-fp16}" --seed 115 \
   --out runs/grasps_top5m_s31 2>/dev/null | tail -3
 stamp on-policy
