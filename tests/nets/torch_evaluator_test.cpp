@@ -89,15 +89,15 @@ TEST(TorchEvaluator, PushValuesAreClippedAndIndependentOfTheBatch) {
   }
 }
 
-// A 64 x 64 target block (id 1, 45 mm tall) with another object under one finger (closing along
-// the columns: orientation 4), `h` tall.
-std::shared_ptr<const sim::Observation> fingerScene(float h) {
+// A 64 x 64 image: a target block (id 1, 45 mm tall, rows row0..row1, columns 28..36) with
+// another object under one finger (closing along the columns: orientation 4), `h` tall.
+std::shared_ptr<const sim::Observation> fingerScene(float h, int row0 = 28, int row1 = 36) {
   auto o = std::make_shared<sim::Observation>();
   o->size = 64;
   o->color.assign(3 * 64 * 64, 128);
   o->height.assign(64 * 64, 0.0f);
   o->mask.assign(64 * 64, 0);
-  for (int r = 28; r <= 36; ++r)
+  for (int r = row0; r <= row1; ++r)
     for (int c = 28; c <= 36; ++c) o->mask[r * 64 + c] = 1, o->height[r * 64 + c] = 0.045f;
   for (int r = 30; r <= 34; ++r)
     for (int c = 54; c <= 58; ++c) o->mask[r * 64 + c] = 2, o->height[r * 64 + c] = h;
@@ -123,22 +123,14 @@ TEST(TorchEvaluator, TheHeightmapFingerCheckIgnoresWhatLiesBelowTheFingertips) {
 // orientations a quarter turn apart, whose frames map pixel to pixel (between them the map is
 // rotated back bilinearly, which mixes each pixel's neighbours' gates).
 TEST(TorchEvaluator, TheSoftFingerRowsKeepAShareWhereOnlyTheNarrowCheckPasses) {
-  auto o = std::make_shared<sim::Observation>();
-  o->size = 64;
-  o->color.assign(3 * 64 * 64, 128);
-  o->height.assign(64 * 64, 0.0f);
-  o->mask.assign(64 * 64, 0);
-  for (int r = 16; r <= 46; ++r)
-    for (int c = 28; c <= 36; ++c) o->mask[r * 64 + c] = 1, o->height[r * 64 + c] = 0.045f;
-  for (int r = 30; r <= 34; ++r)
-    for (int c = 54; c <= 58; ++c) o->mask[r * 64 + c] = 2, o->height[r * 64 + c] = 0.03f;
+  // A tall target: grasps along it graze the other object with the 13 rows before the 11.
+  const auto obs = fingerScene(0.03f, 16, 46);
   TorchEvalConfig hard, soft, narrow;
   hard.pad = soft.pad = narrow.pad = 16;
   hard.finger_rows = soft.finger_rows = 13;
   narrow.finger_rows = 11;
   soft.finger_rows_soft = 11;
   soft.finger_soft_value = 0.5;
-  const std::shared_ptr<const sim::Observation> obs = o;
   const auto a = tiny(hard).evaluateGrasps({{obs, true}})[0].map, b = tiny(soft).evaluateGrasps({{obs, true}})[0].map,
              c = tiny(narrow).evaluateGrasps({{obs, true}})[0].map;
   ASSERT_EQ(a.size(), b.size());
