@@ -233,7 +233,7 @@ int trainPpn(int argc, char** argv) {
   }
   const std::string out = args["out"].as<std::string>(), curve = args["curve"].as<std::string>();
   // The flags that shape the batches and the steps, kept in .train.json for a --resume to check.
-  const json schedule = {{"stages", stages},
+  json schedule = {{"stages", stages},
                          {"epochs", epochs},
                          {"batch", batch},
                          {"lr", lr},
@@ -245,9 +245,8 @@ int trainPpn(int argc, char** argv) {
                          {"seed", cfg.seed}};
   // Flags added later enter the schedule only when set, so that a run begun by an older build
   // still resumes; one set at the start must be set alike at the resume.
-  json schedule_set = schedule;
-  if (args["max-depth"].as<int>() != -1) schedule_set["max-depth"] = args["max-depth"].as<int>();
-  if (args["weight-decay"].as<double>() != 0) schedule_set["weight-decay"] = args["weight-decay"].as<double>();
+  if (args["max-depth"].as<int>() != -1) schedule["max-depth"] = args["max-depth"].as<int>();
+  if (args["weight-decay"].as<double>() != 0) schedule["weight-decay"] = args["weight-decay"].as<double>();
   const std::string state_path = out + ".train.json";
   // --resume: the checkpoint, Adam's state and the progress that the last run wrote after its
   // last finished epoch.
@@ -275,14 +274,14 @@ int trainPpn(int argc, char** argv) {
       // The schedule must match, or the resumed run would not be the run it continues: the flag
       // that differs is named with the value it was started with.
       const json& started = st.at("schedule");
-      for (const auto& [flag, value] : schedule_set.items())
+      for (const auto& [flag, value] : schedule.items())
         if (!started.contains(flag) || started.at(flag) != value)
           throw std::invalid_argument("it was started with " +
                                       (started.contains(flag) ? "--" + flag + " " + started.at(flag).dump()
                                                               : "no --" + flag) +
                                       ", not " + value.dump());
       for (const auto& [flag, value] : started.items())
-        if (!schedule_set.contains(flag))
+        if (!schedule.contains(flag))
           throw std::invalid_argument("it was started with --" + flag + " " + value.dump() + ", not without it");
       first_stage = st.at("stage_index").get<size_t>();
       first_epoch = st.at("epochs_done").get<int>();
@@ -299,7 +298,7 @@ int trainPpn(int argc, char** argv) {
   if (!resume) net.setCommand(commandLine("train", argc, argv));
   auto saveState = [&](size_t stage_index, int epochs_done, double seconds_done) {
     const json st = {{"stage_index", stage_index}, {"epochs_done", epochs_done}, {"seconds", seconds_done},
-                     {"finished", stage_index >= stages.size()}, {"schedule", schedule_set}, {"curve", csv},
+                     {"finished", stage_index >= stages.size()}, {"schedule", schedule}, {"curve", csv},
                      {"best", best}};
     writeText(state_path, st.dump(2) + "\n");
   };
@@ -443,11 +442,15 @@ int evalGpn(int argc, char** argv) {
             m[a * plane + i] = pair == "min" ? std::min(x, y) : 0.5f * (x + y);
           }
         const size_t best = static_cast<size_t>(std::max_element(m.begin(), m.end()) - m.begin());
-        r.value = m[best] > 0 ? m[best] : 0.0f;
-        r.angle = m[best] > 0 ? static_cast<int>(best / plane) : -1;
-        r.row = m[best] > 0 ? static_cast<int>((best % plane) / n) : -1;
-        r.col = m[best] > 0 ? static_cast<int>(best % n) : -1;
-        r.map = std::move(m);
+        nets::GraspResult paired;  // no grasp (angle -1) where the paired map is zero everywhere
+        if (m[best] > 0) {
+          paired.value = m[best];
+          paired.angle = static_cast<int>(best / plane);
+          paired.row = static_cast<int>((best % plane) / n);
+          paired.col = static_cast<int>(best % n);
+        }
+        paired.map = std::move(m);
+        r = std::move(paired);
       }
       return rs;
     }

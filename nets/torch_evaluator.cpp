@@ -594,8 +594,12 @@ std::pair<torch::Tensor, torch::Tensor> TorchEvaluator::Impl::gatedMaps(
     // The window: rows -6..6, columns -20..19; the pads: rows -half..half, columns -31..31
     // less the free columns -31 + free0 .. -32 + free0 + free.
     const torch::Tensor cnt = boxSums(io, 13, 40, 6, 20, 31, 31, frame, frame);
-    const torch::Tensor hit = boxSums(ia, 2 * half + 1, 63, half, 31, 31, 31, frame, frame) -
-                              boxSums(ia, 2 * half + 1, free, half, 31 - free0, 31, 31, frame, frame);
+    // What the two pads of 2 h + 1 rows cover: the 63 columns less the free middle.
+    auto padHits = [&](int64_t h) {
+      return boxSums(ia, 2 * h + 1, 63, h, 31, 31, 31, frame, frame) -
+             boxSums(ia, 2 * h + 1, free, h, 31 - free0, 31, 31, frame, frame);
+    };
+    const torch::Tensor hit = padHits(half);
     const double area = 13.0 * 40.0;
     torch::Tensor gate = torch::where(cnt > area * m.cfg.window_zero, torch::zeros_like(cnt),
                                       torch::where(cnt > area * m.cfg.window_halve, 0.5 * torch::ones_like(cnt),
@@ -603,9 +607,7 @@ std::pair<torch::Tensor, torch::Tensor> TorchEvaluator::Impl::gatedMaps(
     torch::Tensor fingers = (hit < 0.5).to(torch::kFloat32);
     if (m.cfg.finger_rows_soft > 0) {
       // Where the full check fails, the narrower one's pass keeps finger_soft_value.
-      const int64_t hs = m.cfg.finger_rows_soft / 2;
-      const torch::Tensor hit_soft = boxSums(ia, 2 * hs + 1, 63, hs, 31, 31, 31, frame, frame) -
-                                     boxSums(ia, 2 * hs + 1, free, hs, 31 - free0, 31, 31, frame, frame);
+      const torch::Tensor hit_soft = padHits(m.cfg.finger_rows_soft / 2);
       fingers = fingers + (1.0 - fingers) * (hit_soft < 0.5).to(torch::kFloat32) * m.cfg.finger_soft_value;
     }
     gate = gate * fingers;
