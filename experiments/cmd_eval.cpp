@@ -4,6 +4,7 @@
 // GPN check of cmd_train.cpp.
 #include <spdlog/spdlog.h>
 
+#include <algorithm>
 #include <cstdio>
 #include <filesystem>
 #include <iostream>
@@ -60,7 +61,11 @@ int evalGrid(int argc, char** argv) {
   for (const GridItem& it : grid) already += done.count(it.key) ? 1 : 0;
   spdlog::info("eval: {} episodes in the grid, {} already in {}", grid.size(), already, db_path);
   runGrid(grid, done, base, eo, db, commandLine("eval", argc, argv), args["workers"].as<int>());
-  std::cout << formatTable(summarize(db.episodes(), defaultGroup()), defaultGroup(), "md");
+  const std::vector<EpisodeRow> eps = db.episodes(true);
+  std::cout << formatTable(summarize(eps, defaultGroup()), defaultGroup(), "md");
+  const std::vector<FailureSummary> failures = summarizeFailures(eps, defaultGroup());
+  if (std::any_of(failures.begin(), failures.end(), [](const FailureSummary& f) { return f.not_retrieved > 0; }))
+    std::cout << "\nWhere the target was not retrieved:\n\n" << formatFailures(failures, defaultGroup(), "md");
   std::printf("eval: %zu episodes in the grid (%d were already there); study %s\n", grid.size(), already,
               db_path.c_str());
   return 0;
@@ -76,13 +81,20 @@ int tablesCommand(int argc, char** argv) {
       ("group", "fields to group by: set (the case's folder), method, budget, data, threads, case (case: the "
        "per-case tables of Fig. 6 and 7)",
        cxxopts::value<std::string>()->default_value(defaultGroupText()))
-      ("no-reference", "leave the paper's rows out");
+      ("no-reference", "leave the paper's rows out")
+      ("failures", "instead, why the episodes that did not retrieve the target ended: each failed grasp by "
+       "its outcome in the executing world (collision, empty, wrong object) with GPN's max R where it "
+       "grasped, target lost, action cap (md or csv)");
   cxxopts::ParseResult args;
   if (!parseOrHelp(opts, argc, argv, args)) return 0;
   const std::string path = requireExistingFile(args, "db");
   const std::vector<std::string> group = parseGroup(args["group"].as<std::string>());
   const std::string format = args["format"].as<std::string>();
   StudyDb db(path);
+  if (args.count("failures")) {
+    std::cout << formatFailures(summarizeFailures(db.episodes(true), group), group, format);
+    return 0;
+  }
   std::cout << formatTable(summarize(db.episodes(), group), group, format, !args.count("no-reference"));
   return 0;
 }

@@ -125,7 +125,7 @@ void writeFigures(const std::vector<nbexport::Figure>& figs, const std::string& 
 
 std::vector<EpisodeRow> openStudy(const cxxopts::ParseResult& args) {
   const std::string path = requireExistingFile(args, "db");
-  std::vector<EpisodeRow> eps = StudyDb(path).episodes();
+  std::vector<EpisodeRow> eps = StudyDb(path).episodes(true);
   if (eps.empty()) throw std::invalid_argument("--db " + path + ": the study holds no episodes");
   return eps;
 }
@@ -168,6 +168,10 @@ int exportNotebook(int argc, char** argv) {
                      "(means over trials with 95% intervals; the paper's rows where the study holds its cases).\n\n" +
                      formatTable(summarize(eps, main_group), main_group, "md"));
   sections.push_back("## Per case (Fig. 6 and 7)\n\n" + formatTable(summarize(eps, case_group), case_group, "md", false));
+  sections.push_back("## Where the target was not retrieved\n\nEach failed grasp by its outcome in the executing "
+                     "world, with the max R GPN gave the state it grasped in (not recorded by version-1 studies), "
+                     "and the episodes' other ends.\n\n" +
+                     formatFailures(summarizeFailures(eps, main_group), main_group, "md"));
   std::vector<nbexport::NotebookFigure> figs;
   for (const nbexport::Figure& f : studyFigures(eps)) {
     nbexport::writeFigure(f, data.string(), args["gnuplot"].as<std::string>());

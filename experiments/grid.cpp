@@ -105,6 +105,15 @@ std::vector<GridItem> makeGrid(const GridAxes& a, const std::vector<GridCase>& c
 
 namespace {
 
+/// StepRow::outcome of a step.
+std::string stepOutcome(const engine::StepRecord& r) {
+  if (r.plan.stuck) return "";
+  if (r.outcome.fault) return "fault";
+  if (!r.outcome.executed) return "refused";
+  if (r.plan.action.kind == robot::Action::Kind::Grasp) return sim::graspOutcomeName(r.outcome.grasp.outcome);
+  return r.outcome.target_lost ? "target-lost" : "";
+}
+
 EpisodeRow runEpisode(const GridItem& it, EvalStack& evals, Solver& solver, uint64_t seed) {
   EpisodeRow row;
   row.key = it.key;
@@ -119,6 +128,8 @@ EpisodeRow runEpisode(const GridItem& it, EvalStack& evals, Solver& solver, uint
         s.planning_s = r.plan_seconds;
         s.iterations = r.plan.stats.search.iterations;
         s.evaluations = r.plan.stats.grasp_evals + r.plan.stats.push_evals;
+        s.max_r = r.plan.root_grasp.value;
+        s.outcome = stepOutcome(r);
         s.mean_batch = 1.0;
         if (evals.server()) {
           const nets::ServerStats now = evals.server()->stats();

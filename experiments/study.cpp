@@ -3,6 +3,7 @@
 #include <sqlite3.h>
 
 #include <chrono>
+#include <cmath>
 #include <ctime>
 #include <filesystem>
 #include <map>
@@ -59,6 +60,8 @@ CREATE TABLE IF NOT EXISTS steps (
   iterations INTEGER NOT NULL,
   evaluations INTEGER NOT NULL,
   mean_batch REAL NOT NULL,
+  max_r REAL,
+  outcome TEXT NOT NULL DEFAULT '',
   PRIMARY KEY (episode_id, step));
 )sql";
 
@@ -76,6 +79,7 @@ std::string nowIso() {
 struct StudyDb::Impl {
   sqlite3* db = nullptr;
   std::string path;
+  int version = kStudySchemaVersion;  ///< of the file as opened (1: migrated by the first write)
 
   [[noreturn]] void fail(const std::string& what) const {
     throw std::runtime_error(path + ": " + what + (db ? std::string(": ") + sqlite3_errmsg(db) : ""));
@@ -98,6 +102,10 @@ struct StudyDb::Impl {
     ~Stmt() { sqlite3_finalize(s_); }
     Stmt& bind(int i, int64_t v) { return check(sqlite3_bind_int64(s_, i, v)); }
     Stmt& bind(int i, double v) { return check(sqlite3_bind_double(s_, i, v)); }
+    /// NaN as NULL.
+    Stmt& bindOrNull(int i, double v) {
+      return check(std::isnan(v) ? sqlite3_bind_null(s_, i) : sqlite3_bind_double(s_, i, v));
+    }
     Stmt& bind(int i, const std::string& v) {
       return check(sqlite3_bind_text(s_, i, v.c_str(), static_cast<int>(v.size()), SQLITE_TRANSIENT));
     }
@@ -114,6 +122,11 @@ struct StudyDb::Impl {
     }
     int64_t i64(int c) const { return sqlite3_column_int64(s_, c); }
     double f64(int c) const { return sqlite3_column_double(s_, c); }
+    /// NULL as NaN.
+    double f64OrNan(int c) const {
+      return sqlite3_column_type(s_, c) == SQLITE_NULL ? std::numeric_limits<double>::quiet_NaN()
+                                                       : sqlite3_column_double(s_, c);
+    }
     std::string text(int c) const {
       const unsigned char* t = sqlite3_column_text(s_, c);
       return t ? reinterpret_cast<const char*>(t) : "";
@@ -156,9 +169,12 @@ StudyDb::StudyDb(const std::string& path) : impl_(std::make_unique<Impl>()), pat
       } else {
         Impl::Stmt q(*impl_, "SELECT value FROM meta WHERE key='schema_version'");
         const std::string v = q.step() ? q.text(0) : "";
-        if (v != std::to_string(kStudySchemaVersion))
+        if (v == "1")
+          impl_->version = 1;  // read as it is; the first write migrates it
+        else if (v != std::to_string(kStudySchemaVersion))
           throw std::runtime_error(path + ": study schema version " + (v.empty() ? "?" : v) +
-                                   ", this build reads version " + std::to_string(kStudySchemaVersion));
+                                   ", this build reads version " + std::to_string(kStudySchemaVersion) +
+                                   " (and 1, which it migrates)");
       }
     }
     impl_->exec("PRAGMA journal_mode=WAL");
@@ -208,7 +224,32 @@ std::set<EpisodeKey> StudyDb::finished() const {
   return out;
 }
 
+void StudyDb::migrate() {
+  if (impl_->version >= kStudySchemaVersion) return;
+  impl_->exec("BEGIN IMMEDIATE");
+  try {
+    // Another writer may have migrated it since it was opened.
+    std::string v;
+    {
+      Impl::Stmt q(*impl_, "SELECT value FROM meta WHERE key='schema_version'");
+      v = q.step() ? q.text(0) : "";
+    }
+    if (v == "1") {
+      impl_->exec("ALTER TABLE steps ADD COLUMN max_r REAL");
+      impl_->exec("ALTER TABLE steps ADD COLUMN outcome TEXT NOT NULL DEFAULT ''");
+      Impl::Stmt u(*impl_, "UPDATE meta SET value = ? WHERE key='schema_version'");
+      u.bind(1, std::to_string(kStudySchemaVersion)).step();
+    }
+    impl_->exec("COMMIT");
+  } catch (...) {
+    sqlite3_exec(impl_->db, "ROLLBACK", nullptr, nullptr, nullptr);
+    throw;
+  }
+  impl_->version = kStudySchemaVersion;
+}
+
 bool StudyDb::addEpisode(const EpisodeRow& e) {
+  migrate();
   impl_->exec("BEGIN IMMEDIATE");
   try {
     Impl::Stmt q(*impl_,
@@ -231,11 +272,12 @@ bool StudyDb::addEpisode(const EpisodeRow& e) {
     }
     const int64_t id = sqlite3_last_insert_rowid(impl_->db);
     Impl::Stmt s(*impl_,
-                 "INSERT INTO steps (episode_id, step, action, planning_s, iterations, evaluations, mean_batch) "
-                 "VALUES (?, ?, ?, ?, ?, ?, ?)");
+                 "INSERT INTO steps (episode_id, step, action, planning_s, iterations, evaluations, mean_batch, "
+                 "max_r, outcome) VALUES (?, ?, ?, ?, ?, ?, ?, ?, ?)");
     for (const StepRow& r : e.steps) {
       s.bind(1, id).bind(2, int64_t{r.step}).bind(3, r.action).bind(4, r.planning_s);
       s.bind(5, static_cast<int64_t>(r.iterations)).bind(6, static_cast<int64_t>(r.evaluations)).bind(7, r.mean_batch);
+      s.bindOrNull(8, r.max_r).bind(9, r.outcome);
       s.step();
       s.reset();
     }
@@ -276,13 +318,23 @@ std::vector<EpisodeRow> StudyDb::episodes(bool with_steps) const {
     out.push_back(std::move(e));
   }
   if (with_steps) {
-    Impl::Stmt s(*impl_,
-                 "SELECT episode_id, step, action, planning_s, iterations, evaluations, mean_batch FROM steps "
-                 "ORDER BY episode_id, step");
+    const bool v2 = impl_->version >= 2;
+    Impl::Stmt s(*impl_, v2 ? "SELECT episode_id, step, action, planning_s, iterations, evaluations, mean_batch, "
+                              "max_r, outcome FROM steps ORDER BY episode_id, step"
+                            : "SELECT episode_id, step, action, planning_s, iterations, evaluations, mean_batch "
+                              "FROM steps ORDER BY episode_id, step");
     while (s.step()) {
       auto it = by_id.find(s.i64(0));
       if (it == by_id.end()) continue;
-      out[it->second].steps.push_back({static_cast<int>(s.i64(1)), s.text(2), s.f64(3), s.i64(4), s.i64(5), s.f64(6)});
+      StepRow r;
+      r.step = static_cast<int>(s.i64(1));
+      r.action = s.text(2);
+      r.planning_s = s.f64(3);
+      r.iterations = s.i64(4);
+      r.evaluations = s.i64(5);
+      r.mean_batch = s.f64(6);
+      if (v2) r.max_r = s.f64OrNan(7), r.outcome = s.text(8);
+      out[it->second].steps.push_back(std::move(r));
     }
   }
   return out;

@@ -5,6 +5,7 @@
 #pragma once
 
 #include <cstdint>
+#include <limits>
 #include <memory>
 #include <set>
 #include <string>
@@ -13,7 +14,9 @@
 
 namespace experiments {
 
-inline constexpr int kStudySchemaVersion = 1;
+/// Version 2 added each step's max R and outcome (steps.max_r, steps.outcome). A version-1
+/// study is read as it is (those fields unknown) and migrated in place by its first write.
+inline constexpr int kStudySchemaVersion = 2;
 
 /// What identifies an episode of a study: the same key is never written twice.
 struct EpisodeKey {
@@ -35,6 +38,14 @@ struct StepRow {
   long long iterations = 0;
   long long evaluations = 0;  ///< GPN + PPN states evaluated for the decision
   double mean_batch = 0;      ///< mean batch of the evaluations that decision waited on
+  /// GPN's max R of the state the decision was planned from (NaN: not recorded, a version-1
+  /// study).
+  double max_r = std::numeric_limits<double>::quiet_NaN();
+  /// What executing it did: a grasp's "success", "collision", "empty" or "wrong-object";
+  /// "target-lost" for a push that lost the target; "refused" or "fault" when the executor did
+  /// not carry it out; "" for a push that kept the target (and for every step of a version-1
+  /// study).
+  std::string outcome;
 };
 
 struct EpisodeRow {
@@ -77,6 +88,9 @@ class StudyDb {
   /// Writes an episode and its steps in one transaction; false (and nothing written) when its
   /// key is already there.
   bool addEpisode(const EpisodeRow& e);
+  /// Brings a version-1 study to this version (steps.max_r and steps.outcome added, NULL and
+  /// ''); addEpisode calls it, and it does nothing to a current one.
+  void migrate();
   std::vector<EpisodeRow> episodes(bool with_steps = false) const;
   int64_t countRuns() const;
   /// Copies every episode (with its steps and its run) of `other` that is not here yet, by

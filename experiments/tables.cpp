@@ -94,8 +94,12 @@ std::vector<std::string> parseGroup(const std::string& text) {
   return out;
 }
 
-std::vector<GroupSummary> summarize(const std::vector<EpisodeRow>& eps, const std::vector<std::string>& group) {
-  // Ordered by the fields' values, numbers as numbers.
+namespace {
+
+/// The episodes of each group, ordered by the fields' values (numbers as numbers): the shown
+/// values and the members.
+std::vector<std::pair<std::vector<std::string>, std::vector<const EpisodeRow*>>> groupEpisodes(
+    const std::vector<EpisodeRow>& eps, const std::vector<std::string>& group) {
   using Key = std::vector<std::pair<std::string, std::string>>;  // (sort key, shown value)
   std::map<Key, std::vector<const EpisodeRow*>> groups;
   for (const EpisodeRow& e : eps) {
@@ -119,10 +123,22 @@ std::vector<GroupSummary> summarize(const std::vector<EpisodeRow>& eps, const st
     }
     groups[k].push_back(&e);
   }
+  std::vector<std::pair<std::vector<std::string>, std::vector<const EpisodeRow*>>> out;
+  for (auto& [k, members] : groups) {
+    std::vector<std::string> shown;
+    for (const auto& kv : k) shown.push_back(kv.second);
+    out.emplace_back(std::move(shown), std::move(members));
+  }
+  return out;
+}
+
+}  // namespace
+
+std::vector<GroupSummary> summarize(const std::vector<EpisodeRow>& eps, const std::vector<std::string>& group) {
   std::vector<GroupSummary> out;
-  for (const auto& [k, members] : groups) {
+  for (const auto& [key, members] : groupEpisodes(eps, group)) {
     GroupSummary g;
-    for (const auto& kv : k) g.key.push_back(kv.second);
+    g.key = key;
     g.episodes = static_cast<int>(members.size());
     std::set<std::string> cases, methods;
     std::set<int> budgets;
@@ -272,6 +288,87 @@ std::string formatTable(const std::vector<GroupSummary>& groups, const std::vect
   for (const auto& r : rows) {
     for (const std::string& c : r) o << "| " << c << " ";
     o << "|\n";
+  }
+  return o.str();
+}
+
+}  // namespace experiments
+
+namespace experiments {
+
+std::vector<FailureSummary> summarizeFailures(const std::vector<EpisodeRow>& eps,
+                                              const std::vector<std::string>& group) {
+  std::vector<FailureSummary> out;
+  for (const auto& [key, members] : groupEpisodes(eps, group)) {
+    FailureSummary f;
+    f.key = key;
+    f.episodes = static_cast<int>(members.size());
+    for (const EpisodeRow* e : members) {
+      if (e->success) continue;
+      ++f.not_retrieved;
+      if (e->end == "grasp-failed") {
+        // The episode ends at its failed grasp: its last grasp step.
+        const StepRow* g = nullptr;
+        for (const StepRow& s : e->steps)
+          if (s.action == "grasp") g = &s;
+        const std::string cause = g && !g->outcome.empty() ? g->outcome : "";
+        if (cause == "collision") ++f.collision;
+        else if (cause == "empty") ++f.empty;
+        else if (cause == "wrong-object") ++f.wrong_object;
+        else ++f.cause_unrecorded;
+        if (g && !std::isnan(g->max_r)) f.failed_max_r.push_back(g->max_r);
+      } else if (e->end == "target-lost") {
+        ++f.target_lost;
+      } else if (e->end == "action-cap") {
+        ++f.action_cap;
+      } else {
+        ++f.other;
+      }
+    }
+    out.push_back(std::move(f));
+  }
+  return out;
+}
+
+std::string formatFailures(const std::vector<FailureSummary>& rows, const std::vector<std::string>& group,
+                           const std::string& format) {
+  if (format != "md" && format != "csv")
+    throw std::invalid_argument("--format: the failures table is md or csv, got '" + format + "'");
+  auto maxR = [](const std::vector<double>& v, bool csv) {
+    if (v.empty()) return csv ? std::string(",") : std::string("-");
+    double lo = v[0], hi = v[0], sum = 0;
+    for (double x : v) lo = std::min(lo, x), hi = std::max(hi, x), sum += x;
+    char b[96];
+    if (csv)
+      std::snprintf(b, sizeof b, "%.4f,%.4f", sum / v.size(), lo);
+    else
+      std::snprintf(b, sizeof b, "%.2f (%.2f-%.2f)", sum / v.size(), lo, hi);
+    return std::string(b);
+  };
+  std::ostringstream o;
+  const bool csv = format == "csv";
+  std::vector<std::string> head = group;
+  for (const char* h : {"episodes", "not retrieved", "grasp: collision", "grasp: empty", "grasp: wrong object",
+                        "grasp: cause not recorded", "max R of the failed grasps, mean (range)", "target lost",
+                        "action cap", "stuck or fault"})
+    head.push_back(h);
+  if (csv) {
+    for (const std::string& f : group) o << f << ",";
+    o << "episodes,not_retrieved,grasp_collision,grasp_empty,grasp_wrong_object,grasp_cause_unrecorded,"
+         "failed_grasp_max_r_mean,failed_grasp_max_r_min,target_lost,action_cap,other\n";
+  } else {
+    for (const std::string& h : head) o << "| " << h << " ";
+    o << "|\n";
+    for (size_t i = 0; i < head.size(); ++i) o << (i < group.size() ? "| --- " : "| ---: ");
+    o << "|\n";
+  }
+  const char* sep = csv ? "," : " | ";
+  for (const FailureSummary& f : rows) {
+    o << (csv ? "" : "| ");
+    for (const std::string& v : f.key) o << v << sep;
+    o << f.episodes << sep << f.not_retrieved << sep << f.collision << sep << f.empty << sep << f.wrong_object << sep
+      << f.cause_unrecorded << sep << maxR(f.failed_max_r, csv) << sep << f.target_lost << sep << f.action_cap << sep
+      << f.other << (csv ? "\n" : " |\n");
   }
   return o.str();
 }

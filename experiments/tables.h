@@ -62,4 +62,23 @@ std::optional<PaperRow> paperReference(const std::string& case_set, const std::s
 std::string formatTable(const std::vector<GroupSummary>& groups, const std::vector<std::string>& group,
                         const std::string& format, bool references = true);
 
+/// Why a group's episodes did not retrieve the target: each failed grasp by its outcome in the
+/// executing world (a version-1 study did not record it), with the max R GPN gave the state it
+/// grasped in, and the other ends.
+struct FailureSummary {
+  std::vector<std::string> key;
+  int episodes = 0, not_retrieved = 0;
+  int collision = 0, empty = 0, wrong_object = 0, cause_unrecorded = 0;  ///< grasp-failed episodes
+  std::vector<double> failed_max_r;  ///< of the recorded failed grasps
+  int target_lost = 0, action_cap = 0, other = 0;  ///< other: stuck or fault
+};
+
+/// Needs the steps (StudyDb::episodes(true)).
+std::vector<FailureSummary> summarizeFailures(const std::vector<EpisodeRow>& eps,
+                                              const std::vector<std::string>& group);
+
+/// The failures table in format md | csv.
+std::string formatFailures(const std::vector<FailureSummary>& rows, const std::vector<std::string>& group,
+                           const std::string& format);
+
 }  // namespace experiments

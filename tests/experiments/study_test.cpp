@@ -39,7 +39,21 @@ EpisodeRow episode(const std::string& c, const std::string& m, int budget, int t
   e.end = success ? "retrieved" : "grasp-failed";
   e.planning_s = plan_s;
   e.execution_s = exec_s;
-  e.steps = {{1, "push", plan_s, 10, 12, 1.5}};
+  StepRow st;
+  st.step = 1;
+  st.action = "push";
+  st.planning_s = plan_s;
+  st.iterations = 10;
+  st.evaluations = 12;
+  st.mean_batch = 1.5;
+  e.steps = {st};
+  if (grasps > 0) {
+    st.step = actions;
+    st.action = "grasp";
+    st.max_r = success ? 0.95 : 0.85;
+    st.outcome = success ? "success" : "wrong-object";
+    e.steps.push_back(st);
+  }
   return e;
 }
 
@@ -62,9 +76,14 @@ TEST(Study, EpisodesAreWrittenOnceAndReadBack) {
   ASSERT_EQ(eps.size(), 1u);
   EXPECT_EQ(eps[0].key, (EpisodeKey{"hard/test01.txt", "more", 50, "", 1, 0}));
   EXPECT_EQ(eps[0].actions, 3);
-  ASSERT_EQ(eps[0].steps.size(), 1u);
+  ASSERT_EQ(eps[0].steps.size(), 2u);
   EXPECT_EQ(eps[0].steps[0].evaluations, 12);
   EXPECT_DOUBLE_EQ(eps[0].steps[0].mean_batch, 1.5);
+  EXPECT_TRUE(std::isnan(eps[0].steps[0].max_r));  // not given: NULL, read back as NaN
+  EXPECT_EQ(eps[0].steps[0].outcome, "");
+  EXPECT_EQ(eps[0].steps[1].action, "grasp");
+  EXPECT_DOUBLE_EQ(eps[0].steps[1].max_r, 0.95);
+  EXPECT_EQ(eps[0].steps[1].outcome, "success");
   EXPECT_EQ(db.countRuns(), 1);
 
   // Merging a shard adds only what is new, with its run.
@@ -103,7 +122,7 @@ TEST(Study, AnotherSchemaOrNotAStudyIsAClearErrorAndTheFileIsLeftAlone) {
     StudyDb db(path);
     FAIL();
   } catch (const std::runtime_error& e) {
-    EXPECT_NE(std::string(e.what()).find(path + ": study schema version 99, this build reads version 1"),
+    EXPECT_NE(std::string(e.what()).find(path + ": study schema version 99, this build reads version 2 (and 1, which it migrates)"),
               std::string::npos) << e.what();
   }
   EXPECT_EQ(bytes(path), before);
@@ -124,6 +143,110 @@ TEST(Study, AnotherSchemaOrNotAStudyIsAClearErrorAndTheFileIsLeftAlone) {
   } catch (const std::runtime_error& e) {
     EXPECT_NE(std::string(e.what()).find(text), std::string::npos) << e.what();
   }
+}
+
+// A study of version 1 (no steps.max_r or steps.outcome) is read as it is, those fields unknown,
+// and its first write migrates it; the rows it had stay.
+TEST(Study, AVersionOneStudyIsReadAsItIsAndMigratedByItsFirstWrite) {
+  const std::string path = tempDb("v1");
+  {
+    StudyDb db(path);
+    EpisodeRow e = episode("hard/test01.txt", "more", 50, 0, 2, false, 1, 0.5, 1.0);
+    e.run_id = db.beginRun(RunInfo{});
+    ASSERT_TRUE(db.addEpisode(e));
+  }
+  auto sql = [&](const char* q) {
+    sqlite3* h = nullptr;
+    ASSERT_EQ(sqlite3_open(path.c_str(), &h), SQLITE_OK);
+    char* err = nullptr;
+    EXPECT_EQ(sqlite3_exec(h, q, nullptr, nullptr, &err), SQLITE_OK) << (err ? err : "");
+    sqlite3_free(err);
+    sqlite3_close(h);
+  };
+  auto version = [&] {
+    sqlite3* h = nullptr;
+    EXPECT_EQ(sqlite3_open(path.c_str(), &h), SQLITE_OK);
+    sqlite3_stmt* s = nullptr;
+    sqlite3_prepare_v2(h, "SELECT value FROM meta WHERE key='schema_version'", -1, &s, nullptr);
+    std::string v = sqlite3_step(s) == SQLITE_ROW ? reinterpret_cast<const char*>(sqlite3_column_text(s, 0)) : "";
+    sqlite3_finalize(s);
+    sqlite3_close(h);
+    return v;
+  };
+  // What a version-1 build wrote.
+  sql("ALTER TABLE steps DROP COLUMN outcome; ALTER TABLE steps DROP COLUMN max_r; "
+      "UPDATE meta SET value='1' WHERE key='schema_version'");
+  ASSERT_EQ(version(), "1");
+  {
+    StudyDb db(path);
+    const auto eps = db.episodes(true);
+    ASSERT_EQ(eps.size(), 1u);
+    ASSERT_EQ(eps[0].steps.size(), 2u);
+    EXPECT_EQ(eps[0].steps[1].action, "grasp");
+    EXPECT_TRUE(std::isnan(eps[0].steps[1].max_r));
+    EXPECT_EQ(eps[0].steps[1].outcome, "");
+    const auto f = summarizeFailures(eps, defaultGroup());
+    ASSERT_EQ(f.size(), 1u);
+    EXPECT_EQ(f[0].cause_unrecorded, 1);
+    EXPECT_EQ(f[0].wrong_object, 0);
+  }
+  EXPECT_EQ(version(), "1");  // reading changed nothing
+  {
+    StudyDb db(path);
+    const int64_t run = db.beginRun(RunInfo{});
+    EpisodeRow e = episode("hard/test01.txt", "more", 50, 1, 2, false, 1, 0.5, 1.0);
+    e.run_id = run;
+    EXPECT_TRUE(db.addEpisode(e));
+    e.key.trial = 0;
+    EXPECT_FALSE(db.addEpisode(e));  // there already
+  }
+  EXPECT_EQ(version(), "2");
+  StudyDb db(path);
+  const auto eps = db.episodes(true);
+  ASSERT_EQ(eps.size(), 2u);
+  EXPECT_EQ(eps[0].steps[1].outcome, "");  // trial 0, written by version 1
+  EXPECT_TRUE(std::isnan(eps[0].steps[1].max_r));
+  EXPECT_EQ(eps[1].steps[1].outcome, "wrong-object");
+  EXPECT_DOUBLE_EQ(eps[1].steps[1].max_r, 0.85);
+}
+
+// Why episodes failed: each failed grasp by its recorded outcome, with its max R, and the
+// other ends, per group.
+TEST(Tables, FailuresCountEachCauseAndTheMaxROfTheFailedGrasps) {
+  std::vector<EpisodeRow> eps;
+  eps.push_back(episode("hard/test01.txt", "more", 50, 0, 3, true, 1, 0.5, 1.0));
+  eps.push_back(episode("hard/test02.txt", "more", 50, 0, 2, false, 1, 0.5, 1.0));  // wrong object, 0.85
+  EpisodeRow c = episode("hard/test03.txt", "more", 50, 0, 2, false, 1, 0.5, 1.0);
+  c.steps.back().outcome = "collision";
+  c.steps.back().max_r = 0.81;
+  eps.push_back(c);
+  EpisodeRow lost = episode("hard/test04.txt", "more", 50, 0, 2, false, 0, 0.5, 1.0);
+  lost.end = "target-lost";
+  eps.push_back(lost);
+  EpisodeRow cap = episode("hard/test05.txt", "more", 50, 0, 16, false, 0, 0.5, 1.0);
+  cap.end = "action-cap";
+  eps.push_back(cap);
+  eps.push_back(episode("hard/test01.txt", "mcts", 50, 0, 3, true, 1, 0.5, 1.0));
+  const auto f = summarizeFailures(eps, defaultGroup());
+  ASSERT_EQ(f.size(), 2u);  // mcts-50 first, then more-50
+  EXPECT_EQ(f[0].not_retrieved, 0);
+  const FailureSummary& m = f[1];
+  EXPECT_EQ(m.episodes, 5);
+  EXPECT_EQ(m.not_retrieved, 4);
+  EXPECT_EQ(m.wrong_object, 1);
+  EXPECT_EQ(m.collision, 1);
+  EXPECT_EQ(m.empty, 0);
+  EXPECT_EQ(m.cause_unrecorded, 0);
+  EXPECT_EQ(m.target_lost, 1);
+  EXPECT_EQ(m.action_cap, 1);
+  EXPECT_EQ(m.other, 0);
+  ASSERT_EQ(m.failed_max_r.size(), 2u);
+  const std::string md = formatFailures(f, defaultGroup(), "md");
+  EXPECT_NE(md.find("| hard | more | 50 | - | 5 | 4 | 1 | 0 | 1 | 0 | 0.83 (0.81-0.85) | 1 | 1 | 0 |"),
+            std::string::npos) << md;
+  const std::string csv = formatFailures(f, defaultGroup(), "csv");
+  EXPECT_NE(csv.find("hard,more,50,-,5,4,1,0,1,0,0.8300,0.8100,1,1,0\n"), std::string::npos) << csv;
+  EXPECT_THROW(formatFailures(f, defaultGroup(), "latex"), std::invalid_argument);
 }
 
 // The metrics of method.md per trial, then mean and 95% interval over trials, by hand.
