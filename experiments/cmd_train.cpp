@@ -470,6 +470,10 @@ int evalGpn(int argc, char** argv) {
   };
   int feasible = 0, held = 0, states = 0, admitted = 0;
   int sure = 0, sure_held = 0;  // feasible states with max R > R_g*: where a planner grasps
+  // Feasible states whose target leans on something (more than kLeaning degrees from its
+  // nearest face: tipped by a push), and those of them where the best grasp held.
+  constexpr double kLeaning = 10.0;
+  int leaning = 0, leaning_held = 0, leaning_sure = 0, leaning_sure_held = 0;
   json per_state = json::array();  // the feasible states: the GPN's best grasp and its outcome
   sim::CaseGeneratorConfig gen = cfg.cases;
   gen.adversarial = false;
@@ -501,6 +505,11 @@ int evalGpn(int argc, char** argv) {
       if (g.angle >= 0) outcome = world.grasp(engine::graspFromResult(g, cfg.sim.workspace)).outcome;
       held += outcome == sim::GraspOutcome::Success;
       if (g.value > thr) ++sure, sure_held += outcome == sim::GraspOutcome::Success;
+      const double lean = sim::leanDegrees(st.pose(0));
+      if (lean > kLeaning) {
+        ++leaning, leaning_held += outcome == sim::GraspOutcome::Success;
+        if (g.value > thr) ++leaning_sure, leaning_sure_held += outcome == sim::GraspOutcome::Success;
+      }
       if (!pictures.empty() && outcome != sim::GraspOutcome::Success) {
         const std::string name = "scene" + std::to_string(i) + "_push" + std::to_string(p) + "_" +
                                  (g.angle >= 0 ? sim::graspOutcomeName(outcome) : "none") + ".png";
@@ -512,7 +521,8 @@ int evalGpn(int argc, char** argv) {
       const int ga = angleIndex(good.front());
       per_state.push_back({{"scene", i}, {"pushes", p}, {"max_r", g.value}, {"row", g.row}, {"col", g.col},
                            {"angle", g.angle}, {"outcome", g.angle >= 0 ? sim::graspOutcomeName(outcome) : "none"},
-                           {"holds", {{"row", gp.row}, {"col", gp.col}, {"angle", ga}}}});
+                           {"holds", {{"row", gp.row}, {"col", gp.col}, {"angle", ga}}},
+                           {"target_lean_deg", lean}});
       if (outcome != sim::GraspOutcome::Success && g.angle >= 0) {
         // Both grasps again from the restored state: the physics gives each the same outcome.
         const sim::Grasp best = engine::graspFromResult(g, cfg.sim.workspace);
@@ -561,12 +571,17 @@ int evalGpn(int argc, char** argv) {
                  {"feasible_states", feasible}, {"best_grasp_held", held},
                  {"best_grasp_success", feasible ? double(held) / feasible : 0.0},
                  {"pick", pick}, {"pair_angles", pair}, {"feasible_above_threshold", sure}, {"above_threshold_held", sure_held},
+                 {"leaning_degrees", kLeaning}, {"feasible_leaning", leaning}, {"leaning_held", leaning_held},
+                 {"leaning_above_threshold", leaning_sure}, {"leaning_above_threshold_held", leaning_sure_held},
                  {"feasible", per_state}};
   std::printf("eval gpn: %d states, %d with a feasible grasp; the GPN's best grasp held the "
               "target in %d (%.1f%%)\n", states, feasible, held, feasible ? 100.0 * held / feasible : 0.0);
   std::printf("eval gpn: of the %d feasible states with max R > %.2f (where a planner grasps), the best grasp "
               "held in %d (%.1f%%)%s\n", sure, thr, sure_held, sure ? 100.0 * sure_held / sure : 0.0,
               pick > 1 ? (", pushes picked as the best of " + std::to_string(pick) + " by max R").c_str() : "");
+  std::printf("eval gpn: in %d feasible states the target leans more than %.0f degrees from its nearest face "
+              "(tipped onto something); the best grasp held in %d, and in %d of the %d of them with max R > %.2f\n",
+              leaning, kLeaning, leaning_held, leaning_sure_held, leaning_sure, thr);
   if (gate_cap) {
     report["gate_admits"] = admitted;
     std::printf("eval gpn: the gate admits a successful grasp in %d of the %d (%.1f%%: the most the best grasp "

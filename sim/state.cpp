@@ -1,6 +1,7 @@
 #include "sim/state.h"
 
 #include <Eigen/Geometry>
+#include <algorithm>
 #include <cmath>
 #include <cstring>
 
@@ -39,6 +40,14 @@ Pose State::pose(int i) const {
   const auto& c = shapeGeometry(scene_->objects[i].shape).centroid;
   Eigen::Vector3d origin = Eigen::Vector3d(d[0], d[1], d[2]) - q * Eigen::Vector3d(c[0], c[1], 0);
   return {origin.x(), origin.y(), origin.z(), q.x(), q.y(), q.z(), q.w()};
+}
+
+double leanDegrees(const Pose& p) {
+  // The world's vertical in the object's frame: the third row of its rotation matrix.
+  const double up[3] = {2 * (p.qx * p.qz - p.qw * p.qy), 2 * (p.qy * p.qz + p.qw * p.qx),
+                        1 - 2 * (p.qx * p.qx + p.qy * p.qy)};
+  const double c = std::max({std::abs(up[0]), std::abs(up[1]), std::abs(up[2])});
+  return std::acos(std::min(1.0, c)) * 180.0 / M_PI;
 }
 
 double State::speed(int i) const {

@@ -16,6 +16,10 @@ struct Pose {
   double qx = 0, qy = 0, qz = 0, qw = 1;
 };
 
+/// How far an object leans: the angle in degrees between the vertical and the nearest of its own
+/// axes (0 for an object resting on a face, a box on its side included; 54.7 at most).
+double leanDegrees(const Pose& p);
+
 /// Poses and velocities of every object of a scene, stored exactly as the simulator holds
 /// them (single precision). Cheap to copy (the scene is shared), hashable, comparable.
 class State {

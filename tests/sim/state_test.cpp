@@ -2,6 +2,8 @@
 
 #include <gtest/gtest.h>
 
+#include <cmath>
+
 #include <unordered_set>
 
 #include "tests/sim/test_scenes.h"
@@ -21,6 +23,24 @@ TEST(State, PoseOfTheOriginNotTheCentreOfMass) {
   EXPECT_NEAR(p.x, 0.5, 1e-6);
   EXPECT_NEAR(p.y, 0.1, 1e-6);
   EXPECT_NEAR(p.z, 0.0225, 1e-6);
+}
+
+TEST(State, LeanIsTheAngleToTheNearestAxis) {
+  auto about = [](double ax, double ay, double az, double deg) {
+    const double n = std::sqrt(ax * ax + ay * ay + az * az), h = deg * M_PI / 360.0;
+    Pose p;
+    p.qx = ax / n * std::sin(h), p.qy = ay / n * std::sin(h), p.qz = az / n * std::sin(h), p.qw = std::cos(h);
+    return leanDegrees(p);
+  };
+  EXPECT_NEAR(leanDegrees(Pose{}), 0.0, 1e-9);
+  EXPECT_NEAR(about(0, 0, 1, 73), 0.0, 1e-9);   // turned about the vertical: still on its face
+  EXPECT_NEAR(about(1, 0, 0, 30), 30.0, 1e-9);  // tipped 30 degrees
+  EXPECT_NEAR(about(0, 1, 0, 120), 30.0, 1e-9);  // past its side by 30
+  EXPECT_NEAR(about(1, 0, 0, 90), 0.0, 1e-9);   // on its side: resting on a face
+  EXPECT_NEAR(about(1, 0, 0, 45), 45.0, 1e-9);  // on an edge
+  // A cube on its corner: the vertical along a body diagonal.
+  EXPECT_NEAR(about(1, -1, 0, std::acos(1 / std::sqrt(3.0)) * 180 / M_PI), std::acos(1 / std::sqrt(3.0)) * 180 / M_PI,
+              1e-6);
 }
 
 TEST(State, HashAndEqualityFollowContents) {
