@@ -394,6 +394,8 @@ int evalGpn(int argc, char** argv) {
   opts.add_options()("model", "GPN checkpoint", cxxopts::value<std::string>())
       ("scenes", "fresh scenes (from --seed)", cxxopts::value<int>()->default_value("20"))
       ("pushes", "random pushes per scene", cxxopts::value<int>()->default_value("3"))
+      ("adversarial", "scenes as the benchmark's: packed so that the target cannot be grasped before a push "
+       "(the case generator's check; default: packed, unchecked)")
       ("pick", "each push the best of K random valid pushes by the model's max R where it leads: "
                "the states a search on its value reaches (1: random)", cxxopts::value<int>()->default_value("1"))
       ("cases", "folder of cases whose initial states must not look graspable", cxxopts::value<std::string>()->default_value(""))
@@ -474,9 +476,10 @@ int evalGpn(int argc, char** argv) {
   // nearest face: tipped by a push), and those of them where the best grasp held.
   constexpr double kLeaning = 10.0;
   int leaning = 0, leaning_held = 0, leaning_sure = 0, leaning_sure_held = 0;
+  int leaning_states = 0;  // of all states, feasible or not
   json per_state = json::array();  // the feasible states: the GPN's best grasp and its outcome
   sim::CaseGeneratorConfig gen = cfg.cases;
-  gen.adversarial = false;
+  gen.adversarial = args.count("adversarial") > 0;
   for (int i = 0; i < args["scenes"].as<int>(); ++i) {
     world.load(std::make_shared<const sim::Scene>(sim::generateCase(cfg.seed, i, gen, cfg.sim).scene));
     std::mt19937_64 rng(cfg.seed * 31 + i);
@@ -495,6 +498,8 @@ int evalGpn(int argc, char** argv) {
       const sim::State st = world.state();
       const auto obs = std::make_shared<const sim::Observation>(renderer.render(st));
       ++states;
+      const double lean = sim::leanDegrees(st.pose(0));
+      leaning_states += lean > kLeaning;
       // With --gate-cap every successful grasp of the state, else the first one found.
       const std::vector<sim::Grasp> good = sim::searchTargetGrasps(world, *obs, exhaustive, !gate_cap).successes;
       if (good.empty()) continue;
@@ -505,7 +510,6 @@ int evalGpn(int argc, char** argv) {
       if (g.angle >= 0) outcome = world.grasp(engine::graspFromResult(g, cfg.sim.workspace)).outcome;
       held += outcome == sim::GraspOutcome::Success;
       if (g.value > thr) ++sure, sure_held += outcome == sim::GraspOutcome::Success;
-      const double lean = sim::leanDegrees(st.pose(0));
       if (lean > kLeaning) {
         ++leaning, leaning_held += outcome == sim::GraspOutcome::Success;
         if (g.value > thr) ++leaning_sure, leaning_sure_held += outcome == sim::GraspOutcome::Success;
@@ -570,8 +574,8 @@ int evalGpn(int argc, char** argv) {
   json report = {{"model", args["model"].as<std::string>()}, {"states", states},
                  {"feasible_states", feasible}, {"best_grasp_held", held},
                  {"best_grasp_success", feasible ? double(held) / feasible : 0.0},
-                 {"pick", pick}, {"pair_angles", pair}, {"feasible_above_threshold", sure}, {"above_threshold_held", sure_held},
-                 {"leaning_degrees", kLeaning}, {"feasible_leaning", leaning}, {"leaning_held", leaning_held},
+                 {"pick", pick}, {"adversarial", gen.adversarial}, {"pair_angles", pair}, {"feasible_above_threshold", sure}, {"above_threshold_held", sure_held},
+                 {"leaning_degrees", kLeaning}, {"states_leaning", leaning_states}, {"feasible_leaning", leaning}, {"leaning_held", leaning_held},
                  {"leaning_above_threshold", leaning_sure}, {"leaning_above_threshold_held", leaning_sure_held},
                  {"feasible", per_state}};
   std::printf("eval gpn: %d states, %d with a feasible grasp; the GPN's best grasp held the "
@@ -579,9 +583,10 @@ int evalGpn(int argc, char** argv) {
   std::printf("eval gpn: of the %d feasible states with max R > %.2f (where a planner grasps), the best grasp "
               "held in %d (%.1f%%)%s\n", sure, thr, sure_held, sure ? 100.0 * sure_held / sure : 0.0,
               pick > 1 ? (", pushes picked as the best of " + std::to_string(pick) + " by max R").c_str() : "");
-  std::printf("eval gpn: in %d feasible states the target leans more than %.0f degrees from its nearest face "
-              "(tipped onto something); the best grasp held in %d, and in %d of the %d of them with max R > %.2f\n",
-              leaning, kLeaning, leaning_held, leaning_sure_held, leaning_sure, thr);
+  std::printf("eval gpn: in %d of the %d states the target leans more than %.0f degrees from its nearest face "
+              "(tipped onto something), %d of them feasible; the best grasp held in %d, and in %d of the %d of them "
+              "with max R > %.2f\n",
+              leaning_states, states, kLeaning, leaning, leaning_held, leaning_sure_held, leaning_sure, thr);
   if (gate_cap) {
     report["gate_admits"] = admitted;
     std::printf("eval gpn: the gate admits a successful grasp in %d of the %d (%.1f%%: the most the best grasp "

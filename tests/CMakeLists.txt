@@ -98,6 +98,14 @@ add_test(NAME cli.eval_gpn_pick COMMAND ${MT} eval gpn --model ${PROJECT_SOURCE_
          --scenes 1 --pushes 2 --pick 3 --out ${RUNS}/eval_gpn_pick.json)
 set_tests_properties(cli.eval_gpn_pick PROPERTIES PASS_REGULAR_EXPRESSION
                      "eval gpn: 3 states.*of the [0-3] feasible states with max R > 0.80 \\(where a planner grasps\\), the best grasp held in [0-3] .*pushes picked as the best of 3 by max R")
+# Benchmark-like scenes (the target not graspable before a push), each state's target lean counted.
+add_test(NAME cli.eval_gpn_adversarial COMMAND ${MT} eval gpn --model ${PROJECT_SOURCE_DIR}/data/models/gpn_r1.pt --seed 1000
+         --scenes 2 --pushes 1 --adversarial --out ${RUNS}/eval_gpn_adversarial.json)
+set_tests_properties(cli.eval_gpn_adversarial PROPERTIES PASS_REGULAR_EXPRESSION
+                     "eval gpn: 4 states.*in [0-4] of the 4 states the target leans more than 10 degrees from its nearest face")
+add_test(NAME cli.eval_gpn_adversarial_json COMMAND /usr/bin/python3 -c
+         "import json; r = json.load(open('${RUNS}/eval_gpn_adversarial.json')); assert r['adversarial'] is True and r['states_leaning'] >= 0; assert all('target_lean_deg' in f for f in r['feasible']); print('lean ok', r['states_leaning'])")
+set_tests_properties(cli.eval_gpn_adversarial_json PROPERTIES DEPENDS cli.eval_gpn_adversarial PASS_REGULAR_EXPRESSION "lean ok")
 add_test(NAME cli.eval_gpn_pick_bad COMMAND ${MT} eval gpn --model ${PROJECT_SOURCE_DIR}/data/models/gpn_r1.pt --pick 0)
 set_tests_properties(cli.eval_gpn_pick_bad PROPERTIES PASS_REGULAR_EXPRESSION "--pick: expected 1..100")
 # --pair-angles min: the same states (random pushes), each best grasp's value at most the
