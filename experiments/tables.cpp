@@ -292,10 +292,6 @@ std::string formatTable(const std::vector<GroupSummary>& groups, const std::vect
   return o.str();
 }
 
-}  // namespace experiments
-
-namespace experiments {
-
 std::vector<FailureSummary> summarizeFailures(const std::vector<EpisodeRow>& eps,
                                               const std::vector<std::string>& group) {
   std::vector<FailureSummary> out;
