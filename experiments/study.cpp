@@ -140,6 +140,12 @@ struct StudyDb::Impl {
     const Impl& o_;
     sqlite3_stmt* s_ = nullptr;
   };
+
+  /// meta's schema_version ("" when it has none).
+  std::string schemaVersion() const {
+    Stmt q(*this, "SELECT value FROM meta WHERE key='schema_version'");
+    return q.step() ? q.text(0) : "";
+  }
 };
 
 StudyDb::StudyDb(const std::string& path) : impl_(std::make_unique<Impl>()), path_(path) {
@@ -167,8 +173,7 @@ StudyDb::StudyDb(const std::string& path) : impl_(std::make_unique<Impl>()), pat
         Impl::Stmt q(*impl_, "SELECT count(*) FROM sqlite_master");
         if (q.step() && q.i64(0) > 0) throw std::runtime_error(path + ": not a moretree study (no meta table)");
       } else {
-        Impl::Stmt q(*impl_, "SELECT value FROM meta WHERE key='schema_version'");
-        const std::string v = q.step() ? q.text(0) : "";
+        const std::string v = impl_->schemaVersion();
         if (v == "1")
           impl_->version = 1;  // read as it is; the first write migrates it
         else if (v != std::to_string(kStudySchemaVersion))
@@ -229,12 +234,7 @@ void StudyDb::migrate() {
   impl_->exec("BEGIN IMMEDIATE");
   try {
     // Another writer may have migrated it since it was opened.
-    std::string v;
-    {
-      Impl::Stmt q(*impl_, "SELECT value FROM meta WHERE key='schema_version'");
-      v = q.step() ? q.text(0) : "";
-    }
-    if (v == "1") {
+    if (impl_->schemaVersion() == "1") {
       impl_->exec("ALTER TABLE steps ADD COLUMN max_r REAL");
       impl_->exec("ALTER TABLE steps ADD COLUMN outcome TEXT NOT NULL DEFAULT ''");
       Impl::Stmt u(*impl_, "UPDATE meta SET value = ? WHERE key='schema_version'");
