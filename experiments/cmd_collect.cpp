@@ -208,6 +208,10 @@ int collectGrasps(int argc, char** argv) {
                "network's max R in the state it leads to (the states a search on that value "
                "reaches, where the network is most often too sure; 1: random)",
        cxxopts::value<int>()->default_value("1"))
+      ("leaning", "every state one in which a push tipped an object onto a neighbour (leaning more than "
+                  "10 degrees from its nearest face), found with up to K random valid pushes from the state "
+                  "before; that object becomes the target (the colours stay) and the chain goes on from it "
+                  "(0: off)", cxxopts::value<int>()->default_value("0"))
       ("robust", "a grasp that holds counts as a success only if the same grasp moved 1..K px either "
                  "way along its closing axis holds too; else it gets the first failing one's outcome "
                  "(0: off)", cxxopts::value<int>()->default_value("0"))
@@ -235,6 +239,9 @@ int collectGrasps(int argc, char** argv) {
   const int pick = args["pick"].as<int>();
   if (pick < 1 || pick > 100) throw std::invalid_argument("--pick: expected 1..100");
   if (pick > 1 && eo.gpn == "oracle") throw std::invalid_argument("--pick: needs --gpn CHECKPOINT");
+  const int leaning = args["leaning"].as<int>();
+  if (leaning < 0 || leaning > 100000) throw std::invalid_argument("--leaning: expected 0..100000 pushes");
+  if (leaning > 0 && pick > 1) throw std::invalid_argument("--leaning: not with --pick (each finds its own pushes)");
   // One evaluator (behind the batching server) for every worker.
   std::unique_ptr<EvalStack> evals = top > 0 || pick > 1 ? std::make_unique<EvalStack>(cfg, eo) : nullptr;
   int workers = args["workers"].as<int>();
@@ -246,6 +253,7 @@ int collectGrasps(int argc, char** argv) {
   std::atomic<long long> attempts{0}, successes{0}, physics{0}, top_run{0}, top_held{0};
   std::atomic<long long> robust_checked{0}, robust_relabelled{0}, robust_physics{0};
   std::atomic<long long> picked_pushes{0}, candidate_pushes{0};
+  std::atomic<long long> leaning_states{0}, leaning_retargeted{0}, leaning_pushes{0};
   const auto t0 = std::chrono::steady_clock::now();
   auto elapsed = [&] { return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count(); };
   const int skipped = forEachMissingShard(scenes, workers, out, "grasps", [&]() -> SceneWork {
@@ -267,7 +275,15 @@ int collectGrasps(int argc, char** argv) {
             const sim::Pose t = world.state().pose(0);
             return t.x < ws.x_min || t.x > ws.x_max || t.y < ws.y_min || t.y > ws.y_max;
           };
-          if (p > 0 && pick > 1) {
+          if (leaning > 0) {
+            // A state in which some object leans on a neighbour, that object the target.
+            long long simulated = 0;
+            const int j = sim::pushUntilLeaning(world, rng, leaning, sim::kLeaningDegrees, &simulated);
+            leaning_pushes += simulated;
+            if (j < 0) break;
+            ++leaning_states;
+            if (j != 0) world.restore(sim::withTarget(world.state(), j)), ++leaning_retargeted;
+          } else if (p > 0 && pick > 1) {
             // The best of `pick` random pushes by the network's max R where it leads (a push
             // that takes the target out of the workspace is not a candidate).
             long long simulated = 0;
@@ -427,6 +443,9 @@ int collectGrasps(int argc, char** argv) {
                          {"robust_relabelled", robust_relabelled.load()}, {"robust_physics", robust_physics.load()},
                          {"pick", pick}, {"picked_pushes", picked_pushes.load()},
                          {"candidate_pushes", candidate_pushes.load()},
+                         {"leaning", leaning}, {"leaning_states", leaning_states.load()},
+                         {"leaning_retargeted", leaning_retargeted.load()},
+                         {"leaning_pushes", leaning_pushes.load()},
                          {"seconds", elapsed()}};
   writeText(out + "/manifest.json", manifest.dump(2) + "\n");
   std::printf("collect grasps: %d scenes (%d already there), %lld new attempts (%lld successful, "
@@ -440,6 +459,10 @@ int collectGrasps(int argc, char** argv) {
   if (pick > 1)
     std::printf("collect grasps: %lld pushes, each the best of up to %d by the network's max R (%lld "
                 "simulated)\n", picked_pushes.load(), pick, candidate_pushes.load());
+  if (leaning > 0)
+    std::printf("collect grasps: %lld states with an object leaning on a neighbour (%lld of them with that "
+                "object made the target), %lld random pushes simulated to find them (up to %d a state)\n",
+                leaning_states.load(), leaning_retargeted.load(), leaning_pushes.load(), leaning);
   if (top > 0)
     std::printf("collect grasps: the network's %d best per state: %lld of %lld held (%.1f%%)\n", top,
                 top_held.load(), top_run.load(), top_run ? 100.0 * top_held / top_run : 0.0);

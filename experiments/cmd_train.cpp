@@ -398,6 +398,9 @@ int evalGpn(int argc, char** argv) {
        "(the case generator's check; default: packed, unchecked)")
       ("pick", "each push the best of K random valid pushes by the model's max R where it leads: "
                "the states a search on its value reaches (1: random)", cxxopts::value<int>()->default_value("1"))
+      ("leaning", "every state one in which a push tipped an object onto a neighbour (more than 10 degrees "
+                  "from its nearest face), found with up to K random valid pushes, that object the target "
+                  "(as `collect grasps --leaning`; 0: off)", cxxopts::value<int>()->default_value("0"))
       ("cases", "folder of cases whose initial states must not look graspable", cxxopts::value<std::string>()->default_value(""))
       ("device", "cpu | cuda", cxxopts::value<std::string>()->default_value("cpu"))
       ("gating", "the published finger-window gating of the map (default: nets.gating)", cxxopts::value<bool>())
@@ -465,6 +468,10 @@ int evalGpn(int argc, char** argv) {
   const bool gate_cap = args.count("gate-cap") > 0;
   const int pick = args["pick"].as<int>();
   if (pick < 1 || pick > 100) throw std::invalid_argument("--pick: expected 1..100");
+  const int leaning_tries = args["leaning"].as<int>();
+  if (leaning_tries < 0 || leaning_tries > 100000) throw std::invalid_argument("--leaning: expected 0..100000 pushes");
+  if (leaning_tries > 0 && pick > 1) throw std::invalid_argument("--leaning: not with --pick (each finds its own pushes)");
+  long long leaning_pushes = 0;
   // A grasp pose's orientation as the map's index, in [0, kGraspAngles).
   auto angleIndex = [](const sim::Grasp& s) {
     const int k = nets::kGraspAngles;
@@ -474,9 +481,11 @@ int evalGpn(int argc, char** argv) {
   int sure = 0, sure_held = 0;  // feasible states with max R > R_g*: where a planner grasps
   // Feasible states whose target leans on something (more than kLeaning degrees from its
   // nearest face: tipped by a push), and those of them where the best grasp held.
-  constexpr double kLeaning = 10.0;
+  constexpr double kLeaning = sim::kLeaningDegrees;
   int leaning = 0, leaning_held = 0, leaning_sure = 0, leaning_sure_held = 0;
   int leaning_states = 0;  // of all states, feasible or not
+  // States without any grasp that holds where max R > R_g* all the same (of them leaning).
+  int infeasible_sure = 0, leaning_infeasible_sure = 0;
   json per_state = json::array();  // the feasible states: the GPN's best grasp and its outcome
   sim::CaseGeneratorConfig gen = cfg.cases;
   gen.adversarial = args.count("adversarial") > 0;
@@ -484,7 +493,11 @@ int evalGpn(int argc, char** argv) {
     world.load(std::make_shared<const sim::Scene>(sim::generateCase(cfg.seed, i, gen, cfg.sim).scene));
     std::mt19937_64 rng(cfg.seed * 31 + i);
     for (int p = 0; p <= args["pushes"].as<int>(); ++p) {
-      if (p > 0 && pick > 1) {
+      if (leaning_tries > 0) {
+        const int j = sim::pushUntilLeaning(world, rng, leaning_tries, kLeaning, &leaning_pushes);
+        if (j < 0) break;
+        if (j != 0) world.restore(sim::withTarget(world.state(), j));
+      } else if (p > 0 && pick > 1) {
         const bool moved = sim::pushBestOfRandom(world, rng, pick, [&](const sim::World& w) -> std::optional<double> {
           const auto o = std::make_shared<const sim::Observation>(renderer.render(w.state()));
           return ev.evaluateGrasps({{o, false}}).front().value;
@@ -502,7 +515,15 @@ int evalGpn(int argc, char** argv) {
       leaning_states += lean > kLeaning;
       // With --gate-cap every successful grasp of the state, else the first one found.
       const std::vector<sim::Grasp> good = sim::searchTargetGrasps(world, *obs, exhaustive, !gate_cap).successes;
-      if (good.empty()) continue;
+      if (good.empty()) {
+        // No grasp holds here: a planner that sees max R > R_g* grasps and fails.
+        if (ev.evaluateGrasps({{obs, false}}).front().value > thr) {
+          ++infeasible_sure;
+          leaning_infeasible_sure += lean > kLeaning;
+        }
+        world.restore(st);
+        continue;
+      }
       ++feasible;
       world.restore(st);
       const nets::GraspResult g = ev.evaluateGrasps({{obs, gate_cap || !pictures.empty()}}).front();
@@ -577,6 +598,9 @@ int evalGpn(int argc, char** argv) {
                  {"pick", pick}, {"adversarial", gen.adversarial}, {"pair_angles", pair}, {"feasible_above_threshold", sure}, {"above_threshold_held", sure_held},
                  {"leaning_degrees", kLeaning}, {"states_leaning", leaning_states}, {"feasible_leaning", leaning}, {"leaning_held", leaning_held},
                  {"leaning_above_threshold", leaning_sure}, {"leaning_above_threshold_held", leaning_sure_held},
+                 {"infeasible_above_threshold", infeasible_sure},
+                 {"leaning_infeasible_above_threshold", leaning_infeasible_sure},
+                 {"leaning_tries", leaning_tries}, {"leaning_pushes", leaning_pushes},
                  {"feasible", per_state}};
   std::printf("eval gpn: %d states, %d with a feasible grasp; the GPN's best grasp held the "
               "target in %d (%.1f%%)\n", states, feasible, held, feasible ? 100.0 * held / feasible : 0.0);
@@ -587,6 +611,13 @@ int evalGpn(int argc, char** argv) {
               "(tipped onto something), %d of them feasible; the best grasp held in %d, and in %d of the %d of them "
               "with max R > %.2f\n",
               leaning_states, states, kLeaning, leaning, leaning_held, leaning_sure_held, leaning_sure, thr);
+  std::printf("eval gpn: of all %d states with max R > %.2f, the best grasp held in %d (%.1f%%); %d have no grasp "
+              "that holds (%d of them with the target leaning)%s\n",
+              sure + infeasible_sure, thr, sure_held,
+              sure + infeasible_sure ? 100.0 * sure_held / (sure + infeasible_sure) : 0.0, infeasible_sure,
+              leaning_infeasible_sure,
+              leaning_tries > 0 ? (", each state found with up to " + std::to_string(leaning_tries) +
+                                   " random pushes (" + std::to_string(leaning_pushes) + " simulated)").c_str() : "");
   if (gate_cap) {
     report["gate_admits"] = admitted;
     std::printf("eval gpn: the gate admits a successful grasp in %d of the %d (%.1f%%: the most the best grasp "

@@ -1,6 +1,9 @@
 #include "sim/random_push.h"
 
 #include <cmath>
+#include <memory>
+#include <stdexcept>
+#include <string>
 
 namespace sim {
 
@@ -48,6 +51,44 @@ bool pushBestOfRandom(World& world, std::mt19937_64& rng, int k,
   if (!best) return false;
   world.restore(*best);
   return true;
+}
+
+int pushUntilLeaning(World& world, std::mt19937_64& rng, int tries, double min_lean_deg,
+                     long long* simulated) {
+  const State before = world.state();
+  const Workspace& ws = world.config().workspace;
+  for (int t = 0; t < tries; ++t) {
+    const std::optional<Push> push = randomValidPush(world, rng);
+    if (!push) break;
+    world.push(*push);
+    if (simulated) ++*simulated;
+    const State after = world.state();
+    int most = -1;
+    double most_lean = min_lean_deg;
+    for (int i = 0; i < after.numObjects(); ++i) {
+      const Pose p = after.pose(i);
+      const double lean = leanDegrees(p);
+      if (lean > most_lean && ws.contains(p.x, p.y)) most = i, most_lean = lean;
+    }
+    if (most >= 0) return most;
+    world.restore(before);
+  }
+  return -1;
+}
+
+State withTarget(const State& s, int target) {
+  if (target < 0 || target >= s.numObjects())
+    throw std::out_of_range("withTarget: object " + std::to_string(target) + " of " +
+                            std::to_string(s.numObjects()));
+  if (target == 0) return s;
+  auto scene = std::make_shared<Scene>(*s.scene());
+  std::swap(scene->objects[0], scene->objects[target]);
+  std::swap(scene->objects[0].rgb, scene->objects[target].rgb);
+  scene->name += "-target" + std::to_string(target);
+  std::vector<float> d = s.data();
+  std::swap_ranges(d.begin(), d.begin() + State::kFloatsPerObject,
+                   d.begin() + static_cast<std::ptrdiff_t>(target) * State::kFloatsPerObject);
+  return State(std::move(scene), std::move(d));
 }
 
 }  // namespace sim

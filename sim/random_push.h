@@ -25,4 +25,17 @@ bool pushBestOfRandom(World& world, std::mt19937_64& rng, int k,
                       const std::function<std::optional<double>(const World&)>& score,
                       long long* simulated = nullptr);
 
+/// Random valid pushes from the world's current state, each from that state, until one leaves
+/// an object inside the workspace leaning more than `min_lean_deg` from its nearest face
+/// (leanDegrees: tipped onto a neighbour). At most `tries` pushes. Returns that object's index
+/// (the most leaning one) with the world left in the state the push led to, or -1 with the world
+/// as it was. `simulated`, where given, is increased by the pushes simulated.
+int pushUntilLeaning(World& world, std::mt19937_64& rng, int tries, double min_lean_deg,
+                     long long* simulated = nullptr);
+
+/// The same arrangement with object `target` as the target: its row and row 0 swapped, in the
+/// scene and in the state, and the colours left where they were (the target stays the blue
+/// one, as the benchmark's). The scene is a new one, named "<name>-target<k>".
+State withTarget(const State& s, int target);
+
 }  // namespace sim

@@ -19,6 +19,8 @@ struct Pose {
 /// How far an object leans: the angle in degrees between the vertical and the nearest of its own
 /// axes (0 for an object resting on a face, a box on its side included; 54.7 at most).
 double leanDegrees(const Pose& p);
+/// An object that leans more than this rests on a neighbour (a push tipped it), not on a face.
+constexpr double kLeaningDegrees = 10.0;
 
 /// Poses and velocities of every object of a scene, stored exactly as the simulator holds
 /// them (single precision). Cheap to copy (the scene is shared), hashable, comparable.

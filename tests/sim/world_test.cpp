@@ -85,6 +85,58 @@ TEST(World, PushBestOfRandomKeepsTheBestScoredState) {
   EXPECT_EQ(w.state(), s);
 }
 
+TEST(World, PushUntilLeaningFindsATippedSlabOrLeavesTheWorldAsItWas) {
+  // A row of standing slabs (half-cubes, 22.5 mm thick) 1.5 mm apart: pushes tip them onto
+  // each other.
+  std::vector<ObjectSpec> row;
+  for (int k = 0; k < 5; ++k) row.push_back(object(ShapeType::HalfCube, 0.45 + 0.024 * k, 0.0));
+  World w;
+  const State s = w.load(testing::scene(row));
+  std::mt19937_64 rng(3);
+  long long simulated = 0;
+  const int j = pushUntilLeaning(w, rng, 400, kLeaningDegrees, &simulated);
+  ASSERT_GE(j, 0) << "no push of " << simulated << " tipped a slab";
+  EXPECT_GE(simulated, 1);
+  EXPECT_LE(simulated, 400);
+  const State after = w.state();
+  EXPECT_GT(leanDegrees(after.pose(j)), kLeaningDegrees);
+  for (int i = 0; i < after.numObjects(); ++i) EXPECT_LE(leanDegrees(after.pose(i)), leanDegrees(after.pose(j))) << i;
+  // A lone cube slides but never tips: -1 after every try, and the world as it was.
+  const State lone = w.load(testing::scene({object(ShapeType::Cube, 0.5, 0.0)}));
+  simulated = 0;
+  EXPECT_EQ(pushUntilLeaning(w, rng, 20, kLeaningDegrees, &simulated), -1);
+  EXPECT_EQ(simulated, 20);
+  EXPECT_EQ(w.state(), lone);
+  (void)s;
+}
+
+TEST(World, WithTargetSwapsTheRowsAndKeepsTheColoursInPlace) {
+  ObjectSpec a = object(ShapeType::Cube, 0.45, 0.0), b = object(ShapeType::Rect, 0.55, 0.05, 0.3);
+  a.rgb = {78 / 255.0, 121 / 255.0, 167 / 255.0};
+  b.rgb = {0.9, 0.5, 0.2};
+  World w;
+  const State s = w.load(testing::scene({a, b}));
+  EXPECT_EQ(withTarget(s, 0), s);
+  const State t = withTarget(s, 1);
+  ASSERT_EQ(t.numObjects(), 2);
+  EXPECT_NE(t.scene(), s.scene());
+  EXPECT_EQ(t.scene()->name, "test-target1");
+  EXPECT_EQ(t.scene()->objects[0].shape, ShapeType::Rect);
+  EXPECT_EQ(t.scene()->objects[1].shape, ShapeType::Cube);
+  EXPECT_EQ(t.scene()->objects[0].rgb, a.rgb);  // the target is still the blue one
+  EXPECT_EQ(t.scene()->objects[1].rgb, b.rgb);
+  EXPECT_DOUBLE_EQ(t.pose(0).x, s.pose(1).x);
+  EXPECT_DOUBLE_EQ(t.pose(1).y, s.pose(0).y);
+  // Restored, the world holds the rect as its target where it stood.
+  w.restore(t);
+  const State back = w.state();
+  EXPECT_EQ(back.scene(), t.scene());
+  EXPECT_NEAR(back.pose(0).x, 0.55, 1e-4);
+  EXPECT_NEAR(back.pose(1).x, 0.45, 1e-4);
+  EXPECT_THROW(withTarget(s, 2), std::out_of_range);
+  EXPECT_THROW(withTarget(s, -1), std::out_of_range);
+}
+
 TEST(World, PushingALoneCubeMovesItThePushLessTheContactOffset) {
   World w;
   w.load(testing::scene({object(ShapeType::Cube, 0.5, 0.0)}));
