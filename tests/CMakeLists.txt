@@ -106,6 +106,14 @@ set_tests_properties(cli.eval_gpn_adversarial PROPERTIES PASS_REGULAR_EXPRESSION
 add_test(NAME cli.eval_gpn_adversarial_json COMMAND /usr/bin/python3 -c
          "import json; r = json.load(open('${RUNS}/eval_gpn_adversarial.json')); assert r['adversarial'] is True and r['states_leaning'] >= 0; assert all('target_lean_deg' in f for f in r['feasible']); print('lean ok', r['states_leaning'])")
 set_tests_properties(cli.eval_gpn_adversarial_json PROPERTIES DEPENDS cli.eval_gpn_adversarial PASS_REGULAR_EXPRESSION "lean ok")
+# eval gpn --leaning: every state's target leans on a neighbour.
+add_test(NAME cli.eval_gpn_leaning COMMAND ${MT} eval gpn --model ${PROJECT_SOURCE_DIR}/data/models/gpn_r1.pt --seed 1000
+         --scenes 2 --pushes 1 --leaning 300 --out ${RUNS}/eval_gpn_leaning.json)
+set_tests_properties(cli.eval_gpn_leaning PROPERTIES PASS_REGULAR_EXPRESSION
+                     "of all [0-9]+ states with max R > 0.80, the best grasp held in [0-9]+.*each state found with up to 300 random pushes")
+add_test(NAME cli.eval_gpn_leaning_json COMMAND /usr/bin/python3 -c
+         "import json; r = json.load(open('${RUNS}/eval_gpn_leaning.json')); assert r['states'] >= 1 and r['states_leaning'] == r['states'], r; assert all(f['target_lean_deg'] > 10 for f in r['feasible']); assert r['leaning_pushes'] >= r['states']; print('leaning ok', r['states'])")
+set_tests_properties(cli.eval_gpn_leaning_json PROPERTIES DEPENDS cli.eval_gpn_leaning PASS_REGULAR_EXPRESSION "leaning ok")
 add_test(NAME cli.eval_gpn_pick_bad COMMAND ${MT} eval gpn --model ${PROJECT_SOURCE_DIR}/data/models/gpn_r1.pt --pick 0)
 set_tests_properties(cli.eval_gpn_pick_bad PROPERTIES PASS_REGULAR_EXPRESSION "--pick: expected 1..100")
 # --pair-angles min: the same states (random pushes), each best grasp's value at most the
@@ -331,6 +339,17 @@ set_tests_properties(cli.collect_grasps_pick_clean PROPERTIES FIXTURES_SETUP gra
 add_test(NAME cli.collect_grasps_pick COMMAND ${MT} collect grasps --scenes 2 --pushes 2 --physics 8 --around 0
          --pick 3 --top 2 --gpn ${PROJECT_SOURCE_DIR}/data/models/gpn.pt --seed 3 --out ${RUNS}/grasps_pick)
 set_tests_properties(cli.collect_grasps_pick PROPERTIES FIXTURES_REQUIRED grasps_pick_fresh PASS_REGULAR_EXPRESSION "[1-4] pushes, each the best of up to 3 by the network's max R \\(([3-9]|1[0-2]) simulated\\)")
+# --leaning: every state one in which a push tipped an object onto a neighbour, that object the
+# target (seed 201's scenes 0-5: 4 such states in 1,642 random pushes).
+add_test(NAME cli.collect_grasps_leaning_clean COMMAND ${CMAKE_COMMAND} -E rm -rf ${RUNS}/grasps_leaning)
+set_tests_properties(cli.collect_grasps_leaning_clean PROPERTIES FIXTURES_SETUP grasps_leaning_fresh)
+add_test(NAME cli.collect_grasps_leaning COMMAND ${MT} collect grasps --scenes 6 --pushes 1 --physics 4 --around 0
+         --leaning 300 --seed 201 --out ${RUNS}/grasps_leaning)
+set_tests_properties(cli.collect_grasps_leaning PROPERTIES FIXTURES_REQUIRED grasps_leaning_fresh PASS_REGULAR_EXPRESSION
+                     "collect grasps: [1-9][0-9]* states with an object leaning on a neighbour \\([0-9]+ of them with that object made the target\\), [0-9]+ random pushes")
+add_test(NAME cli.collect_grasps_leaning_not_with_pick COMMAND ${MT} collect grasps --scenes 1 --leaning 10 --pick 2
+         --gpn ${PROJECT_SOURCE_DIR}/data/models/gpn.pt --out ${RUNS}/collect_grasps_bad)
+set_tests_properties(cli.collect_grasps_leaning_not_with_pick PROPERTIES PASS_REGULAR_EXPRESSION "--leaning: not with --pick")
 add_test(NAME cli.collect_grasps_pick_needs_model COMMAND ${MT} collect grasps --scenes 1 --pick 3 --out ${RUNS}/collect_grasps_bad)
 set_tests_properties(cli.collect_grasps_pick_needs_model PROPERTIES PASS_REGULAR_EXPRESSION "--pick: needs --gpn CHECKPOINT")
 add_test(NAME cli.collect_grasps_top_needs_model COMMAND ${MT} collect grasps --scenes 1 --top 3 --out ${RUNS}/collect_grasps_bad)
