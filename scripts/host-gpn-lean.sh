@@ -12,7 +12,7 @@
 #      and on fresh leaning states (--leaning 1000, seeds 1000-1003, 20 scenes each), all at once
 #      on the host's cores.
 # Parts, in the order given: collect (1 and 2; the shards as OUT/grasps_lean_s34.txz), train (3:
-# OUT/gpn_V.pt), eval (4: OUT/eval_V.tgz). The parts resume from runs/ on a warm machine.
+# OUT/gpn_V.pt, also runs/gpn_V.pt), eval (4: OUT/eval_V.tgz). The parts resume from runs/ on a warm machine.
 #   OUT=dir [CAP_LEAN=150] [CAP_TOP=90] [MINUTES=2.5] [CONFIG=configs/fingers_soft.json] [V=l1] \
 #     scripts/host-gpn-lean.sh collect train eval
 set -uo pipefail
@@ -46,10 +46,11 @@ for part in "$@"; do
       [ -d runs/grasps_random_s31 ] && DATA=runs/grasps_random_s31,$DATA
       $B train gpn --data "$DATA" --init data/models/gpn_r1.pt --out "$OUT/gpn_$V.pt" --device cuda --epochs 2 \
         --minutes "${MINUTES:-2.5}" --batch 64 --lr 5e-4 --seed 5 2>&1 | grep -v "^  step" | tail -4
+      cp "$OUT/gpn_$V.pt" "runs/gpn_$V.pt"  # for later calls on the same machine (OUT is new each call)
       stamp train ;;
     eval)
       E=/tmp/eval_$V; mkdir -p $E
-      for M in data/models/gpn_r1.pt "$OUT/gpn_$V.pt"; do
+      for M in data/models/gpn_r1.pt "runs/gpn_$V.pt"; do
         n=$(basename "$M" .pt)
         for S in 1000 3000; do
           $B eval gpn --config "$CONFIG" --model "$M" --device cuda --seed $S --scenes 50 \
