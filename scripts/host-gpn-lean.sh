@@ -13,7 +13,7 @@
 #      on the host's cores.
 # Parts, in the order given: collect (1 and 2; the shards as OUT/grasps_lean_s34.txz), train (3:
 # OUT/gpn_V.pt, also runs/gpn_V.pt), eval (4: OUT/eval_V.tgz). The parts resume from runs/ on a warm machine.
-#   OUT=dir [CAP_LEAN=150] [CAP_TOP=90] [MINUTES=2.5] [CONFIG=configs/fingers_soft.json] [V=l1] \
+#   OUT=dir [CAP_LEAN=150] [CAP_TOP=90] [MINUTES=2.5] [LR=5e-4] [CONFIG=configs/fingers_soft.json] [V=l1] \
 #     scripts/host-gpn-lean.sh collect train eval
 set -uo pipefail
 cd "$(dirname "$0")/.."
@@ -45,7 +45,7 @@ for part in "$@"; do
       DATA=runs/grasps_lean_s34,runs/grasps_leantop_s34
       [ -d runs/grasps_random_s31 ] && DATA=runs/grasps_random_s31,$DATA
       $B train gpn --data "$DATA" --init data/models/gpn_r1.pt --out "$OUT/gpn_$V.pt" --device cuda --epochs 2 \
-        --minutes "${MINUTES:-2.5}" --batch 64 --lr 5e-4 --seed 5 2>&1 | grep -v "^  step" | tail -4
+        --minutes "${MINUTES:-2.5}" --batch 64 --lr "${LR:-5e-4}" --seed 5 2>&1 | grep -v "^  step" | tail -4
       cp "$OUT/gpn_$V.pt" "runs/gpn_$V.pt"  # for later calls on the same machine (OUT is new each call)
       stamp train ;;
     eval)
