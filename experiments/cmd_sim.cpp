@@ -140,6 +140,7 @@ int simBench(int argc, char** argv) {
               "pushes/s/thr", "median_ms", "1000/median", "p90_ms", "renders/s", "renders/s/thr",
               "scaling");
   double base_rate = 0;
+  std::atomic<long long> tipped_any{0}, tipped_target{0};
   for (int T : threads) {
     std::vector<std::vector<double>> times(T);
     std::vector<long long> steps(T, 0), renders(T, 0);
@@ -157,6 +158,14 @@ int simBench(int argc, char** argv) {
           const sim::PushReport r = world.push(bc.initial, bc.pushes[items[i].second]);
           times[t].push_back(seconds(a, Clock::now()));
           steps[t] += r.steps;
+          if (T == threads.front()) {
+            // The first pass also counts the pushes that tip an object onto a neighbour.
+            const sim::State after = world.state();
+            bool any = false;
+            for (int o = 0; o < after.numObjects() && !any; ++o) any = sim::leanDegrees(after.pose(o)) > sim::kLeaningDegrees;
+            tipped_any += any;
+            tipped_target += sim::leanDegrees(after.pose(0)) > sim::kLeaningDegrees;
+          }
         }
       });
     }
@@ -204,8 +213,12 @@ int simBench(int argc, char** argv) {
                        {"renders_per_s_per_thread", rrate / T},
                        {"scaling_vs_first", scaling}});
   }
+  std::printf("pushes that left an object leaning more than %.0f degrees from its nearest face: %lld of %zu "
+              "(the target: %lld)\n", sim::kLeaningDegrees, tipped_any.load(), items.size(), tipped_target.load());
   json doc = {{"cases", args["cases"].as<std::string>()},
               {"num_cases", cases.size()},
+              {"pushes_tipping_an_object", tipped_any.load()},
+              {"pushes_tipping_the_target", tipped_target.load()},
               {"hardware_threads", std::thread::hardware_concurrency()},
               {"results", results},
               {"config", json::parse(configToJson(cfg))}};
