@@ -137,7 +137,7 @@ add_test(NAME cli.sim_render_files COMMAND ${CMAKE_COMMAND} -E cat ${RUNS}/rende
 set_tests_properties(cli.sim_render_files PROPERTIES DEPENDS cli.sim_render PASS_REGULAR_EXPRESSION "\"objects\".*\"time_step\"")
 add_test(NAME cli.sim_push COMMAND ${MT} sim push --case ${PROJECT_SOURCE_DIR}/data/cases/case000.txt --push 0.30,0.0,0.40,0.0 --out ${RUNS}/push)
 add_test(NAME cli.sim_bench COMMAND ${MT} sim bench --cases ${PROJECT_SOURCE_DIR}/data/cases --threads 1,2 --pushes 3 --renders 10 --out ${RUNS}/bench.json)
-set_tests_properties(cli.sim_bench PROPERTIES PASS_REGULAR_EXPRESSION "pushes/s")
+set_tests_properties(cli.sim_bench PROPERTIES PASS_REGULAR_EXPRESSION "pushes/s.*pushes that left an object leaning more than 10 degrees from its nearest face: [0-9]+ of [1-9][0-9]* \\(the target: [0-9]+\\)")
 add_test(NAME cli.cases_generate COMMAND ${MT} cases generate --count 2 --seed 5 --objects 5-7 --out ${RUNS}/cases)
 add_test(NAME cli.bad_case COMMAND ${MT} sim render --case ${PROJECT_SOURCE_DIR}/tests/sim/data/bad_shape.txt --out ${RUNS}/bad)
 set_tests_properties(cli.bad_case PROPERTIES PASS_REGULAR_EXPRESSION "bad_shape.txt:2: field shape: unknown shape 'sphere.urdf'")
