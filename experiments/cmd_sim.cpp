@@ -161,10 +161,11 @@ int simBench(int argc, char** argv) {
           if (T == threads.front()) {
             // The first pass also counts the pushes that tip an object onto a neighbour.
             const sim::State after = world.state();
-            bool any = false;
-            for (int o = 0; o < after.numObjects() && !any; ++o) any = sim::leanDegrees(after.pose(o)) > sim::kLeaningDegrees;
+            const bool target = sim::leanDegrees(after.pose(0)) > sim::kLeaningDegrees;
+            bool any = target;
+            for (int o = 1; o < after.numObjects() && !any; ++o) any = sim::leanDegrees(after.pose(o)) > sim::kLeaningDegrees;
             tipped_any += any;
-            tipped_target += sim::leanDegrees(after.pose(0)) > sim::kLeaningDegrees;
+            tipped_target += target;
           }
         }
       });

@@ -479,9 +479,8 @@ int evalGpn(int argc, char** argv) {
   };
   int feasible = 0, held = 0, states = 0, admitted = 0;
   int sure = 0, sure_held = 0;  // feasible states with max R > R_g*: where a planner grasps
-  // Feasible states whose target leans on something (more than kLeaning degrees from its
+  // Feasible states whose target leans on something (more than sim::kLeaningDegrees from its
   // nearest face: tipped by a push), and those of them where the best grasp held.
-  constexpr double kLeaning = sim::kLeaningDegrees;
   int leaning = 0, leaning_held = 0, leaning_sure = 0, leaning_sure_held = 0;
   int leaning_states = 0;  // of all states, feasible or not
   // States without any grasp that holds where max R > R_g* all the same (of them leaning).
@@ -494,7 +493,7 @@ int evalGpn(int argc, char** argv) {
     std::mt19937_64 rng(cfg.seed * 31 + i);
     for (int p = 0; p <= args["pushes"].as<int>(); ++p) {
       if (leaning_tries > 0) {
-        const int j = sim::pushUntilLeaning(world, rng, leaning_tries, kLeaning, &leaning_pushes);
+        const int j = sim::pushUntilLeaning(world, rng, leaning_tries, sim::kLeaningDegrees, &leaning_pushes);
         if (j < 0) break;
         if (j != 0) world.restore(sim::withTarget(world.state(), j));
       } else if (p > 0 && pick > 1) {
@@ -512,14 +511,14 @@ int evalGpn(int argc, char** argv) {
       const auto obs = std::make_shared<const sim::Observation>(renderer.render(st));
       ++states;
       const double lean = sim::leanDegrees(st.pose(0));
-      leaning_states += lean > kLeaning;
+      leaning_states += lean > sim::kLeaningDegrees;
       // With --gate-cap every successful grasp of the state, else the first one found.
       const std::vector<sim::Grasp> good = sim::searchTargetGrasps(world, *obs, exhaustive, !gate_cap).successes;
       if (good.empty()) {
         // No grasp holds here: a planner that sees max R > R_g* grasps and fails.
         if (ev.evaluateGrasps({{obs, false}}).front().value > thr) {
           ++infeasible_sure;
-          leaning_infeasible_sure += lean > kLeaning;
+          leaning_infeasible_sure += lean > sim::kLeaningDegrees;
         }
         world.restore(st);
         continue;
@@ -531,7 +530,7 @@ int evalGpn(int argc, char** argv) {
       if (g.angle >= 0) outcome = world.grasp(engine::graspFromResult(g, cfg.sim.workspace)).outcome;
       held += outcome == sim::GraspOutcome::Success;
       if (g.value > thr) ++sure, sure_held += outcome == sim::GraspOutcome::Success;
-      if (lean > kLeaning) {
+      if (lean > sim::kLeaningDegrees) {
         ++leaning, leaning_held += outcome == sim::GraspOutcome::Success;
         if (g.value > thr) ++leaning_sure, leaning_sure_held += outcome == sim::GraspOutcome::Success;
       }
@@ -596,7 +595,7 @@ int evalGpn(int argc, char** argv) {
                  {"feasible_states", feasible}, {"best_grasp_held", held},
                  {"best_grasp_success", feasible ? double(held) / feasible : 0.0},
                  {"pick", pick}, {"adversarial", gen.adversarial}, {"pair_angles", pair}, {"feasible_above_threshold", sure}, {"above_threshold_held", sure_held},
-                 {"leaning_degrees", kLeaning}, {"states_leaning", leaning_states}, {"feasible_leaning", leaning}, {"leaning_held", leaning_held},
+                 {"leaning_degrees", sim::kLeaningDegrees}, {"states_leaning", leaning_states}, {"feasible_leaning", leaning}, {"leaning_held", leaning_held},
                  {"leaning_above_threshold", leaning_sure}, {"leaning_above_threshold_held", leaning_sure_held},
                  {"infeasible_above_threshold", infeasible_sure},
                  {"leaning_infeasible_above_threshold", leaning_infeasible_sure},
@@ -610,7 +609,7 @@ int evalGpn(int argc, char** argv) {
   std::printf("eval gpn: in %d of the %d states the target leans more than %.0f degrees from its nearest face "
               "(tipped onto something), %d of them feasible; the best grasp held in %d, and in %d of the %d of them "
               "with max R > %.2f\n",
-              leaning_states, states, kLeaning, leaning, leaning_held, leaning_sure_held, leaning_sure, thr);
+              leaning_states, states, sim::kLeaningDegrees, leaning, leaning_held, leaning_sure_held, leaning_sure, thr);
   std::printf("eval gpn: of all %d states with max R > %.2f, the best grasp held in %d (%.1f%%); %d have no grasp "
               "that holds (%d of them with the target leaning)%s\n",
               sure + infeasible_sure, thr, sure_held,

@@ -91,7 +91,7 @@ TEST(World, PushUntilLeaningFindsATippedSlabOrLeavesTheWorldAsItWas) {
   std::vector<ObjectSpec> row;
   for (int k = 0; k < 5; ++k) row.push_back(object(ShapeType::HalfCube, 0.45 + 0.024 * k, 0.0));
   World w;
-  const State s = w.load(testing::scene(row));
+  w.load(testing::scene(row));
   std::mt19937_64 rng(3);
   long long simulated = 0;
   const int j = pushUntilLeaning(w, rng, 400, kLeaningDegrees, &simulated);
@@ -107,7 +107,6 @@ TEST(World, PushUntilLeaningFindsATippedSlabOrLeavesTheWorldAsItWas) {
   EXPECT_EQ(pushUntilLeaning(w, rng, 20, kLeaningDegrees, &simulated), -1);
   EXPECT_EQ(simulated, 20);
   EXPECT_EQ(w.state(), lone);
-  (void)s;
 }
 
 TEST(World, WithTargetSwapsTheRowsAndKeepsTheColoursInPlace) {
