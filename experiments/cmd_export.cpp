@@ -135,7 +135,8 @@ int exportFigures(int argc, char** argv) {
                         "A study's figures as PNG and SVG (gnuplot) with the CSV and gnuplot script behind each");
   opts.add_options()("db", "the study database", cxxopts::value<std::string>())
       ("out", "output folder", cxxopts::value<std::string>()->default_value("runs/figures"))
-      ("gnuplot", "the gnuplot program", cxxopts::value<std::string>()->default_value("gnuplot"));
+      ("gnuplot", "the gnuplot program", cxxopts::value<std::string>()->default_value("gnuplot"))
+      ("h,help", "print this help");
   cxxopts::ParseResult args;
   if (!parseOrHelp(opts, argc, argv, args)) return 0;
   const std::vector<EpisodeRow> eps = openStudy(args);
@@ -151,7 +152,8 @@ int exportNotebook(int argc, char** argv) {
   opts.add_options()("db", "the study database", cxxopts::value<std::string>())
       ("out", "the notebook; its data goes to a folder beside it (NAME_data/)",
        cxxopts::value<std::string>()->default_value("runs/report.ipynb"))
-      ("gnuplot", "the gnuplot program", cxxopts::value<std::string>()->default_value("gnuplot"));
+      ("gnuplot", "the gnuplot program", cxxopts::value<std::string>()->default_value("gnuplot"))
+      ("h,help", "print this help");
   cxxopts::ParseResult args;
   if (!parseOrHelp(opts, argc, argv, args)) return 0;
   const std::vector<EpisodeRow> eps = openStudy(args);
@@ -267,7 +269,8 @@ int exportCurve(int argc, char** argv) {
                         "gnuplot script behind each");
   opts.add_options()("csv", "the curve written by train ppn --curve", cxxopts::value<std::string>())
       ("out", "output folder", cxxopts::value<std::string>()->default_value("runs/figures"))
-      ("gnuplot", "the gnuplot program", cxxopts::value<std::string>()->default_value("gnuplot"));
+      ("gnuplot", "the gnuplot program", cxxopts::value<std::string>()->default_value("gnuplot"))
+      ("h,help", "print this help");
   cxxopts::ParseResult args;
   if (!parseOrHelp(opts, argc, argv, args)) return 0;
   const std::string path = requireExistingFile(args, "csv");

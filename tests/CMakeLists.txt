@@ -60,6 +60,17 @@ add_test(NAME cli.help COMMAND ${MT} --help)
 set_tests_properties(cli.help PROPERTIES PASS_REGULAR_EXPRESSION "subcommands:.*sim.*cases")
 add_test(NAME cli.sim_render_help COMMAND ${MT} sim render --help)
 set_tests_properties(cli.sim_render_help PROPERTIES PASS_REGULAR_EXPRESSION "--case.*--out.*--set")
+# Every subcommand answers --help with its flags (tables and export did not, before session 35).
+set(MORE_SUBCOMMANDS "demo" "solve" "collect grasps" "collect mcts" "train gpn" "train ppn" "eval" "eval gpn"
+    "eval ppn" "sweep" "tables" "export notebook" "export figures" "export curve" "nets info" "nets init"
+    "nets predict" "bench search" "bench nets" "bench all" "bench kernels" "robot emulate" "robot check"
+    "robot run" "sim render" "sim push" "sim bench" "cases generate" "cases check" "config show" "config keys"
+    "info")
+list(JOIN MORE_SUBCOMMANDS "|" MORE_SUBCOMMANDS_TEXT)
+add_test(NAME cli.every_subcommand_help COMMAND bash -c
+  "IFS='|'; for s in $1; do IFS=' '; \"$0\" $s --help > /dev/null 2>&1 || { echo \"no help: $s\"; exit 1; }; IFS='|'; done; echo all answer"
+  ${MT} "${MORE_SUBCOMMANDS_TEXT}")
+set_tests_properties(cli.every_subcommand_help PROPERTIES PASS_REGULAR_EXPRESSION "all answer")
 add_test(NAME cli.unknown_key COMMAND ${MT} config show --set sim.no_such_key=1)
 set_tests_properties(cli.unknown_key PROPERTIES WILL_FAIL TRUE)
 add_test(NAME cli.unknown_key_message COMMAND ${MT} config show --set sim.no_such_key=1)
