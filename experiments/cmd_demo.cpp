@@ -1,6 +1,7 @@
 // `moretree demo`: the README's main job. It generates an adversarial case from the seed (or
 // reads --case) and retrieves its target with the configured planner (MORE-50 by default, with
-// the shipped GPN, data/models/gpn.pt, and a constant push prior until a PPN is shipped),
+// the shipped GPN, data/models/gpn_l3.pt (kShippedGpn), and a constant push prior until a PPN
+// that ranks pushes is shipped),
 // writing every step's image, search tree and the episode.
 #include "experiments/cli.h"
 #include "experiments/commands.h"

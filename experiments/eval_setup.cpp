@@ -125,7 +125,7 @@ std::string shippedModel(const std::string& file) {
 void addEvalOptions(cxxopts::Options& opts, const std::string& gpn_default) {
   opts.add_options("evaluation")
       ("gpn", "grasp evaluator: 'oracle' (geometric stand-in), 'shipped' (the project's trained GPN, "
-       "data/models/gpn.pt) or a GPN checkpoint",
+       "data/models/" + std::string(kShippedGpn) + ") or a GPN checkpoint",
        cxxopts::value<std::string>()->default_value(gpn_default))
       ("ppn", "push evaluator: 'constant' (stand-in prior), 'shipped' (data/models/ppn.pt) or a PPN "
        "checkpoint",
@@ -147,7 +147,7 @@ EvalOptions evalOptions(const cxxopts::ParseResult& a) {
   EvalOptions o;
   o.gpn = a["gpn"].as<std::string>();
   o.ppn = a["ppn"].as<std::string>();
-  if (o.gpn == "shipped") o.gpn = shippedModel("gpn.pt");
+  if (o.gpn == "shipped") o.gpn = shippedModel(kShippedGpn);
   if (o.ppn == "shipped") o.ppn = shippedModel("ppn.pt");
   o.device = a["device"].as<std::string>();
   o.precision = a["precision"].as<std::string>();

@@ -66,7 +66,7 @@ class EvalStack {
 
 /// Adds --gpn, --ppn, --device, --devices, --precision, --server and --server-threads.
 /// `gpn_default` is --gpn's default: "oracle",
-/// or "shipped" (solve and demo: the project's trained GPN, shippedModel("gpn.pt")).
+/// or "shipped" (solve and demo: the project's trained GPN, shippedModel(kShippedGpn)).
 void addEvalOptions(cxxopts::Options& opts, const std::string& gpn_default = "oracle");
 /// The flags' values; --gpn/--ppn "shipped" become the shipped checkpoint's path.
 EvalOptions evalOptions(const cxxopts::ParseResult& args);
@@ -75,5 +75,10 @@ EvalOptions evalOptions(const cxxopts::ParseResult& args);
 /// $MORETREE_MODELS when set, else the source tree's data/models. A missing file is an error
 /// that names the path and the stand-in flags.
 std::string shippedModel(const std::string& file);
+
+/// The shipped GPN (--gpn shipped, the default of solve and demo): session 35's fine-tune of round 1
+/// on grasps at leaning targets (docs/training.md, "Session 35"). Round 0, gpn.pt, was the shipped
+/// GPN before; it stays for the tests and benchmarks that name it.
+inline constexpr const char* kShippedGpn = "gpn_l3.pt";
 
 }  // namespace experiments

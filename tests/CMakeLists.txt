@@ -76,11 +76,11 @@ set_tests_properties(cli.unknown_key PROPERTIES WILL_FAIL TRUE)
 add_test(NAME cli.unknown_key_message COMMAND ${MT} config show --set sim.no_such_key=1)
 set_tests_properties(cli.unknown_key_message PROPERTIES PASS_REGULAR_EXPRESSION "unknown key 'sim.no_such_key'")
 add_test(NAME cli.demo COMMAND ${MT} demo --out ${RUNS}/demo)
-# The main job runs the shipped GPN (data/models/gpn.pt) by default.
+# The main job runs the shipped GPN (data/models/gpn_l3.pt, experiments::kShippedGpn) by default.
 set_tests_properties(cli.demo PROPERTIES PASS_REGULAR_EXPRESSION "grasps: gpn resnet18 w0.250 cpu.*demo generated-seed1: more-50, 1 thread.*: retrieved after")
 add_test(NAME cli.demo_no_shipped_gpn COMMAND ${MT} demo --out ${RUNS}/demo_no_gpn)
 set_tests_properties(cli.demo_no_shipped_gpn PROPERTIES ENVIRONMENT "MORETREE_MODELS=${RUNS}/no_models"
-                     PASS_REGULAR_EXPRESSION "shipped checkpoint .*no_models/gpn.pt: no such file \\(set MORETREE_MODELS")
+                     PASS_REGULAR_EXPRESSION "shipped checkpoint .*no_models/gpn_l3.pt: no such file \\(set MORETREE_MODELS")
 # eval gpn: the shipped GPN's best grasps against the physics, and how many states its gate
 # leaves a successful grasp (--gate-cap).
 # Fresh scene 0 of seed 1000 after one push has a feasible grasp; its 4 successful grasps pass
