@@ -24,8 +24,35 @@ void addCommonOptions(cxxopts::Options& opts) {
       ("h,help", "print this help");
 }
 
+namespace {
+
+// cxxopts's message for a value it cannot read ("Argument 'abc' failed to parse") does not say
+// which flag it was given to: find the flag on the command line and name it.
+std::string badValueMessage(int argc, char** argv, const std::string& what) {
+  const std::string open = "\u2018", close = "\u2019";  // cxxopts's quotes
+  const size_t a = what.find(open), b = what.rfind(close);
+  if (a == std::string::npos || b == std::string::npos || b < a + open.size()) return what;
+  const std::string value = what.substr(a + open.size(), b - a - open.size());
+  for (int i = 1; i < argc; ++i) {
+    const std::string arg = argv[i];
+    if (arg.size() < 2 || arg[0] != '-') continue;
+    const size_t eq = arg.find('=');
+    if (eq != std::string::npos && arg.substr(eq + 1) == value)
+      return arg.substr(0, eq) + ": cannot read '" + value + "' as its value (see --help)";
+    if (eq == std::string::npos && i + 1 < argc && value == argv[i + 1])
+      return arg + ": cannot read '" + value + "' as its value (see --help)";
+  }
+  return "cannot read '" + value + "' as a flag's value (see --help)";
+}
+
+}  // namespace
+
 bool parseOrHelp(cxxopts::Options& opts, int argc, char** argv, cxxopts::ParseResult& out) {
-  out = opts.parse(argc, argv);
+  try {
+    out = opts.parse(argc, argv);
+  } catch (const cxxopts::exceptions::incorrect_argument_type& e) {
+    throw std::invalid_argument(badValueMessage(argc, argv, e.what()));
+  }
   if (!out.unmatched().empty())
     throw std::invalid_argument("unexpected argument '" + out.unmatched().front() +
                                 "' (a switch takes its value as --name=false)");
@@ -77,6 +104,7 @@ int dispatchVerbs(const std::string& command, const std::vector<Verb>& verbs, in
 namespace {
 template <typename T, typename Conv>
 std::vector<T> parseList(const std::string& text, const std::string& flag, Conv conv) {
+  const std::string name = flag.rfind("--", 0) == 0 ? flag : "--" + flag;  // callers give either
   std::vector<T> out;
   std::stringstream ss(text);
   std::string item;
@@ -87,10 +115,10 @@ std::vector<T> parseList(const std::string& text, const std::string& flag, Conv 
       if (used != item.size()) throw std::invalid_argument(item);
       out.push_back(v);
     } catch (const std::exception&) {
-      throw std::invalid_argument("--" + flag + ": '" + item + "' is not a number");
+      throw std::invalid_argument(name + ": '" + item + "' is not a number");
     }
   }
-  if (out.empty()) throw std::invalid_argument("--" + flag + ": empty list");
+  if (out.empty()) throw std::invalid_argument(name + ": empty list");
   return out;
 }
 }  // namespace

@@ -71,6 +71,11 @@ add_test(NAME cli.every_subcommand_help COMMAND bash -c
   "IFS='|'; for s in $1; do IFS=' '; \"$0\" $s --help > /dev/null 2>&1 || { echo \"no help: $s\"; exit 1; }; IFS='|'; done; echo all answer"
   ${MT} "${MORE_SUBCOMMANDS_TEXT}")
 set_tests_properties(cli.every_subcommand_help PROPERTIES PASS_REGULAR_EXPRESSION "all answer")
+# A flag's value that does not parse is an error that names the flag.
+add_test(NAME cli.bad_flag_value COMMAND ${MT} solve --case ${PROJECT_SOURCE_DIR}/data/cases/case000.txt --seed abc --out ${RUNS}/bad_value)
+set_tests_properties(cli.bad_flag_value PROPERTIES PASS_REGULAR_EXPRESSION "error: --seed: cannot read 'abc' as its value")
+add_test(NAME cli.bad_list_item COMMAND ${MT} bench search --threads 1,b --cases ${PROJECT_SOURCE_DIR}/data/cases)
+set_tests_properties(cli.bad_list_item PROPERTIES PASS_REGULAR_EXPRESSION "error: --threads: 'b' is not a number")
 add_test(NAME cli.unknown_key COMMAND ${MT} config show --set sim.no_such_key=1)
 set_tests_properties(cli.unknown_key PROPERTIES WILL_FAIL TRUE)
 add_test(NAME cli.unknown_key_message COMMAND ${MT} config show --set sim.no_such_key=1)

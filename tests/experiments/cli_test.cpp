@@ -21,6 +21,12 @@ TEST(Cli, Lists) {
   } catch (const std::invalid_argument& e) {
     EXPECT_EQ(std::string(e.what()), "--threads: 'x' is not a number");
   }
+  try {  // callers that name the flag with its dashes get them once
+    parseIntList("1,x", "--threads");
+    FAIL();
+  } catch (const std::invalid_argument& e) {
+    EXPECT_EQ(std::string(e.what()), "--threads: 'x' is not a number");
+  }
   EXPECT_THROW(parseIntList("2.5", "threads"), std::invalid_argument);
   EXPECT_THROW(parseRange("9-5", "objects"), std::invalid_argument);
 }
