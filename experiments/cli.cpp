@@ -33,21 +33,26 @@ std::string badValueMessage(int argc, char** argv, const std::string& what) {
   const size_t a = what.find(open), b = what.rfind(close);
   if (a == std::string::npos || b == std::string::npos || b < a + open.size()) return what;
   const std::string value = what.substr(a + open.size(), b - a - open.size());
-  for (int i = 1; i < argc; ++i) {
+  std::string flag;
+  for (int i = 1; i < argc && flag.empty(); ++i) {
     const std::string arg = argv[i];
     if (arg.size() < 2 || arg[0] != '-') continue;
     const size_t eq = arg.find('=');
-    if (eq != std::string::npos && arg.substr(eq + 1) == value)
-      return arg.substr(0, eq) + ": cannot read '" + value + "' as its value (see --help)";
-    if (eq == std::string::npos && i + 1 < argc && value == argv[i + 1])
-      return arg + ": cannot read '" + value + "' as its value (see --help)";
+    if (eq != std::string::npos ? arg.substr(eq + 1) == value : i + 1 < argc && value == argv[i + 1])
+      flag = arg.substr(0, eq);
   }
-  return "cannot read '" + value + "' as a flag's value (see --help)";
+  return (flag.empty() ? "" : flag + ": ") + "cannot read '" + value + "' as " +
+         (flag.empty() ? "a flag's" : "its") + " value (see --help)";
 }
 
 }  // namespace
 
 bool parseOrHelp(cxxopts::Options& opts, int argc, char** argv, cxxopts::ParseResult& out) {
+  // Every subcommand answers --help, whether or not it took the common options.
+  try {
+    opts.add_options()("h,help", "print this help");
+  } catch (const cxxopts::exceptions::option_already_exists&) {
+  }
   try {
     out = opts.parse(argc, argv);
   } catch (const cxxopts::exceptions::incorrect_argument_type& e) {

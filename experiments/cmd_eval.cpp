@@ -84,8 +84,7 @@ int tablesCommand(int argc, char** argv) {
       ("no-reference", "leave the paper's rows out")
       ("failures", "instead, why the episodes that did not retrieve the target ended: each failed grasp by "
        "its outcome in the executing world (collision, empty, wrong object) with GPN's max R where it "
-       "grasped, target lost, action cap (md or csv)")
-      ("h,help", "print this help");
+       "grasped, target lost, action cap (md or csv)");
   cxxopts::ParseResult args;
   if (!parseOrHelp(opts, argc, argv, args)) return 0;
   const std::string path = requireExistingFile(args, "db");

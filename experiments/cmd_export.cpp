@@ -135,8 +135,7 @@ int exportFigures(int argc, char** argv) {
                         "A study's figures as PNG and SVG (gnuplot) with the CSV and gnuplot script behind each");
   opts.add_options()("db", "the study database", cxxopts::value<std::string>())
       ("out", "output folder", cxxopts::value<std::string>()->default_value("runs/figures"))
-      ("gnuplot", "the gnuplot program", cxxopts::value<std::string>()->default_value("gnuplot"))
-      ("h,help", "print this help");
+      ("gnuplot", "the gnuplot program", cxxopts::value<std::string>()->default_value("gnuplot"));
   cxxopts::ParseResult args;
   if (!parseOrHelp(opts, argc, argv, args)) return 0;
   const std::vector<EpisodeRow> eps = openStudy(args);
@@ -152,8 +151,7 @@ int exportNotebook(int argc, char** argv) {
   opts.add_options()("db", "the study database", cxxopts::value<std::string>())
       ("out", "the notebook; its data goes to a folder beside it (NAME_data/)",
        cxxopts::value<std::string>()->default_value("runs/report.ipynb"))
-      ("gnuplot", "the gnuplot program", cxxopts::value<std::string>()->default_value("gnuplot"))
-      ("h,help", "print this help");
+      ("gnuplot", "the gnuplot program", cxxopts::value<std::string>()->default_value("gnuplot"));
   cxxopts::ParseResult args;
   if (!parseOrHelp(opts, argc, argv, args)) return 0;
   const std::vector<EpisodeRow> eps = openStudy(args);
@@ -269,8 +267,7 @@ int exportCurve(int argc, char** argv) {
                         "gnuplot script behind each");
   opts.add_options()("csv", "the curve written by train ppn --curve", cxxopts::value<std::string>())
       ("out", "output folder", cxxopts::value<std::string>()->default_value("runs/figures"))
-      ("gnuplot", "the gnuplot program", cxxopts::value<std::string>()->default_value("gnuplot"))
-      ("h,help", "print this help");
+      ("gnuplot", "the gnuplot program", cxxopts::value<std::string>()->default_value("gnuplot"));
   cxxopts::ParseResult args;
   if (!parseOrHelp(opts, argc, argv, args)) return 0;
   const std::string path = requireExistingFile(args, "csv");
