@@ -203,6 +203,10 @@ int trainPpn(int argc, char** argv) {
       ("max-depth", "train only on the trees' states at most this deep (0: the roots; -1: all, the paper's); "
                     "the held-out figures keep every depth", cxxopts::value<int>()->default_value("-1"))
       ("weight-decay", "Adam's L2 penalty on the weights (0: none, the paper's)", cxxopts::value<double>()->default_value("0"))
+      ("rank-weight", "add a listwise ranking term over each state's searched pushes with this weight (batches "
+                      "are then whole states; 0: off, the paper's loss)", cxxopts::value<double>()->default_value("0"))
+      ("rank-temp", "the ranking term's temperature: softmax(Q / T) against softmax(value / T)",
+       cxxopts::value<double>()->default_value("0.1"))
       ("best", "also keep the network of the epoch with the lowest held-out loss here (over the stages and "
                "across --resume): the held-out loss is lowest within a few epochs and then rises as the "
                "network learns the training scenes", cxxopts::value<std::string>()->default_value(""));
@@ -218,6 +222,8 @@ int trainPpn(int argc, char** argv) {
   if (args["min-visits"].as<int>() < 1) throw std::invalid_argument("--min-visits: expected at least 1");
   if (args["max-depth"].as<int>() < -1) throw std::invalid_argument("--max-depth: expected -1 (all) or at least 0");
   if (!(args["weight-decay"].as<double>() >= 0)) throw std::invalid_argument("--weight-decay: expected at least 0");
+  if (!(args["rank-weight"].as<double>() >= 0)) throw std::invalid_argument("--rank-weight: expected at least 0");
+  if (!(args["rank-temp"].as<double>() > 0)) throw std::invalid_argument("--rank-temp: expected above 0");
   const std::string adam = args["adam"].as<std::string>();
   if (adam != "fused" && adam != "loop") throw std::invalid_argument("--adam: expected fused or loop, got '" + adam + "'");
   const Config cfg = resolveConfig(args);
@@ -247,6 +253,10 @@ int trainPpn(int argc, char** argv) {
   // still resumes; one set at the start must be set alike at the resume.
   if (args["max-depth"].as<int>() != -1) schedule["max-depth"] = args["max-depth"].as<int>();
   if (args["weight-decay"].as<double>() != 0) schedule["weight-decay"] = args["weight-decay"].as<double>();
+  if (args["rank-weight"].as<double>() != 0) {
+    schedule["rank-weight"] = args["rank-weight"].as<double>();
+    schedule["rank-temp"] = args["rank-temp"].as<double>();
+  }
   const std::string state_path = out + ".train.json";
   // --resume: the checkpoint, Adam's state and the progress that the last run wrote after its
   // last finished epoch.
@@ -330,6 +340,8 @@ int trainPpn(int argc, char** argv) {
     tc.min_visits = args["min-visits"].as<int>();
     tc.max_depth = args["max-depth"].as<int>();
     tc.weight_decay = args["weight-decay"].as<double>();
+    tc.rank_weight = args["rank-weight"].as<double>();
+    tc.rank_temp = args["rank-temp"].as<double>();
     tc.subset_seed = cfg.seed;
     tc.max_seconds = 60.0 * args["minutes"].as<double>() * tc.epochs / epochs_all;
     tc.log_every = 500;

@@ -101,6 +101,15 @@ struct PpnTrainConfig {
   /// so that runs with other depths compare on the same labels.
   int max_depth = -1;
   double weight_decay = 0.0;    ///< Adam's L2 penalty on the weights (0: none, the paper's)
+  /// A listwise ranking term over each state's searched pushes, added to the regression with
+  /// this weight (0: off, the paper's loss). A batch is then whole states (their labels
+  /// together), and for each state with two or more searched pushes the term is the cross
+  /// entropy between softmax(Q / rank_temp) and softmax(value / rank_temp) over those pushes,
+  /// the value read as the evaluator reads it (the 7 x 7 max at the start pixel). The
+  /// regression alone is dominated by how good a state is; this term sees only which of its
+  /// pushes is better.
+  double rank_weight = 0.0;
+  double rank_temp = 0.1;
   uint64_t subset_seed = 1;     ///< which scenes that share is (the same for every stage of a run)
   int max_steps = 0;            ///< stop after this many steps (0: the epochs decide)
   int log_every = 0;            ///< a progress line every this many steps (0: per epoch only)

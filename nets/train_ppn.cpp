@@ -24,6 +24,10 @@ namespace F = torch::nn::functional;
 
 namespace {
 
+// More searched pushes than any state of a search has (the sampler's candidates are far fewer):
+// a state's slot in the ranking term's matrix is packed as row * kRankSlots + slot first.
+constexpr int64_t kRankSlots = 1 << 20;
+
 // One label: a push of one state, in its rotated frame.
 struct Label {
   int state = 0;
@@ -47,6 +51,8 @@ PpnTrainReport runPpn(Network& net, const std::vector<PushRecord>& records, cons
   if (cfg.min_visits < 1) throw std::invalid_argument("train ppn: min_visits must be at least 1");
   if (cfg.max_depth < -1) throw std::invalid_argument("train ppn: max_depth must be -1 (every state) or at least 0");
   if (!(cfg.weight_decay >= 0)) throw std::invalid_argument("train ppn: weight_decay must be at least 0");
+  if (!(cfg.rank_weight >= 0)) throw std::invalid_argument("train ppn: rank_weight must be at least 0");
+  if (!(cfg.rank_temp > 0)) throw std::invalid_argument("train ppn: rank_temp must be above 0");
   if (records.empty()) throw std::invalid_argument("train ppn: no push records");
   const auto t0 = std::chrono::steady_clock::now();
   PpnTrainReport rep;
@@ -184,6 +190,16 @@ PpnTrainReport runPpn(Network& net, const std::vector<PushRecord>& records, cons
     torch::Tensor t = torch::tensor(v);
     return device.is_cuda() ? t.pin_memory().to(device, /*non_blocking=*/true) : t;
   };
+  // With the ranking term, each training state's labels (batches are then whole states).
+  std::vector<std::vector<int64_t>> state_labels;
+  if (cfg.rank_weight > 0) {
+    std::map<int, size_t> slot;
+    for (size_t i = 0; i < train.size(); ++i) {
+      auto it = slot.emplace(train[i].state, state_labels.size()).first;
+      if (it->second == state_labels.size()) state_labels.emplace_back();
+      state_labels[it->second].push_back(static_cast<int64_t>(i));
+    }
+  }
 
   // One batch (the labels at `idx` of `t`): the pushes' states rotated as the evaluator rotates
   // them (normalised, padded with zeros, nearest), the network's raw output, and the spread
@@ -210,6 +226,27 @@ PpnTrainReport runPpn(Network& net, const std::vector<PushRecord>& records, cons
   auto lossOf = [&](const Batch& bt) {
     const torch::Tensor each = F::smooth_l1_loss(bt.out, bt.label, F::SmoothL1LossFuncOptions().reduction(torch::kNone).beta(cfg.beta));
     return (each * bt.weight).sum() / (bt.weight > 0).sum().clamp_min(1);
+  };
+  // The ranking term (cfg.rank_weight): the searched pushes of each state of a batch as one row
+  // of a [groups, width] matrix, padded far below every value.
+  struct RankRows {
+    std::vector<int64_t> pos, cell;  // a label's place in the batch, and in the matrix (row * width + slot)
+    int64_t groups = 0, width = 0;
+  };
+  auto rankLoss = [&](const Batch& bt, const Table& t, const torch::Tensor& idx, const RankRows& rr) {
+    const torch::Tensor pos = upload(rr.pos), cell = upload(rr.cell);
+    const torch::Tensor start = t.start.index_select(0, idx).index_select(0, pos);
+    const torch::Tensor win = F::max_pool2d(bt.out.index_select(0, pos).unsqueeze(1),
+                                            F::MaxPool2dFuncOptions(7).stride(1).padding(3)).squeeze(1);
+    const int64_t k = pos.size(0);
+    const torch::Tensor flat = (torch::arange(k, torch::TensorOptions().dtype(torch::kInt64).device(device)) * big +
+                                start.select(1, 0)) * big + start.select(1, 1);
+    const torch::Tensor v = win.reshape({-1}).index_select(0, flat) / cfg.rank_temp;
+    const torch::Tensor q = t.value.index_select(0, idx).index_select(0, pos) / cfg.rank_temp;
+    const int64_t cells = rr.groups * rr.width;
+    const torch::Tensor vm = torch::full({cells}, -1e4, fo).index_copy(0, cell, v).view({rr.groups, rr.width});
+    const torch::Tensor qm = torch::full({cells}, -1e4, fo).index_copy(0, cell, q).view({rr.groups, rr.width});
+    return -(torch::softmax(qm, 1) * torch::log_softmax(vm, 1)).sum(1).mean();
   };
 
   // Held out: the loss, and the values as the evaluator reads them (7 x 7 max at the start
@@ -308,16 +345,50 @@ PpnTrainReport runPpn(Network& net, const std::vector<PushRecord>& records, cons
     if (cfg.stop_seconds > 0 && per > 0 && run + per > cfg.stop_seconds) break;
     model->train();
     // Each epoch's order from its own seed: a resumed run sees the same batches.
-    std::iota(order.begin(), order.end(), int64_t{0});
     std::mt19937_64 rng(cfg.seed * 1000003ULL + static_cast<uint64_t>(epoch));
-    std::shuffle(order.begin(), order.end(), rng);
-    const torch::Tensor shuffled = upload(order);
-    const int64_t count = static_cast<int64_t>(order.size());
     steps.newEpoch();
     double lr = cfg.lr;
-    for (int64_t b = 0; b < count && !stop; b += cfg.batch) {
-      lr = steps.setCosineRate(opt, cfg.lr, cfg.lr_final);
-      stop = steps.step(opt, lossOf(forward(train_table, shuffled.narrow(0, b, std::min<int64_t>(cfg.batch, count - b)))));
+    if (cfg.rank_weight > 0) {
+      // Whole states in a shuffled order, cut into batches of about cfg.batch labels (a state
+      // never split; one with more labels than cfg.batch is a batch of its own).
+      std::vector<size_t> states(state_labels.size());
+      std::iota(states.begin(), states.end(), size_t{0});
+      std::shuffle(states.begin(), states.end(), rng);
+      for (size_t k = 0; k < states.size() && !stop;) {
+        std::vector<int64_t> idx;
+        RankRows rr;
+        for (; k < states.size() && (idx.empty() || idx.size() + state_labels[states[k]].size() <= static_cast<size_t>(cfg.batch)); ++k) {
+          std::vector<int64_t> searched;
+          for (int64_t i : state_labels[states[k]]) {
+            if (train[static_cast<size_t>(i)].kind == 0) searched.push_back(static_cast<int64_t>(idx.size()));
+            idx.push_back(i);
+          }
+          if (searched.size() < 2) continue;
+          rr.width = std::max<int64_t>(rr.width, static_cast<int64_t>(searched.size()));
+          for (size_t j = 0; j < searched.size(); ++j) {
+            rr.pos.push_back(searched[j]);
+            rr.cell.push_back(rr.groups * kRankSlots + static_cast<int64_t>(j));  // re-packed below
+          }
+          ++rr.groups;
+        }
+        // The cells re-packed to the width found (row * width + slot).
+        for (int64_t& c : rr.cell) c = c / kRankSlots * rr.width + c % kRankSlots;
+        lr = steps.setCosineRate(opt, cfg.lr, cfg.lr_final);
+        const torch::Tensor bidx = upload(idx);
+        const Batch bt = forward(train_table, bidx);
+        torch::Tensor loss = lossOf(bt);
+        if (rr.groups > 0) loss = loss + cfg.rank_weight * rankLoss(bt, train_table, bidx, rr);
+        stop = steps.step(opt, loss);
+      }
+    } else {
+      std::iota(order.begin(), order.end(), int64_t{0});
+      std::shuffle(order.begin(), order.end(), rng);
+      const torch::Tensor shuffled = upload(order);
+      const int64_t count = static_cast<int64_t>(order.size());
+      for (int64_t b = 0; b < count && !stop; b += cfg.batch) {
+        lr = steps.setCosineRate(opt, cfg.lr, cfg.lr_final);
+        stop = steps.step(opt, lossOf(forward(train_table, shuffled.narrow(0, b, std::min<int64_t>(cfg.batch, count - b)))));
+      }
     }
     PpnEpoch ep;
     ep.epoch = epoch + 1;

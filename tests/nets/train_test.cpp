@@ -311,6 +311,57 @@ TEST(TrainPpn, MaxDepthTrainsOnShallowStatesOnlyAndWeightDecayShrinksTheWeights)
   EXPECT_THROW(trainPpn(decayed, pushes, cfg), std::invalid_argument);
 }
 
+// --rank-weight: a listwise term over each state's searched pushes joins the regression. At a
+// high temperature both softmaxes are nearly uniform, so on one step over both states (one batch
+// either way, the same labels, the same first weights) the term adds the weight times the log of
+// a state's 3 searched pushes: log 6 would mean the two states were ranked as one. With the term
+// the tiny preset still learns each state's best push.
+TEST(TrainPpn, TheRankingTermRanksEachStatesPushesApart) {
+  const auto pushes = tinyPushes();
+  PpnTrainConfig cfg;
+  cfg.epochs = 1;
+  cfg.pad = 16;
+  cfg.holdout_every = 0;
+  Network plain(ppnSpec(0.125), 7), ranked(ppnSpec(0.125), 7);
+  const double without = trainPpn(plain, pushes, cfg).first_loss;
+  cfg.rank_weight = 2.0;
+  cfg.rank_temp = 1000.0;
+  const PpnTrainReport r = trainPpn(ranked, pushes, cfg);
+  EXPECT_EQ(r.steps, 1);
+  EXPECT_EQ(r.train_labels, 8);
+  EXPECT_NEAR(r.first_loss - without, 2.0 * std::log(3.0), 1e-3);
+  cfg.rank_temp = 0.1;
+  cfg.rank_weight = 0.5;
+  cfg.epochs = 120;
+  cfg.batch = 8;
+  cfg.lr = 3e-3;
+  cfg.lr_final = 3e-4;
+  Network net(ppnSpec(0.125), 7);
+  const PpnTrainReport t = trainPpn(net, pushes, cfg);
+  EXPECT_LT(t.last_loss, t.first_loss / 5);
+  TorchEvalConfig tc;
+  tc.pad = 16;
+  TorchEvaluator ev(nullptr, std::make_shared<Network>(std::move(net)), tc);
+  for (int k = 0; k < 2; ++k) {
+    auto obs = std::make_shared<sim::Observation>();
+    obs->size = 64;
+    obs->mask = pushes[4 * k].mask;
+    obs->height.assign(64 * 64, 0.0f);
+    obs->color.assign(64 * 64 * 3, 0);
+    PushQuery query{obs, {}};
+    for (int u = 0; u < 3; ++u) query.pushes.push_back({pushes[4 * k + u].row, pushes[4 * k + u].col, pushes[4 * k + u].angle});
+    const std::vector<float> v = ev.evaluatePushes({query}).front();
+    EXPECT_EQ(std::max_element(v.begin(), v.end()) - v.begin(), 1) << "state " << k;
+  }
+  Network bad(ppnSpec(0.125), 7);
+  cfg.epochs = 1;
+  cfg.rank_weight = -1;
+  EXPECT_THROW(trainPpn(bad, pushes, cfg), std::invalid_argument);
+  cfg.rank_weight = 1;
+  cfg.rank_temp = 0;
+  EXPECT_THROW(trainPpn(bad, pushes, cfg), std::invalid_argument);
+}
+
 // evaluatePpn (`moretree eval ppn`): every scene held out, the network and its normalisation
 // left as they are, so a second evaluation gives the same figures.
 TEST(TrainPpn, EvaluationHoldsOutEverySceneAndLeavesTheNetworkAsItIs) {

@@ -1,0 +1,57 @@
+#!/usr/bin/env bash
+# A GPN at twice the shipped width, trained from random weights on grasp data labelled with
+# today's finger pads only, beside round 1 fine-tuned on the same data (issue 3's 97% bar, whose
+# gap is the network's recall; docs/training.md "Session 36"). On the CUDA host after a build in
+# build-cuda (scripts/host-gpn-bench.sh with no steps). The data, made on the development machine:
+#   offline/grasps_s36.txz: runs/grasps_random_s36 and runs/grasps_topl3_s36 (docs/training.md)
+#   data/records/grasps_lean_s35.txz: runs/grasps_lean_s34 and runs/grasps_leantop_s34
+# Parts, in the order given:
+#   train  both trainings at once on the one GPU: OUT/gpn_w5.pt (width WIDTH, MIN_WIDE minutes)
+#          and OUT/gpn_r1x.pt (round 1 fine-tuned, 2 epochs, at most MIN_FT minutes); also runs/
+#   eval   eval gpn of MODELS (default: the two above and the shipped l3) on fresh scenes (seeds
+#          1000, 3000, 50 each, and the hard cases) and on fresh leaning states (seeds 1000-1003,
+#          20 scenes each), all at once on the host's cores: OUT/eval_s36.tgz
+#   OUT=dir [WIDTH=0.5] [MIN_WIDE=6] [MIN_FT=3] [LR_WIDE=1e-3] [CONFIG=configs/fingers_soft.json] \
+#     [MODELS="runs/gpn_w5.pt ..."] scripts/host-gpn-wide.sh train eval
+set -uo pipefail
+cd "$(dirname "$0")/.."
+B=${BIN:-build-cuda/moretree}
+CONFIG=${CONFIG:-configs/fingers_soft.json}
+T0=$(date +%s)
+stamp() { echo "== $1 at $(( $(date +%s) - T0 )) s"; }
+mkdir -p runs
+[ -d runs/grasps_random_s36 ] || { tar xJf offline/grasps_s36.txz -C runs && stamp "unpacked s36"; }
+[ -d runs/grasps_lean_s34 ] || { tar xJf data/records/grasps_lean_s35.txz -C runs && stamp "unpacked lean"; }
+DATA=runs/grasps_random_s36,runs/grasps_topl3_s36,runs/grasps_lean_s34,runs/grasps_leantop_s34
+for d in ${DATA//,/ }; do [ -d "$d" ] || { echo "host-gpn-wide.sh: $d: missing"; exit 2; }; done
+for part in "$@"; do
+  case $part in
+    train)
+      $B train gpn --data "$DATA" --width "${WIDTH:-0.5}" --out "$OUT/gpn_w5.pt" --device cuda --epochs 8 \
+        --minutes "${MIN_WIDE:-6}" --batch 64 --lr "${LR_WIDE:-1e-3}" --seed 36 > "$OUT/train_w5.txt" 2>&1 &
+      $B train gpn --data "$DATA" --init data/models/gpn_r1.pt --out "$OUT/gpn_r1x.pt" --device cuda --epochs 2 \
+        --minutes "${MIN_FT:-3}" --batch 64 --lr 2e-4 --seed 36 > "$OUT/train_r1x.txt" 2>&1 &
+      wait
+      for f in "$OUT"/train_w5.txt "$OUT"/train_r1x.txt; do echo "-- $f"; grep -v "^  step" "$f" | tail -5; done
+      cp "$OUT"/gpn_w5.pt "$OUT"/gpn_r1x.pt runs/  # for later calls on the same machine (OUT is new each call)
+      stamp train ;;
+    eval)
+      E=/tmp/eval_s36; mkdir -p $E
+      for M in ${MODELS:-runs/gpn_w5.pt runs/gpn_r1x.pt data/models/gpn_l3.pt}; do
+        n=$(basename "$M" .pt)
+        for S in 1000 3000; do
+          $B eval gpn --config "$CONFIG" --model "$M" --device cuda --seed $S --scenes 50 \
+            --cases offline/cases/hard --out "$E/${n}_$S.json" > "$E/${n}_$S.txt" 2>&1 &
+        done
+        for S in 1000 1001 1002 1003; do
+          $B eval gpn --config "$CONFIG" --model "$M" --device cuda --seed $S --scenes 20 --leaning 1000 \
+            --out "$E/${n}_lean$S.json" > "$E/${n}_lean$S.txt" 2>&1 &
+        done
+      done
+      wait
+      stamp eval
+      for f in $E/*.txt; do echo "-- $(basename $f)"; grep -E "^eval gpn: (of all|[0-9]+ states|in [0-9]+ of|[0-9]+ of)" "$f"; done
+      tar czf "$OUT/eval_s36.tgz" -C /tmp eval_s36 ;;
+    *) echo "host-gpn-wide.sh: unknown part '$part' (train, eval)"; exit 2 ;;
+  esac
+done
