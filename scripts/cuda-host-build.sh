@@ -9,9 +9,14 @@ set -euo pipefail
 cd "$(dirname "$0")/.."
 PREFIX=${PREFIX:-/tmp/more-prefix}
 BUILD=${BUILD:-build-cuda}
-[ -d offline/debs ] || { echo "offline/debs missing: run scripts/bundle-offline.sh first" >&2; exit 1; }
-mkdir -p "$PREFIX"
-for f in offline/debs/*.deb; do dpkg -x "$f" "$PREFIX"; done
+# A warm machine keeps the prefix of its first build: a later call may come without offline/debs
+# (the device's 64 MiB carry limit) and rebuild against what is unpacked there.
+if [ -d offline/debs ]; then
+  mkdir -p "$PREFIX"
+  for f in offline/debs/*.deb; do dpkg -x "$f" "$PREFIX"; done
+elif [ ! -d "$PREFIX/usr/lib/x86_64-linux-gnu" ]; then
+  echo "offline/debs missing and nothing unpacked in $PREFIX: run scripts/bundle-offline.sh first" >&2; exit 1
+fi
 LIB="$PREFIX/usr/lib/x86_64-linux-gnu"
 # (--disable-new-dtags: an RPATH, unlike a RUNPATH, also serves the libraries' own
 # dependencies, e.g. OpenCV's libGLX.)
