@@ -27,9 +27,9 @@ for d in ${DATA//,/ }; do [ -d "$d" ] || { echo "host-gpn-wide.sh: $d: missing";
 for part in "$@"; do
   case $part in
     train)
-      $B train gpn --data "$DATA" --width "${WIDTH:-0.5}" --out "$OUT/gpn_w5.pt" --device cuda --epochs 8 \
+      stdbuf -oL $B train gpn --data "$DATA" --width "${WIDTH:-0.5}" --out "$OUT/gpn_w5.pt" --device cuda --epochs 8 \
         --minutes "${MIN_WIDE:-6}" --batch 64 --lr "${LR_WIDE:-1e-3}" --seed 36 > "$OUT/train_w5.txt" 2>&1 &
-      $B train gpn --data "$DATA" --init data/models/gpn_r1.pt --out "$OUT/gpn_r1x.pt" --device cuda --epochs 2 \
+      stdbuf -oL $B train gpn --data "$DATA" --init data/models/gpn_r1.pt --out "$OUT/gpn_r1x.pt" --device cuda --epochs 2 \
         --minutes "${MIN_FT:-3}" --batch 64 --lr 2e-4 --seed 36 > "$OUT/train_r1x.txt" 2>&1 &
       wait
       for f in "$OUT"/train_w5.txt "$OUT"/train_r1x.txt; do echo "-- $f"; grep -v "^  step" "$f" | tail -5; done
