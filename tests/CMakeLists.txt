@@ -247,6 +247,14 @@ add_test(NAME cli.train_ppn_roots_resume COMMAND ${MT} train ppn --data ${RUNS}/
          --epochs 1 --stages 1 --holdout 3 --resume)
 set_tests_properties(cli.train_ppn_roots_resume PROPERTIES DEPENDS cli.train_ppn_roots
                      PASS_REGULAR_EXPRESSION "it was started with --max-depth 0, not without it")
+# The ranking term over each state's pushes (batches of whole states) trains through the CLI;
+# a temperature of 0 is refused, naming the flag.
+add_test(NAME cli.train_ppn_rank COMMAND ${MT} train ppn --data ${RUNS}/collect --out ${RUNS}/ppn_rank.pt --width 0.125
+         --epochs 1 --stages 1 --holdout 3 --rank-weight 0.5 --rank-temp 0.2)
+set_tests_properties(cli.train_ppn_rank PROPERTIES DEPENDS cli.collect_mcts_resume
+                     PASS_REGULAR_EXPRESSION "train ppn: stage 1 \\(batch 8, lr 0.0001\\): [0-9]+ training labels of [0-9]+ states in 2 scenes, [0-9]+ held-out labels")
+add_test(NAME cli.train_ppn_rank_bad COMMAND ${MT} train ppn --data ${RUNS}/nowhere --out ${RUNS}/x.pt --rank-temp 0)
+set_tests_properties(cli.train_ppn_rank_bad PROPERTIES PASS_REGULAR_EXPRESSION "--rank-temp: expected above 0")
 add_test(NAME cli.train_ppn_depth_bad COMMAND ${MT} train ppn --data ${RUNS}/nowhere --out ${RUNS}/x.pt --max-depth -3)
 set_tests_properties(cli.train_ppn_depth_bad PROPERTIES PASS_REGULAR_EXPRESSION "--max-depth: expected -1 \\(all\\) or at least 0")
 # Stopped after its first epoch, then resumed to the end of the schedule.
