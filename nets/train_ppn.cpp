@@ -333,7 +333,25 @@ PpnTrainReport runPpn(Network& net, const std::vector<PushRecord>& records, cons
     torch::load(opt, adam);
   }
   torch::manual_seed(cfg.seed);
-  const int64_t per_epoch = (static_cast<int64_t>(train.size()) + cfg.batch - 1) / cfg.batch;
+  // Whole states cut into batches of at most cfg.batch labels (a state never split; one with
+  // more labels is a batch of its own): where each batch's states begin in `states`.
+  auto packStates = [&](const std::vector<size_t>& states) {
+    std::vector<size_t> begins;
+    size_t labels = 0;
+    for (size_t k = 0; k < states.size(); ++k) {
+      const size_t m = state_labels[states[k]].size();
+      if (begins.empty() || labels + m > static_cast<size_t>(cfg.batch)) begins.push_back(k), labels = 0;
+      labels += m;
+    }
+    begins.push_back(states.size());
+    return begins;
+  };
+  std::vector<size_t> states(state_labels.size());
+  std::iota(states.begin(), states.end(), size_t{0});
+  // The ranking term's batches per epoch as packed in the states' own order (a shuffle changes
+  // it a little), so that the cosine spans the epochs.
+  const int64_t per_epoch = cfg.rank_weight > 0 ? static_cast<int64_t>(packStates(states).size()) - 1
+                                                : (static_cast<int64_t>(train.size()) + cfg.batch - 1) / cfg.batch;
   detail::TrainSteps steps(static_cast<double>(cfg.epochs) * per_epoch, cfg.max_steps, cfg.max_seconds, cfg.log_every, log);
   steps.skip(static_cast<int>(cfg.first_epoch * per_epoch));
   steps.setFusedAdam(cfg.fused_adam);
@@ -349,15 +367,13 @@ PpnTrainReport runPpn(Network& net, const std::vector<PushRecord>& records, cons
     steps.newEpoch();
     double lr = cfg.lr;
     if (cfg.rank_weight > 0) {
-      // Whole states in a shuffled order, cut into batches of about cfg.batch labels (a state
-      // never split; one with more labels than cfg.batch is a batch of its own).
-      std::vector<size_t> states(state_labels.size());
       std::iota(states.begin(), states.end(), size_t{0});
       std::shuffle(states.begin(), states.end(), rng);
-      for (size_t k = 0; k < states.size() && !stop;) {
+      const std::vector<size_t> begins = packStates(states);
+      for (size_t b = 0; b + 1 < begins.size() && !stop; ++b) {
         std::vector<int64_t> idx;
         RankRows rr;
-        for (; k < states.size() && (idx.empty() || idx.size() + state_labels[states[k]].size() <= static_cast<size_t>(cfg.batch)); ++k) {
+        for (size_t k = begins[b]; k < begins[b + 1]; ++k) {
           std::vector<int64_t> searched;
           for (int64_t i : state_labels[states[k]]) {
             if (train[static_cast<size_t>(i)].kind == 0) searched.push_back(static_cast<int64_t>(idx.size()));
