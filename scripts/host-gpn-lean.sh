@@ -49,21 +49,8 @@ for part in "$@"; do
       cp "$OUT/gpn_$V.pt" "runs/gpn_$V.pt"  # for later calls on the same machine (OUT is new each call)
       stamp train ;;
     eval)
-      E=/tmp/eval_$V; mkdir -p $E
-      for M in data/models/gpn_r1.pt "runs/gpn_$V.pt"; do
-        n=$(basename "$M" .pt)
-        for S in 1000 3000; do
-          $B eval gpn --config "$CONFIG" --model "$M" --device cuda --seed $S --scenes 50 \
-            --cases offline/cases/hard --out "$E/${n}_$S.json" > "$E/${n}_$S.txt" 2>&1 &
-        done
-        for S in 1000 1001 1002 1003; do
-          $B eval gpn --config "$CONFIG" --model "$M" --device cuda --seed $S --scenes 20 --leaning 1000 \
-            --out "$E/${n}_lean$S.json" > "$E/${n}_lean$S.txt" 2>&1 &
-        done
-      done
-      wait
+      MODELS="data/models/gpn_r1.pt runs/gpn_$V.pt" DIR=/tmp/eval_$V CONFIG="$CONFIG" BIN=$B bash scripts/host-gpn-eval.sh
       stamp eval
-      for f in $E/*.txt; do echo "-- $(basename $f)"; grep -E "^eval gpn: (of all|[0-9]+ states|in [0-9]+ of|[0-9]+ of)" "$f"; done
       tar czf "$OUT/eval_$V.tgz" -C /tmp "eval_$V" ;;
     *) echo "host-gpn-lean.sh: unknown part '$part' (collect, train, eval)"; exit 2 ;;
   esac

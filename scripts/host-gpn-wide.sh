@@ -36,21 +36,8 @@ for part in "$@"; do
       cp "$OUT"/gpn_w5.pt "$OUT"/gpn_r1x.pt runs/  # for later calls on the same machine (OUT is new each call)
       stamp train ;;
     eval)
-      E=/tmp/eval_s36; mkdir -p $E
-      for M in ${MODELS:-runs/gpn_w5.pt runs/gpn_r1x.pt data/models/gpn_l3.pt}; do
-        n=$(basename "$M" .pt)
-        for S in 1000 3000; do
-          $B eval gpn --config "$CONFIG" --model "$M" --device cuda --seed $S --scenes 50 \
-            --cases offline/cases/hard --out "$E/${n}_$S.json" > "$E/${n}_$S.txt" 2>&1 &
-        done
-        for S in 1000 1001 1002 1003; do
-          $B eval gpn --config "$CONFIG" --model "$M" --device cuda --seed $S --scenes 20 --leaning 1000 \
-            --out "$E/${n}_lean$S.json" > "$E/${n}_lean$S.txt" 2>&1 &
-        done
-      done
-      wait
+      MODELS="${MODELS:-runs/gpn_w5.pt runs/gpn_r1x.pt data/models/gpn_l3.pt}" DIR=/tmp/eval_s36 CONFIG="$CONFIG" BIN=$B bash scripts/host-gpn-eval.sh
       stamp eval
-      for f in $E/*.txt; do echo "-- $(basename $f)"; grep -E "^eval gpn: (of all|[0-9]+ states|in [0-9]+ of|[0-9]+ of)" "$f"; done
       tar czf "$OUT/eval_s36.tgz" -C /tmp eval_s36 ;;
     *) echo "host-gpn-wide.sh: unknown part '$part' (train, eval)"; exit 2 ;;
   esac

@@ -164,6 +164,28 @@ std::vector<PushRecord> tinyPushes() {
   return out;
 }
 
+// Each of tinyPushes' two states through the evaluator, with its three searched pushes: the
+// best value is the tree's best push (Q 1.0), and with `tolerance` > 0 every value is within it
+// of its Q.
+void expectTheTreesBestPush(Network net, const std::vector<PushRecord>& pushes, double tolerance) {
+  TorchEvalConfig tc;
+  tc.pad = 16;
+  TorchEvaluator ev(nullptr, std::make_shared<Network>(std::move(net)), tc);
+  for (int k = 0; k < 2; ++k) {
+    auto obs = std::make_shared<sim::Observation>();
+    obs->size = 64;
+    obs->mask = pushes[4 * k].mask;
+    obs->height.assign(64 * 64, 0.0f);
+    obs->color.assign(64 * 64 * 3, 0);
+    PushQuery query{obs, {}};
+    for (int u = 0; u < 3; ++u) query.pushes.push_back({pushes[4 * k + u].row, pushes[4 * k + u].col, pushes[4 * k + u].angle});
+    const std::vector<float> v = ev.evaluatePushes({query}).front();
+    if (tolerance > 0)
+      for (int u = 0; u < 3; ++u) EXPECT_NEAR(v[u], pushes[4 * k + u].q, tolerance) << "state " << k << " push " << u;
+    EXPECT_EQ(std::max_element(v.begin(), v.end()) - v.begin(), 1) << "state " << k;
+  }
+}
+
 TEST(TrainPpn, TheTinyPresetOverfitsATinySetAndTheEvaluatorReadsWhatItLearnt) {
   Network net(ppnSpec(0.125), 7);
   PpnTrainConfig cfg;
@@ -184,21 +206,7 @@ TEST(TrainPpn, TheTinyPresetOverfitsATinySetAndTheEvaluatorReadsWhatItLearnt) {
   EXPECT_GT(net.normalisation().stdev[0], 0.0f);  // computed from the masks
   // The evaluator rotates the states as the training did: each push's value, read at its start
   // pixel (7 x 7 max), is near its Q, and the best push of each state is the tree's best.
-  TorchEvalConfig tc;
-  tc.pad = 16;
-  TorchEvaluator ev(nullptr, std::make_shared<Network>(std::move(net)), tc);
-  for (int k = 0; k < 2; ++k) {
-    auto obs = std::make_shared<sim::Observation>();
-    obs->size = 64;
-    obs->mask = pushes[4 * k].mask;
-    obs->height.assign(64 * 64, 0.0f);
-    obs->color.assign(64 * 64 * 3, 0);
-    PushQuery query{obs, {}};
-    for (int u = 0; u < 3; ++u) query.pushes.push_back({pushes[4 * k + u].row, pushes[4 * k + u].col, pushes[4 * k + u].angle});
-    const std::vector<float> v = ev.evaluatePushes({query}).front();
-    for (int u = 0; u < 3; ++u) EXPECT_NEAR(v[u], pushes[4 * k + u].q, 0.25) << "state " << k << " push " << u;
-    EXPECT_EQ(std::max_element(v.begin(), v.end()) - v.begin(), 1) << "state " << k;
-  }
+  expectTheTreesBestPush(std::move(net), pushes, 0.25);
 }
 
 TEST(TrainPpn, FractionAndHoldOutSplitByScene) {
@@ -339,20 +347,7 @@ TEST(TrainPpn, TheRankingTermRanksEachStatesPushesApart) {
   Network net(ppnSpec(0.125), 7);
   const PpnTrainReport t = trainPpn(net, pushes, cfg);
   EXPECT_LT(t.last_loss, t.first_loss / 5);
-  TorchEvalConfig tc;
-  tc.pad = 16;
-  TorchEvaluator ev(nullptr, std::make_shared<Network>(std::move(net)), tc);
-  for (int k = 0; k < 2; ++k) {
-    auto obs = std::make_shared<sim::Observation>();
-    obs->size = 64;
-    obs->mask = pushes[4 * k].mask;
-    obs->height.assign(64 * 64, 0.0f);
-    obs->color.assign(64 * 64 * 3, 0);
-    PushQuery query{obs, {}};
-    for (int u = 0; u < 3; ++u) query.pushes.push_back({pushes[4 * k + u].row, pushes[4 * k + u].col, pushes[4 * k + u].angle});
-    const std::vector<float> v = ev.evaluatePushes({query}).front();
-    EXPECT_EQ(std::max_element(v.begin(), v.end()) - v.begin(), 1) << "state " << k;
-  }
+  expectTheTreesBestPush(std::move(net), pushes, 0);
   Network bad(ppnSpec(0.125), 7);
   cfg.epochs = 1;
   cfg.rank_weight = -1;
