@@ -5,14 +5,15 @@
 # build-cuda (scripts/host-gpn-bench.sh with no steps). The data, made on the development machine:
 #   offline/grasps_s36.txz: runs/grasps_random_s36 and runs/grasps_topl3_s36 (docs/training.md)
 #   data/records/grasps_lean_s35.txz: runs/grasps_lean_s34 and runs/grasps_leantop_s34
-# Parts, in the order given:
-#   train  both trainings at once on the one GPU: OUT/gpn_w5.pt (width WIDTH, MIN_WIDE minutes)
-#          and OUT/gpn_r1x.pt (round 1 fine-tuned, 2 epochs, at most MIN_FT minutes); also runs/
+# Parts, in the order given, one training at a time (session 36 ran both at once and both
+# stalled within a minute of training):
+#   wide   OUT/gpn_w5.pt: width WIDTH from random weights, MIN_WIDE minutes (also runs/)
+#   ft     OUT/gpn_r1x.pt: round 1 fine-tuned, 2 epochs, at most MIN_FT minutes (also runs/)
 #   eval   eval gpn of MODELS (default: the two above and the shipped l3) on fresh scenes (seeds
 #          1000, 3000, 50 each, and the hard cases) and on fresh leaning states (seeds 1000-1003,
-#          20 scenes each), all at once on the host's cores: OUT/eval_s36.tgz
-#   OUT=dir [WIDTH=0.5] [MIN_WIDE=6] [MIN_FT=3] [LR_WIDE=1e-3] [CONFIG=configs/fingers_soft.json] \
-#     [MODELS="runs/gpn_w5.pt ..."] scripts/host-gpn-wide.sh train eval
+#          20 scenes each), all at once on the host's cores (scripts/host-gpn-eval.sh): OUT/eval_s36.tgz
+#   OUT=dir [WIDTH=0.5] [MIN_WIDE=4] [MIN_FT=2.5] [LR_WIDE=1e-3] [CONFIG=configs/fingers_soft.json] \
+#     [MODELS="runs/gpn_w5.pt ..."] scripts/host-gpn-wide.sh wide ft eval
 set -uo pipefail
 cd "$(dirname "$0")/.."
 B=${BIN:-build-cuda/moretree}
@@ -26,19 +27,20 @@ DATA=runs/grasps_random_s36,runs/grasps_topl3_s36,runs/grasps_lean_s34,runs/gras
 for d in ${DATA//,/ }; do [ -d "$d" ] || { echo "host-gpn-wide.sh: $d: missing"; exit 2; }; done
 for part in "$@"; do
   case $part in
-    train)
+    wide)
       stdbuf -oL $B train gpn --data "$DATA" --width "${WIDTH:-0.5}" --out "$OUT/gpn_w5.pt" --device cuda --epochs 8 \
-        --minutes "${MIN_WIDE:-6}" --batch 64 --lr "${LR_WIDE:-1e-3}" --seed 36 > "$OUT/train_w5.txt" 2>&1 &
+        --minutes "${MIN_WIDE:-4}" --batch 64 --lr "${LR_WIDE:-1e-3}" --seed 36 2>&1 | tee "$OUT/train_w5.txt" | grep -v "^  step"
+      cp "$OUT/gpn_w5.pt" runs/  # for later calls on the same machine (OUT is new each call)
+      stamp wide ;;
+    ft)
       stdbuf -oL $B train gpn --data "$DATA" --init data/models/gpn_r1.pt --out "$OUT/gpn_r1x.pt" --device cuda --epochs 2 \
-        --minutes "${MIN_FT:-3}" --batch 64 --lr 2e-4 --seed 36 > "$OUT/train_r1x.txt" 2>&1 &
-      wait
-      for f in "$OUT"/train_w5.txt "$OUT"/train_r1x.txt; do echo "-- $f"; grep -v "^  step" "$f" | tail -5; done
-      cp "$OUT"/gpn_w5.pt "$OUT"/gpn_r1x.pt runs/  # for later calls on the same machine (OUT is new each call)
-      stamp train ;;
+        --minutes "${MIN_FT:-2.5}" --batch 64 --lr 2e-4 --seed 36 2>&1 | tee "$OUT/train_r1x.txt" | grep -v "^  step"
+      cp "$OUT/gpn_r1x.pt" runs/
+      stamp ft ;;
     eval)
       MODELS="${MODELS:-runs/gpn_w5.pt runs/gpn_r1x.pt data/models/gpn_l3.pt}" DIR=/tmp/eval_s36 CONFIG="$CONFIG" BIN=$B bash scripts/host-gpn-eval.sh
       stamp eval
       tar czf "$OUT/eval_s36.tgz" -C /tmp eval_s36 ;;
-    *) echo "host-gpn-wide.sh: unknown part '$part' (train, eval)"; exit 2 ;;
+    *) echo "host-gpn-wide.sh: unknown part '$part' (wide, ft, eval)"; exit 2 ;;
   esac
 done
