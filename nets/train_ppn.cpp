@@ -24,10 +24,6 @@ namespace F = torch::nn::functional;
 
 namespace {
 
-// More searched pushes than any state of a search has (the sampler's candidates are far fewer):
-// a state's slot in the ranking term's matrix is packed as row * kRankSlots + slot first.
-constexpr int64_t kRankSlots = 1 << 20;
-
 // One label: a push of one state, in its rotated frame.
 struct Label {
   int state = 0;
@@ -230,14 +226,19 @@ PpnTrainReport runPpn(Network& net, const std::vector<PushRecord>& records, cons
   // The ranking term (cfg.rank_weight): the searched pushes of each state of a batch as one row
   // of a [groups, width] matrix, padded far below every value.
   struct RankRows {
-    std::vector<int64_t> pos, cell;  // a label's place in the batch, and in the matrix (row * width + slot)
+    std::vector<int64_t> pos, row, slot;  // a label's place in the batch, and its row and slot in the matrix
     int64_t groups = 0, width = 0;
   };
+  // Each output's values as the evaluator reads them: the max of the 7 x 7 window at a pixel.
+  auto windowMax = [](const torch::Tensor& out) {
+    return F::max_pool2d(out.unsqueeze(1), F::MaxPool2dFuncOptions(7).stride(1).padding(3)).squeeze(1);
+  };
   auto rankLoss = [&](const Batch& bt, const Table& t, const torch::Tensor& idx, const RankRows& rr) {
-    const torch::Tensor pos = upload(rr.pos), cell = upload(rr.cell);
+    std::vector<int64_t> cells_of(rr.row.size());
+    for (size_t j = 0; j < cells_of.size(); ++j) cells_of[j] = rr.row[j] * rr.width + rr.slot[j];
+    const torch::Tensor pos = upload(rr.pos), cell = upload(cells_of);
     const torch::Tensor start = t.start.index_select(0, idx).index_select(0, pos);
-    const torch::Tensor win = F::max_pool2d(bt.out.index_select(0, pos).unsqueeze(1),
-                                            F::MaxPool2dFuncOptions(7).stride(1).padding(3)).squeeze(1);
+    const torch::Tensor win = windowMax(bt.out.index_select(0, pos));
     const int64_t k = pos.size(0);
     const torch::Tensor flat = (torch::arange(k, torch::TensorOptions().dtype(torch::kInt64).device(device)) * big +
                                 start.select(1, 0)) * big + start.select(1, 1);
@@ -263,7 +264,7 @@ PpnTrainReport runPpn(Network& net, const std::vector<PushRecord>& records, cons
       const Batch bt = forward(test_table, torch::arange(static_cast<int64_t>(b), static_cast<int64_t>(e),
                                                          torch::TensorOptions().dtype(torch::kInt64).device(device)));
       vloss += lossOf(bt).item<double>() * static_cast<double>(e - b);
-      const torch::Tensor win = F::max_pool2d(bt.out.unsqueeze(1), F::MaxPool2dFuncOptions(7).stride(1).padding(3)).squeeze(1);
+      const torch::Tensor win = windowMax(bt.out);
       std::vector<int64_t> flat;
       for (size_t i = b; i < e; ++i) flat.push_back((static_cast<int64_t>(i - b) * big + test[i].row) * big + test[i].col);
       const torch::Tensor v = win.reshape({-1}).index_select(0, torch::tensor(flat).to(device)).clamp(0.0, cfg.eta).to(torch::kCPU);
@@ -383,12 +384,11 @@ PpnTrainReport runPpn(Network& net, const std::vector<PushRecord>& records, cons
           rr.width = std::max<int64_t>(rr.width, static_cast<int64_t>(searched.size()));
           for (size_t j = 0; j < searched.size(); ++j) {
             rr.pos.push_back(searched[j]);
-            rr.cell.push_back(rr.groups * kRankSlots + static_cast<int64_t>(j));  // re-packed below
+            rr.row.push_back(rr.groups);
+            rr.slot.push_back(static_cast<int64_t>(j));
           }
           ++rr.groups;
         }
-        // The cells re-packed to the width found (row * width + slot).
-        for (int64_t& c : rr.cell) c = c / kRankSlots * rr.width + c % kRankSlots;
         lr = steps.setCosineRate(opt, cfg.lr, cfg.lr_final);
         const torch::Tensor bidx = upload(idx);
         const Batch bt = forward(train_table, bidx);
