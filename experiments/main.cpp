@@ -1,5 +1,6 @@
 // moretree: MORE (guided MCTS for object retrieval from clutter) and its tools.
 #include <malloc.h>
+#include <unistd.h>
 #include <spdlog/spdlog.h>
 
 #include <cstdio>
@@ -7,6 +8,7 @@
 #include <cstring>
 #include <cxxopts.hpp>
 #include <iostream>
+#include <string>
 
 #include "experiments/commands.h"
 #include "experiments/config.h"
@@ -52,6 +54,26 @@ void keepFreedMemory() {
   mallopt(M_TRIM_THRESHOLD, 512 << 20);
 }
 
+// mallopt caps the mmap threshold at 32 MiB on 64-bit, and a training step's tensors are larger
+// (a PPN batch of 32 rotated 320 x 320 states, a GPN batch's activations): each was a fresh mmap
+// whose pages faulted in again at every step, and CPU training spent half its time in the
+// kernel. glibc's tunables take a higher threshold, but only at process start, so `train`
+// executes itself once more with them set (about 0.5 s, the libraries' load). On 2 cores
+// `train ppn` on 3 scenes went from 41.3 s to 10.2 s with the same losses; inference (`eval
+// gpn`) is unchanged, so the other subcommands keep keepFreedMemory's mallopt (session 37).
+// GLIBC_TUNABLES naming glibc.malloc, as always, leaves the allocator to the user; where the
+// executable cannot be re-executed, training goes on with mallopt's settings.
+void trainWithTunables(char** argv) {
+  const char* t = std::getenv("GLIBC_TUNABLES");
+  if (t && std::strstr(t, "glibc.malloc.")) return;
+  std::string v = t && *t ? std::string(t) + ":" : std::string();
+  v += "glibc.malloc.mmap_threshold=1073741824:glibc.malloc.trim_threshold=4294967295";
+  if (setenv("GLIBC_TUNABLES", v.c_str(), 1) != 0) return;
+  execv("/proc/self/exe", argv);
+  if (t) setenv("GLIBC_TUNABLES", t, 1);  // not re-executed: as it was
+  else unsetenv("GLIBC_TUNABLES");
+}
+
 void usage() {
   std::printf("usage: moretree <subcommand> [flags]\n\nsubcommands:\n");
   for (const auto& c : experiments::commands()) std::printf("  %-8s %s\n", c.name, c.summary);
@@ -64,6 +86,7 @@ int main(int argc, char** argv) {
   // Line-buffered even into a file or pipe, so that a long command's status lines (collect,
   // train, bench) reach its log as they are printed, not at exit.
   std::setvbuf(stdout, nullptr, _IOLBF, 0);
+  if (argc >= 2 && !std::strcmp(argv[1], "train")) trainWithTunables(argv);
   keepFreedMemory();
   if (argc < 2 || !std::strcmp(argv[1], "--help") || !std::strcmp(argv[1], "-h")) {
     usage();

@@ -51,7 +51,10 @@ if(MPI_C_FOUND AND MPIEXEC_EXECUTABLE)
   target_compile_definitions(moretree_tests PRIVATE MORE_MPIEXEC="${MPIEXEC_EXECUTABLE}")
 endif()
 add_dependencies(moretree_tests moretree)  # the kill-and-resume test runs the program
-gtest_discover_tests(moretree_tests DISCOVERY_TIMEOUT 60 PROPERTIES LABELS unit)
+# The allocator settings `moretree train` gives itself (experiments/main.cpp): the training
+# tests' big tensors stay mapped between steps instead of faulting in again at each one.
+gtest_discover_tests(moretree_tests DISCOVERY_TIMEOUT 60 PROPERTIES LABELS unit ENVIRONMENT
+  "GLIBC_TUNABLES=glibc.malloc.mmap_threshold=1073741824:glibc.malloc.trim_threshold=4294967295")
 
 # The program itself, end to end.
 set(MT $<TARGET_FILE:moretree>)
