@@ -3,20 +3,28 @@
 # build-cuda): fresh scenes (seeds 1000 and 3000, 50 each, and the hard cases) and fresh leaning
 # states (--leaning 1000, seeds 1000-1003, 20 scenes each), under CONFIG; the JSON and text of
 # each into DIR, then the summary lines. Used by host-gpn-lean.sh and host-gpn-wide.sh.
-#   MODELS="a.pt b.pt" DIR=/tmp/eval [CONFIG=configs/fingers_soft.json] scripts/host-gpn-eval.sh
+# On the development machine: BIN=build/moretree DEVICE=cpu (SEEDS="1000 3000 4000" for the three
+# fresh sets of docs/training.md, LEAN=0 to leave out the leaning states; JOBS runs at once).
+#   MODELS="a.pt b.pt" DIR=/tmp/eval [CONFIG=configs/fingers_soft.json] [DEVICE=cuda] scripts/host-gpn-eval.sh
 set -uo pipefail
 cd "$(dirname "$0")/.."
 B=${BIN:-build-cuda/moretree}
 CONFIG=${CONFIG:-configs/fingers_soft.json}
+DEVICE=${DEVICE:-cuda}
+JOBS=${JOBS:-64}
 mkdir -p "$DIR"
+throttle() { while [ "$(jobs -rp | wc -l)" -ge "$JOBS" ]; do wait -n; done; }
 for M in $MODELS; do
   n=$(basename "$M" .pt)
-  for S in 1000 3000; do
-    $B eval gpn --config "$CONFIG" --model "$M" --device cuda --seed $S --scenes 50 \
+  for S in ${SEEDS:-1000 3000}; do
+    throttle
+    $B eval gpn --config "$CONFIG" --model "$M" --device "$DEVICE" --seed $S --scenes 50 \
       --cases offline/cases/hard --out "$DIR/${n}_$S.json" > "$DIR/${n}_$S.txt" 2>&1 &
   done
+  [ "${LEAN:-1}" = 0 ] && continue
   for S in 1000 1001 1002 1003; do
-    $B eval gpn --config "$CONFIG" --model "$M" --device cuda --seed $S --scenes 20 --leaning 1000 \
+    throttle
+    $B eval gpn --config "$CONFIG" --model "$M" --device "$DEVICE" --seed $S --scenes 20 --leaning 1000 \
       --out "$DIR/${n}_lean$S.json" > "$DIR/${n}_lean$S.txt" 2>&1 &
   done
 done
