@@ -110,6 +110,13 @@ struct PpnTrainConfig {
   /// pushes is better.
   double rank_weight = 0.0;
   double rank_temp = 0.1;
+  /// With the ranking term, fill each packed batch up to `batch` images with other training
+  /// labels of zero weight, so that the network sees one batch shape: cudnn's benchmark mode
+  /// tunes its kernels again for every new shape, and whole states make a batch of any size up
+  /// to `batch` (session 37's first run on the host spent 314 s on its first 500 steps and 29 s
+  /// on the next 420). The fillers count in nothing but batch norm's statistics (they are other
+  /// states of the same data). -1: on CUDA only; 0: never; 1: always.
+  int fill_batches = -1;
   uint64_t subset_seed = 1;     ///< which scenes that share is (the same for every stage of a run)
   int max_steps = 0;            ///< stop after this many steps (0: the epochs decide)
   int log_every = 0;            ///< a progress line every this many steps (0: per epoch only)

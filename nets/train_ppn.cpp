@@ -358,6 +358,7 @@ PpnTrainReport runPpn(Network& net, const std::vector<PushRecord>& records, cons
   steps.setFusedAdam(cfg.fused_adam);
   rep.epochs_done = cfg.first_epoch;
   std::vector<int64_t> order(train.size());
+  const bool fill = cfg.rank_weight > 0 && (cfg.fill_batches > 0 || (cfg.fill_batches < 0 && device.is_cuda()));
   bool stop = false;
   for (int epoch = cfg.first_epoch; epoch < cfg.epochs && !stop; ++epoch) {
     const double run = detail::secondsSince(t0), per = epoch > cfg.first_epoch ? run / (epoch - cfg.first_epoch) : 0.0;
@@ -390,8 +391,14 @@ PpnTrainReport runPpn(Network& net, const std::vector<PushRecord>& records, cons
           ++rr.groups;
         }
         lr = steps.setCosineRate(opt, cfg.lr, cfg.lr_final);
+        const int64_t real = static_cast<int64_t>(idx.size());
+        while (fill && idx.size() < static_cast<size_t>(cfg.batch)) idx.push_back(static_cast<int64_t>(rng() % train.size()));
         const torch::Tensor bidx = upload(idx);
-        const Batch bt = forward(train_table, bidx);
+        Batch bt = forward(train_table, bidx);
+        if (static_cast<int64_t>(idx.size()) > real) {  // the fillers weigh nothing in the regression
+          bt.weight = bt.weight.clone();
+          bt.weight.narrow(0, real, static_cast<int64_t>(idx.size()) - real).zero_();
+        }
         torch::Tensor loss = lossOf(bt);
         if (rr.groups > 0) loss = loss + cfg.rank_weight * rankLoss(bt, train_table, bidx, rr);
         stop = steps.step(opt, loss);

@@ -338,6 +338,20 @@ TEST(TrainPpn, TheRankingTermRanksEachStatesPushesApart) {
   EXPECT_EQ(r.steps, 1);
   EXPECT_EQ(r.train_labels, 8);
   EXPECT_NEAR(r.first_loss - without, 2.0 * std::log(3.0), 1e-3);
+  {  // filled up to 16 images (as on CUDA): the fillers are in no ranking row, so the term is the same
+    PpnTrainConfig f = cfg;
+    f.fill_batches = 1;
+    f.batch = 16;
+    f.rank_weight = 1e-9;
+    Network a(ppnSpec(0.125), 7), b(ppnSpec(0.125), 7);
+    const PpnTrainReport base = trainPpn(a, pushes, f);
+    f.rank_weight = 2.0;
+    const PpnTrainReport filled = trainPpn(b, pushes, f);
+    EXPECT_EQ(filled.steps, 1);
+    EXPECT_EQ(filled.train_labels, 8);
+    EXPECT_NEAR(filled.first_loss - base.first_loss, 2.0 * std::log(3.0), 1e-3);
+    EXPECT_GT(std::abs(base.first_loss - without), 1e-5);  // the fillers ran: batch norm saw them
+  }
   cfg.rank_temp = 0.1;
   cfg.rank_weight = 0.5;
   cfg.epochs = 120;
