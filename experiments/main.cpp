@@ -57,13 +57,14 @@ void keepFreedMemory() {
 // mallopt caps the mmap threshold at 32 MiB on 64-bit, and a training step's tensors are larger
 // (a PPN batch of 32 rotated 320 x 320 states, a GPN batch's activations): each was a fresh mmap
 // whose pages faulted in again at every step, and CPU training spent half its time in the
-// kernel. glibc's tunables take a higher threshold, but only at process start, so `train`
-// executes itself once more with them set (about 0.5 s, the libraries' load). On 2 cores
-// `train ppn` on 3 scenes went from 41.3 s to 10.2 s with the same losses; inference (`eval
-// gpn`) is unchanged, so the other subcommands keep keepFreedMemory's mallopt (session 37).
+// kernel. glibc's tunables take a higher threshold, but only at process start, so `train` and
+// `eval ppn` execute themselves once more with them set (about 0.5 s, the libraries' load). On
+// 2 cores `train ppn` on 3 scenes went from 41.3 s to 10.2 s with the same losses, and `eval
+// ppn` on the 21 held-out scenes of mcts_s28 from 100.3 s to 47.5 s with the same figures;
+// `eval gpn` is unchanged, so the other subcommands keep keepFreedMemory's mallopt (session 37).
 // GLIBC_TUNABLES naming glibc.malloc, as always, leaves the allocator to the user; where the
 // executable cannot be re-executed, training goes on with mallopt's settings.
-void trainWithTunables(char** argv) {
+void withTunables(char** argv) {
   const char* t = std::getenv("GLIBC_TUNABLES");
   if (t && std::strstr(t, "glibc.malloc.")) return;
   std::string v = t && *t ? std::string(t) + ":" : std::string();
@@ -86,7 +87,8 @@ int main(int argc, char** argv) {
   // Line-buffered even into a file or pipe, so that a long command's status lines (collect,
   // train, bench) reach its log as they are printed, not at exit.
   std::setvbuf(stdout, nullptr, _IOLBF, 0);
-  if (argc >= 2 && !std::strcmp(argv[1], "train")) trainWithTunables(argv);
+  if (argc >= 2 && (!std::strcmp(argv[1], "train") || (argc >= 3 && !std::strcmp(argv[1], "eval") && !std::strcmp(argv[2], "ppn"))))
+    withTunables(argv);
   keepFreedMemory();
   if (argc < 2 || !std::strcmp(argv[1], "--help") || !std::strcmp(argv[1], "-h")) {
     usage();
