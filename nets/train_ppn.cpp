@@ -233,17 +233,18 @@ PpnTrainReport runPpn(Network& net, const std::vector<PushRecord>& records, cons
   auto windowMax = [](const torch::Tensor& out) {
     return F::max_pool2d(out.unsqueeze(1), F::MaxPool2dFuncOptions(7).stride(1).padding(3)).squeeze(1);
   };
-  auto rankLoss = [&](const Batch& bt, const Table& t, const torch::Tensor& idx, const RankRows& rr) {
-    std::vector<int64_t> cells_of(rr.row.size());
+  auto rankLoss = [&](const Batch& bt, const Table& t, const std::vector<int64_t>& idx, const RankRows& rr) {
+    std::vector<int64_t> cells_of(rr.row.size()), labels_of(rr.pos.size());
     for (size_t j = 0; j < cells_of.size(); ++j) cells_of[j] = rr.row[j] * rr.width + rr.slot[j];
-    const torch::Tensor pos = upload(rr.pos), cell = upload(cells_of);
-    const torch::Tensor start = t.start.index_select(0, idx).index_select(0, pos);
+    for (size_t j = 0; j < labels_of.size(); ++j) labels_of[j] = idx[static_cast<size_t>(rr.pos[j])];
+    const torch::Tensor pos = upload(rr.pos), cell = upload(cells_of), lab = upload(labels_of);
+    const torch::Tensor start = t.start.index_select(0, lab);
     const torch::Tensor win = windowMax(bt.out.index_select(0, pos));
     const int64_t k = pos.size(0);
     const torch::Tensor flat = (torch::arange(k, torch::TensorOptions().dtype(torch::kInt64).device(device)) * big +
                                 start.select(1, 0)) * big + start.select(1, 1);
     const torch::Tensor v = win.reshape({-1}).index_select(0, flat) / cfg.rank_temp;
-    const torch::Tensor q = t.value.index_select(0, idx).index_select(0, pos) / cfg.rank_temp;
+    const torch::Tensor q = t.value.index_select(0, lab) / cfg.rank_temp;
     const int64_t cells = rr.groups * rr.width;
     const torch::Tensor vm = torch::full({cells}, -1e4, fo).index_copy(0, cell, v).view({rr.groups, rr.width});
     const torch::Tensor qm = torch::full({cells}, -1e4, fo).index_copy(0, cell, q).view({rr.groups, rr.width});
@@ -395,12 +396,10 @@ PpnTrainReport runPpn(Network& net, const std::vector<PushRecord>& records, cons
         while (fill && idx.size() < static_cast<size_t>(cfg.batch)) idx.push_back(static_cast<int64_t>(rng() % train.size()));
         const torch::Tensor bidx = upload(idx);
         Batch bt = forward(train_table, bidx);
-        if (static_cast<int64_t>(idx.size()) > real) {  // the fillers weigh nothing in the regression
-          bt.weight = bt.weight.clone();
+        if (static_cast<int64_t>(idx.size()) > real)  // the fillers weigh nothing in the regression
           bt.weight.narrow(0, real, static_cast<int64_t>(idx.size()) - real).zero_();
-        }
         torch::Tensor loss = lossOf(bt);
-        if (rr.groups > 0) loss = loss + cfg.rank_weight * rankLoss(bt, train_table, bidx, rr);
+        if (rr.groups > 0) loss = loss + cfg.rank_weight * rankLoss(bt, train_table, idx, rr);
         stop = steps.step(opt, loss);
       }
     } else {
