@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # One device session on the CUDA host: build, then the named steps. t1 / t16: the GPN search
 # benchmark (22 hard cases at budget 50, fp16, constant prior) with 1 thread answered directly
-# and with 16 threads through the batching server; t16p2 / t16p4: 16 threads, 2 / 4 pending; t16p1: 16
+# and with 16 threads through the batching server; t4 / t8 / t12: 4, 8, 12 threads through the
+# server (the scaling curve); t16p2 / t16p4: 16 threads, 2 / 4 pending; t16p1: 16
 # threads, 1 pending, channels_last; t16st: t16 with the budget counting started iterations
 # (session 8's search: the threads idle at the end of each decision); t16fin: both planners counting finished
 # iterations (plain MCTS's tail dropped, not waited for); t16ra0: t16 (MCTS) without rollouts simulated ahead;
@@ -78,6 +79,7 @@ for spec in "${@}"; do
   case $spec in
     t1) srch t1 1 ;;
     t16) srch t16 16 ;;
+    t4|t8|t12) srch $spec ${spec#t} ;;  # the scaling curve between 1 and 16 threads
     t16st) srch t16st 16 --set search.budget_counts=started ;;
     t16fin) srch t16fin 16 --set search.budget_counts=finished ;;
     t16la0) srch t16la0 16 --set search.leaf_ahead=0 ;;
