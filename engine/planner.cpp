@@ -1,9 +1,11 @@
 #include "engine/planner.h"
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <functional>
 #include <future>
+#include <numeric>
 
 namespace engine {
 namespace {
@@ -110,9 +112,7 @@ class PpnPlanner : public Planner {
         for (const PushCandidate& c : cands) pts.push_back({c.start.row, c.start.col, c.angle});
         const std::vector<float> v = ctx_.ppn->submitPushes({obs, pts}).get();
         ++p.stats.push_evals;
-        size_t best = 0;
-        for (size_t i = 1; i < v.size(); ++i)
-          if (v[i] > v[best]) best = i;
+        const size_t best = validBest(o.state, cands, v, p.stats.search);
         p.action.kind = robot::Action::Kind::Push;
         p.action.push = cands[best].push;
         p.push = cands[best];
@@ -127,6 +127,32 @@ class PpnPlanner : public Planner {
   std::string name() const override { return "ppn"; }
 
  private:
+  // The candidate to push: the best value, or with search.ppn_valid_pushes the best of those
+  // the tree would keep (tried in value order, ties in sampling order, at most rollout_tries;
+  // the best value where all of them are rejected). `stats` counts the pushes simulated and
+  // rejected.
+  size_t validBest(const sim::State& state, const std::vector<PushCandidate>& cands,
+                   const std::vector<float>& v, SearchStats& stats) const {
+    std::vector<size_t> order(v.size());
+    std::iota(order.begin(), order.end(), size_t{0});
+    std::stable_sort(order.begin(), order.end(), [&](size_t a, size_t b) { return v[a] > v[b]; });
+    if (!cfg_.ppn_valid_pushes || !ctx_.pool || !ctx_.transitions) return order.front();
+    sim::SimPool::Lease world = ctx_.pool->acquire();
+    const size_t tries = std::min(order.size(), static_cast<size_t>(cfg_.rollout_tries));
+    const size_t misses0 = ctx_.transitions->misses();
+    size_t pick = order.front();
+    for (size_t t = 0; t < tries; ++t) {
+      const auto tr = ctx_.transitions->get(state, cands[order[t]].push, *world);
+      if (!rejectedTransition(*tr)) {
+        pick = order[t];
+        break;
+      }
+      ++stats.rejected;
+    }
+    stats.simulated += static_cast<long long>(ctx_.transitions->misses() - misses0);
+    return pick;
+  }
+
   SearchConfig cfg_;
   SearchContext ctx_;
   uint64_t seed_;

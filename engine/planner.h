@@ -12,7 +12,7 @@ namespace engine {
 
 struct PlanStats {
   double seconds = 0;
-  SearchStats search;        ///< zeros for the PPN policy
+  SearchStats search;        ///< the PPN policy: only the pushes it simulated and rejected (search.ppn_valid_pushes)
   int grasp_evals = 0;       ///< states evaluated by GPN for this decision (root included)
   int push_evals = 0;        ///< states evaluated by PPN
 };

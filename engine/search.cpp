@@ -182,11 +182,12 @@ struct TreeSearch::Iteration {
   int reward_depth = 0;
 };
 
-namespace {
-// A push the tree does not keep: its start was blocked, it moved nothing, or an object left.
-bool rejected(const Transition& t) {
+bool rejectedTransition(const Transition& t) {
   return t.report.start_blocked || t.report.moved.empty() || !t.report.left_workspace.empty();
 }
+
+namespace {
+bool rejected(const Transition& t) { return rejectedTransition(t); }
 
 // The PPN's query points of a state's candidates.
 std::vector<nets::PushPoint> pushPoints(const std::vector<PushCandidate>& cands) {

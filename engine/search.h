@@ -60,6 +60,10 @@ class GraspCache {
   std::unordered_map<uint64_t, nets::GraspResult> map_;
 };
 
+/// A push the tree does not keep: its start was blocked, it moved nothing, or an object left
+/// the workspace (the PPN policy's search.ppn_valid_pushes uses the same rule).
+bool rejectedTransition(const Transition& t);
+
 /// What the search uses. The pool must hold at least `threads` worlds.
 struct SearchContext {
   sim::SimPool* pool = nullptr;

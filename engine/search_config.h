@@ -47,6 +47,15 @@ struct SearchConfig {
   int min_rollouts = 50;            ///< collection mode's minimum, [0, 100000]
 
   int action_cap = 16;              ///< actions per episode, [1, 1000]
+  /// The PPN policy pushes at the best PPN value among the pushes the tree would keep: the
+  /// sampled candidates in value order, each simulated from the observed state (through the
+  /// transition cache) until one is not rejected (its start blocked, nothing moved, or an
+  /// object left the workspace), at most rollout_tries of them, as a MORE greedy rollout steps.
+  /// Where every try is rejected it pushes at the best value. Without it (false) the policy
+  /// pushes at the best value always, and a refused or no-op push leaves the state as it was,
+  /// so the next decision tends to pick it again (session 35's Table I: 6 of 22 cases looped
+  /// to the action cap, one lost its target in all 5 trials).
+  bool ppn_valid_pushes = true;
   int rollout_tries = 8;            ///< candidates tried per rollout step before it ends, [1, 1000]
   /// Rollouts simulate their whole chain of pushes before waiting on any of its grasp values
   /// (the next push does not depend on them): one wait per rollout instead of one per step.

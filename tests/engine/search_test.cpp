@@ -5,7 +5,9 @@
 #include <sys/syscall.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cerrno>
+#include <cmath>
 
 #include "engine/episode.h"
 #include "engine/planner.h"
@@ -103,6 +105,64 @@ TEST(Search, BlockedTargetIsFreedByTheFirstPush) {
         {robot::Action::Kind::Grasp, {}, graspFromResult(g, sim::Workspace{})});
     EXPECT_TRUE(grasp.target_held) << m;
   }
+}
+
+// Push values that favour pushes toward +x starting far along x: with a cube near the +x
+// border, its push out of the workspace is the best-valued candidate.
+class TowardPlusX : public nets::Evaluator {
+ public:
+  std::vector<nets::GraspResult> evaluateGrasps(const std::vector<nets::GraspQuery>& b) override {
+    return std::vector<nets::GraspResult>(b.size());
+  }
+  std::vector<std::vector<float>> evaluatePushes(const std::vector<nets::PushQuery>& b) override {
+    std::vector<std::vector<float>> out;
+    for (const nets::PushQuery& q : b) {
+      std::vector<float> v;
+      for (const nets::PushPoint& p : q.pushes)
+        v.push_back(static_cast<float>(p.row / 224.0 + 2 * std::max(0.0, std::cos(p.angle))));
+      out.push_back(std::move(v));
+    }
+    return out;
+  }
+  std::string name() const override { return "toward +x"; }
+};
+
+// search.ppn_valid_pushes: the PPN policy skips a push the tree would reject (here one that
+// pushes a cube out of the workspace) for the best-valued push the tree keeps; without it the
+// policy pushes at the best value.
+TEST(Search, PpnPolicyPushesOnlyWhereTheTreeWould) {
+  auto scene = sim::testing::scene({object(ShapeType::Cube, 0.50, 0.0), object(ShapeType::Cube, 0.454, 0.0),
+                                    object(ShapeType::Cube, 0.546, 0.0), object(ShapeType::Cube, 0.50, 0.046),
+                                    object(ShapeType::Cube, 0.68, 0.12)});
+  robot::SimExecutor exec(scene, sim::SimConfig{});
+  const robot::Observed o = exec.observe();
+  TowardPlusX values;
+  auto planWith = [&](bool valid) {
+    SearchConfig c = config("ppn", 1);
+    c.ppn_valid_pushes = valid;
+    Rig rig(c);
+    nets::DirectEvaluator pushes(values);
+    rig.ctx.ppn = &pushes;
+    return makePlanner(rig.cfg, rig.ctx, 5)->plan(o);
+  };
+  auto rejectedHere = [&](const sim::Push& push) {
+    sim::World w(sim::SimConfig{});
+    w.load(scene);
+    w.restore(o.state);
+    Transition t;
+    t.report = w.push(push);
+    return rejectedTransition(t);
+  };
+  const Plan best = planWith(false);
+  ASSERT_EQ(best.action.kind, robot::Action::Kind::Push) << "the target is not blocked";
+  EXPECT_EQ(best.stats.search.simulated, 0);
+  ASSERT_TRUE(rejectedHere(best.action.push)) << "the best-valued push is not the one out of the workspace";
+  const Plan valid = planWith(true);
+  ASSERT_EQ(valid.action.kind, robot::Action::Kind::Push);
+  EXPECT_FALSE(rejectedHere(valid.action.push));
+  EXPECT_LT(valid.score, best.score);
+  EXPECT_GE(valid.stats.search.rejected, 1);
+  EXPECT_EQ(valid.stats.search.simulated, valid.stats.search.rejected + 1);
 }
 
 // Searches the blocked case through the server and checks that the search leaves no virtual
