@@ -17,10 +17,10 @@ torch::nn::Conv2d conv(int64_t in, int64_t out, int64_t k, int64_t stride, bool 
 }
 }  // namespace
 
-void Folded::make(const torch::nn::Conv2dImpl& c, const torch::nn::BatchNorm2dImpl& bn, bool channels_last) {
+void Folded::make(const torch::nn::Conv2dImpl& c, const torch::nn::BatchNorm2dImpl& bn, bool channels_last,
+                  torch::Dtype dt) {
   torch::NoGradGuard no_grad;
-  const torch::Dtype dt = c.weight.scalar_type();
-  // In fp32 whatever the weights' precision, then back to it.
+  // In fp32, then to the passes' precision.
   const torch::Tensor g = bn.weight.to(torch::kFloat32) /
                           torch::sqrt(bn.running_var.to(torch::kFloat32) + bn.options.eps());
   torch::Tensor cb = c.bias.defined() ? c.bias.to(torch::kFloat32) : torch::zeros_like(g);
@@ -56,11 +56,12 @@ torch::Tensor BasicBlockImpl::forward(const torch::Tensor& x) {
   return torch::relu(y + s);
 }
 
-void BasicBlockImpl::fuse(bool channels_last) {
-  f1.make(*conv1, *bn1, channels_last);
-  f2.make(*conv2, *bn2, channels_last);
+void BasicBlockImpl::fuse(bool channels_last, torch::Dtype dtype) {
+  f1.make(*conv1, *bn1, channels_last, dtype);
+  f2.make(*conv2, *bn2, channels_last, dtype);
   if (downsample)
-    fd.make(*downsample[0]->as<torch::nn::Conv2dImpl>(), *downsample[1]->as<torch::nn::BatchNorm2dImpl>(), channels_last);
+    fd.make(*downsample[0]->as<torch::nn::Conv2dImpl>(), *downsample[1]->as<torch::nn::BatchNorm2dImpl>(), channels_last,
+            dtype);
 }
 
 ResNetFpnImpl::ResNetFpnImpl(int depth, double width, int64_t in_channels, int64_t fpn_channels) {
@@ -101,10 +102,10 @@ int64_t ResNetFpnImpl::bodyParameters() const {
   return n;
 }
 
-void ResNetFpnImpl::fuse(bool channels_last) {
-  f1.make(*conv1, *bn1, channels_last);
+void ResNetFpnImpl::fuse(bool channels_last, torch::Dtype dtype) {
+  f1.make(*conv1, *bn1, channels_last, dtype);
   for (torch::nn::Sequential* layer : {&layer1, &layer2, &layer3, &layer4})
-    for (const auto& block : (*layer)->children()) block->as<BasicBlockImpl>()->fuse(channels_last);
+    for (const auto& block : (*layer)->children()) block->as<BasicBlockImpl>()->fuse(channels_last, dtype);
 }
 
 torch::Tensor ResNetFpnImpl::forward(const torch::Tensor& x) {
@@ -157,10 +158,10 @@ torch::Tensor HeadImpl::forward(const torch::Tensor& p2) {
   return up2(c4(y));
 }
 
-void HeadImpl::fuse(bool channels_last) {
-  f1.make(*c1, *b1, channels_last);
-  f2.make(*c2, *b2, channels_last);
-  f3.make(*c3, *b3, channels_last);
+void HeadImpl::fuse(bool channels_last, torch::Dtype dtype) {
+  f1.make(*c1, *b1, channels_last, dtype);
+  f2.make(*c2, *b2, channels_last, dtype);
+  f3.make(*c3, *b3, channels_last, dtype);
 }
 
 NetImpl::NetImpl(int depth, double width, int64_t in_channels) {
@@ -171,9 +172,23 @@ NetImpl::NetImpl(int depth, double width, int64_t in_channels) {
 
 torch::Tensor NetImpl::forward(const torch::Tensor& x) { return head(backbone(x)); }
 
-void NetImpl::fuse(bool channels_last) {
-  backbone->fuse(channels_last);
-  head->fuse(channels_last);
+void NetImpl::fuse(bool channels_last, torch::Dtype dtype) {
+  backbone->fuse(channels_last, dtype);
+  head->fuse(channels_last, dtype);
+}
+
+void NetImpl::prepareForInference(const torch::Device& device, torch::Dtype dtype, bool channels_last) {
+  torch::NoGradGuard no_grad;
+  to(device, torch::kFloat32);
+  eval();
+  fuse(channels_last, dtype);
+  // The parameters only: the batch norms' buffers stay fp32, so that a module prepared again
+  // folds from them once more.
+  for (torch::Tensor& p : parameters()) {
+    torch::Tensor q = p.to(dtype);
+    if (channels_last && q.dim() == 4) q = q.contiguous(at::MemoryFormat::ChannelsLast);
+    p.set_data(q);
+  }
 }
 
 }  // namespace nets::detail

@@ -15,7 +15,12 @@ namespace nets::detail {
 /// training see none of it); used only while the module is in eval mode.
 struct Folded {
   torch::Tensor w, b;
-  void make(const torch::nn::Conv2dImpl& c, const torch::nn::BatchNorm2dImpl& bn, bool channels_last);
+  /// Computed in fp32 from the modules' parameters and buffers, stored as `dtype`. The buffers
+  /// must still be fp32: a trained GPN's head holds running variances above 1.4e5, past
+  /// fp16's largest value (65504), so a fold from fp16 buffers zeroes those channels' weights
+  /// and shifts their biases by up to about 1 (session 38).
+  void make(const torch::nn::Conv2dImpl& c, const torch::nn::BatchNorm2dImpl& bn, bool channels_last,
+            torch::Dtype dtype);
   /// bn(c(x)): folded in eval mode once made, else the two modules.
   torch::Tensor apply(torch::nn::Conv2dImpl& c, torch::nn::BatchNorm2dImpl& bn, const torch::Tensor& x,
                       bool training) const;
@@ -30,7 +35,7 @@ struct BasicBlockImpl : torch::nn::Module {
   torch::nn::BatchNorm2d bn1{nullptr}, bn2{nullptr};
   torch::nn::Sequential downsample{nullptr};
   Folded f1, f2, fd;
-  void fuse(bool channels_last);
+  void fuse(bool channels_last, torch::Dtype dtype);
 };
 TORCH_MODULE(BasicBlock);
 
@@ -47,7 +52,7 @@ struct ResNetFpnImpl : torch::nn::Module {
   torch::nn::Sequential layer1{nullptr}, layer2{nullptr}, layer3{nullptr}, layer4{nullptr};
   std::vector<torch::nn::Conv2d> lateral, smooth;
   Folded f1;
-  void fuse(bool channels_last);
+  void fuse(bool channels_last, torch::Dtype dtype);
 };
 TORCH_MODULE(ResNetFpn);
 
@@ -59,7 +64,7 @@ struct HeadImpl : torch::nn::Module {
   torch::nn::Conv2d c1{nullptr}, c2{nullptr}, c3{nullptr}, c4{nullptr};
   torch::nn::BatchNorm2d b1{nullptr}, b2{nullptr}, b3{nullptr};
   Folded f1, f2, f3;
-  void fuse(bool channels_last);
+  void fuse(bool channels_last, torch::Dtype dtype);
 };
 TORCH_MODULE(Head);
 
@@ -67,9 +72,14 @@ TORCH_MODULE(Head);
 struct NetImpl : torch::nn::Module {
   NetImpl(int depth, double width, int64_t in_channels);
   torch::Tensor forward(const torch::Tensor& x);
-  /// Folds every batch norm into its convolution for eval-mode passes (call after moving the
-  /// module to its device and dtype; again after any change of the weights).
-  void fuse(bool channels_last);
+  /// Folds every batch norm into its convolution for eval-mode passes, the folds stored as
+  /// `dtype` (call while the module is still fp32, after moving it to its device; again after
+  /// any change of the weights).
+  void fuse(bool channels_last, torch::Dtype dtype);
+  /// Ready for inference on `device` in `dtype`: moved there in fp32, eval mode, the batch
+  /// norms folded from the fp32 buffers, then the parameters cast to `dtype` (4-d ones in
+  /// channels-last order where asked); the buffers stay fp32.
+  void prepareForInference(const torch::Device& device, torch::Dtype dtype, bool channels_last);
   ResNetFpn backbone{nullptr};
   Head head{nullptr};
 };

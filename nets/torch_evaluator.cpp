@@ -81,12 +81,9 @@ struct TorchEvaluator::Impl {
   const torch::Tensor& angleGrids(int64_t big, bool back);
 
   void prepare(Network& n, torch::Tensor& mean, torch::Tensor& stdev) {
-    n.impl().net->to(device, dtype);
-    n.impl().net->eval();
-    if (channels_last)
-      for (torch::Tensor& p : n.impl().net->parameters())
-        if (p.dim() == 4) p.set_data(p.contiguous(at::MemoryFormat::ChannelsLast));
-    n.impl().net->fuse(channels_last);  // the batch norms folded into the convolutions
+    // The batch norms folded into the convolutions from the fp32 buffers, then cast (a fold
+    // from fp16 buffers broke every trained GPN in fp16 until session 38).
+    n.impl().net->prepareForInference(device, dtype, channels_last);
     mean = torch::tensor(n.normalisation().mean).view({1, -1, 1, 1}).to(device);
     stdev = torch::tensor(n.normalisation().stdev).view({1, -1, 1, 1}).to(device);
   }

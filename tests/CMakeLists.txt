@@ -25,6 +25,7 @@ add_executable(moretree_tests
   nets/cuda_graph_test.cpp
   nets/grasp_oracle_test.cpp
   nets/network_test.cpp
+  nets/fold_test.cpp
   nets/push_data_test.cpp
   nets/rotation_test.cpp
   nets/torch_evaluator_test.cpp
