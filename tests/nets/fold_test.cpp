@@ -1,7 +1,15 @@
 // The batch norms folded into their convolutions for reduced-precision passes.
 #include <gtest/gtest.h>
 
+#include <cmath>
+#include <random>
+
 #include "nets/network_impl.h"
+#include "nets/torch_evaluator.h"
+#include "sim/case_generator.h"
+#include "sim/random_push.h"
+#include "sim/renderer.h"
+#include "sim/world.h"
 #include "tests/test_paths.h"
 
 namespace nets {
@@ -44,6 +52,42 @@ TEST(Fold, ReducedPrecisionFoldsComeFromTheFp32Buffers) {
   Network m = Network::load(testing_paths::sourceDir() + "/data/models/gpn_l3.pt");
   m.impl().net->prepareForInference(torch::kCPU, torch::kFloat32, false);
   EXPECT_LT((m.impl().net->head->f1.b.to(torch::kFloat64) - want).abs().max().item<double>(), 1e-5);
+}
+
+// On CUDA the shipped GPN in fp16 rates generated states as in fp32 (before session 38 its fp16
+// values were up to 0.2 lower: the host's Table I saw 0.73 where fp32 gives 0.92).
+TEST(Fold, TheShippedGpnInFp16RatesStatesAsInFp32OnCuda) {
+  if (!torch::cuda::is_available()) GTEST_SKIP() << "no GPU";
+  const std::string path = testing_paths::sourceDir() + "/data/models/gpn_l3.pt";
+  TorchEvalConfig a, b;
+  a.device = b.device = "cuda";
+  b.precision = "fp16";
+  TorchEvaluator e32(std::make_shared<Network>(Network::load(path)), nullptr, a);
+  TorchEvaluator e16(std::make_shared<Network>(Network::load(path)), nullptr, b);
+  sim::SimConfig sc;
+  sim::World world(sc);
+  sim::Renderer renderer(sc.workspace);
+  sim::CaseGeneratorConfig gen;
+  gen.adversarial = false;  // packed, not checked: many states can be grasped
+  std::mt19937_64 rng(38);
+  double worst = 0;
+  int above = 0;
+  for (int i = 0; i < 8; ++i) {
+    world.load(std::make_shared<const sim::Scene>(sim::generateCase(38, i, gen, sc).scene));
+    for (int p = 0; p < 3; ++p) {
+      if (p > 0) {
+        const auto push = sim::randomValidPush(world, rng);
+        if (!push) break;
+        world.push(*push);
+      }
+      const auto obs = std::make_shared<const sim::Observation>(renderer.render(world.state()));
+      const double v32 = e32.evaluateGrasps({{obs, false}})[0].value, v16 = e16.evaluateGrasps({{obs, false}})[0].value;
+      worst = std::max(worst, std::abs(v32 - v16));
+      above += v32 > 0.8;
+    }
+  }
+  EXPECT_LT(worst, 0.02);
+  EXPECT_GT(above, 0) << "no state rated graspable: the comparison says little";
 }
 
 }  // namespace
