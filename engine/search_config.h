@@ -53,8 +53,10 @@ struct SearchConfig {
   /// object left the workspace), at most rollout_tries of them, as a MORE greedy rollout steps.
   /// Where every try is rejected it pushes at the best value. Without it (false) the policy
   /// pushes at the best value always, and a refused or no-op push leaves the state as it was,
-  /// so the next decision tends to pick it again (session 35's Table I: 6 of 22 cases looped
-  /// to the action cap, one lost its target in all 5 trials).
+  /// so the next decision tends to pick it again (the host's Table I of sessions 35 and 38,
+  /// with the GPN's fp16 values still wrong: 26 episodes at the action cap with refused and
+  /// no-op pushes, 5 with the target pushed out; 23 and 0 with this on). On this machine in
+  /// fp32 the shipped networks never chose a rejected push in Table I's 110 episodes.
   bool ppn_valid_pushes = true;
   int rollout_tries = 8;            ///< candidates tried per rollout step before it ends, [1, 1000]
   /// Rollouts simulate their whole chain of pushes before waiting on any of its grasp values
