@@ -187,8 +187,6 @@ bool rejectedTransition(const Transition& t) {
 }
 
 namespace {
-bool rejected(const Transition& t) { return rejectedTransition(t); }
-
 // The PPN's query points of a state's candidates.
 std::vector<nets::PushPoint> pushPoints(const std::vector<PushCandidate>& cands) {
   std::vector<nets::PushPoint> pts;
@@ -569,7 +567,7 @@ void TreeSearch::worker(int thread, uint64_t seed) {
                         const std::vector<int>& order) -> std::shared_ptr<const Transition> {
     for (int k = 0; k < std::min<int>(cfg_.rollout_tries, order.size()); ++k) {
       auto t = transition(s, cands[order[k]].push);
-      if (!t || !rejected(*t)) return t;
+      if (!t || !rejectedTransition(*t)) return t;
     }
     return nullptr;
   };
@@ -750,7 +748,7 @@ void TreeSearch::worker(int thread, uint64_t seed) {
         it.abandoned = true;
         continue;
       }
-      if (rejected(*t)) {
+      if (rejectedTransition(*t)) {
         it.rejected = true;
         it.reason = t->report.moved.empty() && !t->report.start_blocked ? Node::Reject::NoMotion
                                                                          : Node::Reject::Invalid;
@@ -999,7 +997,7 @@ void TreeSearch::ponder(sim::World& world, SearchStats& st) {
     auto t = ctx_.transitions->get(ponder_state_, job.push, world, &ponder_stop_);
     if (!t) return;  // cut short: the search is over
     ++st.pondered;
-    if (rejected(*t)) continue;
+    if (rejectedTransition(*t)) continue;
     // Its grasp value, asked for now and read by the next decision (a state already valued is
     // not asked again).
     const uint64_t key = t->next.hash();
