@@ -3,6 +3,7 @@
 
 #include <cmath>
 #include <random>
+#include <utility>
 
 #include "nets/network_impl.h"
 #include "nets/torch_evaluator.h"
@@ -15,12 +16,14 @@
 namespace nets {
 namespace {
 
-// The fold of head.b1 into head.c1 as the evaluator's passes use it, computed here in double.
-torch::Tensor expectedBias(const detail::HeadImpl& h) {
+// The fold of head.b1 into head.c1 as the evaluator's passes use it, computed here in double:
+// the folded weights and bias.
+std::pair<torch::Tensor, torch::Tensor> expectedFold(const detail::HeadImpl& h) {
   const auto& bn = *h.b1;
   const torch::Tensor g = bn.weight.to(torch::kFloat64) / torch::sqrt(bn.running_var.to(torch::kFloat64) + bn.options.eps());
   const torch::Tensor cb = h.c1->bias.defined() ? h.c1->bias.to(torch::kFloat64) : torch::zeros_like(g);
-  return (cb - bn.running_mean.to(torch::kFloat64)) * g + bn.bias.to(torch::kFloat64);
+  return {h.c1->weight.to(torch::kFloat64) * g.view({-1, 1, 1, 1}),
+          (cb - bn.running_mean.to(torch::kFloat64)) * g + bn.bias.to(torch::kFloat64)};
 }
 
 // The shipped GPN's head holds running variances above fp16's largest value (65504). Folded
@@ -32,11 +35,7 @@ TEST(Fold, ReducedPrecisionFoldsComeFromTheFp32Buffers) {
   detail::NetImpl& net = *n.impl().net;
   const detail::HeadImpl& head = *net.head;
   ASSERT_GT(head.b1->running_var.max().item<double>(), 65504.0) << "the checkpoint no longer tests the fp16 range";
-  const torch::Tensor want = expectedBias(head);
-  const torch::Tensor want_w = head.c1->weight.to(torch::kFloat64) *
-                               (head.b1->weight.to(torch::kFloat64) /
-                                torch::sqrt(head.b1->running_var.to(torch::kFloat64) + head.b1->options.eps()))
-                                   .view({-1, 1, 1, 1});
+  const auto [want_w, want] = expectedFold(head);
   for (int pass = 0; pass < 2; ++pass) {  // prepared twice: the second fold is the same
     net.prepareForInference(torch::kCPU, torch::kHalf, false);
     ASSERT_EQ(head.f1.b.scalar_type(), torch::kHalf);
