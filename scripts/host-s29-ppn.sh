@@ -6,26 +6,35 @@
 # Later rounds (docs/cuda-host.md, item 2) set V, the run's name (default v3), S29=1 to add
 # session 29's records (data/records/mcts_s29.txz) to the training data, and EXTRA, more flags
 # for train ppn (e.g. "--max-depth 0" for the tree roots only, "--weight-decay 1e-4"); the
-# defaults are session 29's run.
-#   SHA=<commit> OUT=dir [BUDGET=seconds] [V=v4] [S29=1] [EXTRA="flags"] scripts/host-s29-ppn.sh
+# defaults are session 29's run. RECS= names other record folders under runs/ (each unpacked from
+# data/records/NAME.tgz or .txz where it is not there yet; default "mcts_s24 mcts_s28") and HELD=
+# the one whose every 6th scene is held out (default mcts_s28), e.g. RECS=mcts_s39 HELD=mcts_s39
+# for records collected on the same machine by host-train-ppn.sh.
+#   SHA=<commit> OUT=dir [BUDGET=seconds] [V=v4] [S29=1] [EXTRA="flags"] [RECS="a b"] [HELD=a] scripts/host-s29-ppn.sh
 set -uo pipefail
 cd "$(dirname "$0")/.."
 source scripts/host-budget.sh
 V=${V:-v3}
-mkdir -p runs/$V runs/held28
-[ -d runs/mcts_s24 ] || tar xzf data/records/mcts_s24.tgz -C runs
-[ -d runs/mcts_s28 ] || tar xzf data/records/mcts_s28.tgz -C runs
-DATA=runs/mcts_s24,runs/mcts_s28
-if [ -n "${S29:-}" ]; then
-  [ -d runs/mcts_s29 ] || tar xJf data/records/mcts_s29.txz -C runs
-  DATA=$DATA,runs/mcts_s29
-fi
-for f in runs/mcts_s28/scene_*.shard; do
+RECS=${RECS:-mcts_s24 mcts_s28}
+[ -n "${S29:-}" ] && RECS="$RECS mcts_s29"
+HELD=${HELD:-mcts_s28}
+H=runs/held${HELD#mcts_s}
+mkdir -p runs/$V $H
+DATA=
+for r in $RECS; do
+  if [ ! -d runs/$r ]; then
+    if [ -f data/records/$r.tgz ]; then tar xzf data/records/$r.tgz -C runs
+    elif [ -f data/records/$r.txz ]; then tar xJf data/records/$r.txz -C runs
+    else echo "host-s29-ppn.sh: no runs/$r and no data/records/$r.tgz or .txz"; exit 2; fi
+  fi
+  DATA=${DATA:+$DATA,}runs/$r
+done
+for f in runs/$HELD/scene_*.shard; do
   [ -f "$f" ] || continue
   i=$(basename $f .shard); i=$((10#${i#scene_}))
-  [ $((i % 6)) = 3 ] && mv $f runs/held28/
+  [ $((i % 6)) = 3 ] && mv $f $H/
 done
-echo "records: $(ls runs/mcts_s24 | wc -l) + $(ls runs/mcts_s28 | wc -l) files, held: $(ls runs/held28 | wc -l)"
+echo "records: $(for r in $RECS; do ls runs/$r | wc -l; done | paste -sd+) files, held: $(ls $H | wc -l)"
 P=(--data $DATA --width 0.25 --device cuda --min-visits 2 --batch 64,224 --lr 2.8e-4,2.8e-5 --epochs 8,2 ${EXTRA:-})
 r=(); [ -f runs/$V/ppn_$V.pt.train.json ] && r=(--resume)
 m=$(( ($(left) - 60) / 60 ))
@@ -34,7 +43,7 @@ $B train ppn "${P[@]}" --out runs/$V/ppn_$V.pt --best runs/$V/ppn_${V}_best.pt -
   --curve runs/$V/ppn_${V}_curve.csv "${r[@]}" 2>&1 | grep -vE "^\s*(step|\[)" | tail -16
 echo "== trained at $(( $(date +%s) - T0 )) s"
 for m in data/models/ppn_v2.pt runs/$V/ppn_$V.pt runs/$V/ppn_${V}_best.pt; do
-  [ -f $m ] && timeout 60 $B eval ppn --model $m --data runs/held28 --min-visits 2 --device cuda \
+  [ -f $m ] && timeout 60 $B eval ppn --model $m --data $H --min-visits 2 --device cuda \
     --out runs/$V/eval_$(basename $m .pt).json 2>&1 | tail -3
 done
 cp runs/$V/ppn_$V.pt runs/$V/ppn_${V}_best.pt $OUT/ 2>/dev/null

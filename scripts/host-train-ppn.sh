@@ -6,8 +6,11 @@
 # run (the checkpoint, its .adam and .train.json in OUT). Chain runs across the host's 10-minute
 # commands: carry runs/mcts and OUT back and forth (or keep the machine warm) and rerun.
 # SCHEDULE="--batch 64,224 --lr 2.8e-4,2.8e-5 --epochs 5,2" (train ppn's flags) replaces the paper's
-# schedule; a resumed run must get the same flags.
-#   OUT=dir [SCENES=300] [CAP=300] [MINUTES=3 (0: collect only)] [FRACTION=1] [WIDTH=0.25] [SCHEDULE=flags] scripts/host-train-ppn.sh
+# schedule; a resumed run must get the same flags. GPN= (default data/models/gpn.pt, session 18's),
+# CONFIG= (a config file for the search and the gate) and SEED= (default 7; each seed its own
+# scene list) pick the collection; DATA= its folder (default runs/mcts).
+#   OUT=dir [SCENES=300] [CAP=300] [MINUTES=3 (0: collect only)] [FRACTION=1] [WIDTH=0.25] [SCHEDULE=flags]
+#     [GPN=file] [CONFIG=file] [SEED=7] [DATA=runs/mcts] scripts/host-train-ppn.sh
 set -uo pipefail
 cd "$(dirname "$0")/.."
 B=${BIN:-build-cuda/moretree}
@@ -20,8 +23,9 @@ T0=$(date +%s)
 stamp() { echo "== $1 at $(( $(date +%s) - T0 )) s"; }
 # Its log (the progress bar, warnings, and an abort's message) goes to /tmp/collect_mcts.log;
 # a failure other than the cap prints the log's end.
-timeout "${CAP:-300}" $B collect mcts --scenes "${SCENES:-300}" --budget 300 --targets 2 --seed 7 \
-  --gpn data/models/gpn.pt --device cuda --precision fp16 --out "$DATA" 2>/tmp/collect_mcts.log | tail -1
+CFG=(); [ -n "${CONFIG:-}" ] && CFG=(--config "$CONFIG")
+timeout "${CAP:-300}" $B collect mcts "${CFG[@]}" --scenes "${SCENES:-300}" --budget 300 --targets 2 --seed "${SEED:-7}" \
+  --gpn "${GPN:-data/models/gpn.pt}" --device cuda --precision fp16 --out "$DATA" 2>/tmp/collect_mcts.log | tail -1
 rc=${PIPESTATUS[0]}
 LOG=$(tr '\r' '\n' < /tmp/collect_mcts.log)
 [ "$rc" = 0 ] || [ "$rc" = 124 ] || { echo "collect mcts: rc=$rc"; tail -5 <<< "$LOG"; }
