@@ -61,9 +61,13 @@ void keepFreedMemory() {
 // `eval ppn` execute themselves once more with them set (about 0.5 s, the libraries' load). On
 // 2 cores `train ppn` on 3 scenes went from 41.3 s to 10.2 s with the same losses, and `eval
 // ppn` on the 21 held-out scenes of mcts_s28 from 100.3 s to 47.5 s with the same figures;
-// `eval gpn` is unchanged, so the other subcommands keep keepFreedMemory's mallopt (session 37).
+// `eval gpn` is unchanged (session 37). A PPN's CPU passes are as large (the pushes of a node in
+// one batch, each a rotated 320 x 320 state through ResNet-34), so since session 39 every
+// subcommand that runs episodes or trains does the same: `demo --ppn data/models/ppn_v2.pt` on 2
+// cores went from 57.5 s to 27.3 s (sys 39.9 s to 12.6 s), the same episode. The rest (bench,
+// nets, sim, ...) keep keepFreedMemory's mallopt, so the host's timings stay comparable.
 // GLIBC_TUNABLES naming glibc.malloc, as always, leaves the allocator to the user; where the
-// executable cannot be re-executed, training goes on with mallopt's settings.
+// executable cannot be re-executed, the command goes on with mallopt's settings.
 void withTunables(char** argv) {
   const char* t = std::getenv("GLIBC_TUNABLES");
   if (t && std::strstr(t, "glibc.malloc.")) return;
@@ -87,8 +91,9 @@ int main(int argc, char** argv) {
   // Line-buffered even into a file or pipe, so that a long command's status lines (collect,
   // train, bench) reach its log as they are printed, not at exit.
   std::setvbuf(stdout, nullptr, _IOLBF, 0);
-  if (argc >= 2 && (!std::strcmp(argv[1], "train") || (argc >= 3 && !std::strcmp(argv[1], "eval") && !std::strcmp(argv[2], "ppn"))))
-    withTunables(argv);
+  if (argc >= 2)
+    for (const char* sub : {"demo", "solve", "collect", "train", "eval", "sweep", "robot"})
+      if (!std::strcmp(argv[1], sub)) withTunables(argv);
   keepFreedMemory();
   if (argc < 2 || !std::strcmp(argv[1], "--help") || !std::strcmp(argv[1], "-h")) {
     usage();
