@@ -1,8 +1,7 @@
 // `moretree demo`: the README's main job. It generates an adversarial case from the seed (or
 // reads --case) and retrieves its target with the configured planner (MORE-50 by default, with
-// the shipped GPN, data/models/gpn_l3.pt (kShippedGpn), and a constant push prior until a PPN
-// that ranks pushes is shipped),
-// writing every step's image, search tree and the episode.
+// the shipped GPN, data/models/gpn_l3.pt (kShippedGpn), and the shipped PPN,
+// data/models/ppn_v6.pt (kShippedPpn)), writing every step's image, search tree and the episode.
 #include "experiments/cli.h"
 #include "experiments/commands.h"
 #include "experiments/solver.h"
@@ -19,7 +18,7 @@ int runDemo(int argc, char** argv) {
       ("budget", "rollouts per decision (default: search.budget)", cxxopts::value<int>())
       ("threads", "tree threads (default: search.threads)", cxxopts::value<int>())
       ("out", "output folder", cxxopts::value<std::string>()->default_value("runs/demo"));
-  addEvalOptions(opts, "shipped");
+  addEvalOptions(opts, "shipped", "shipped");
   addCommonOptions(opts);
   cxxopts::ParseResult args;
   if (!parseOrHelp(opts, argc, argv, args)) return 0;

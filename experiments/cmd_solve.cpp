@@ -98,7 +98,7 @@ int runSolve(int argc, char** argv) {
       ("budget", "rollouts per decision (default: search.budget)", cxxopts::value<int>())
       ("threads", "tree threads (default: search.threads)", cxxopts::value<int>())
       ("out", "output folder", cxxopts::value<std::string>()->default_value("runs/solve"));
-  addEvalOptions(opts, "shipped");
+  addEvalOptions(opts, "shipped", "shipped");
   addCommonOptions(opts);
   cxxopts::ParseResult args;
   if (!parseOrHelp(opts, argc, argv, args)) return 0;

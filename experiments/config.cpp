@@ -160,6 +160,7 @@ std::vector<Field> fields(Config& c) {
   f.push_back({"nets.max_window", Field::Bool, &n.max_window, 0, 1, false, {},
                "PPN: a push's value is the max of a 7 x 7 window (else its pixel)"});
   i("nets.max_images", n.max_images, 1, 65536, "images per forward pass");
+  i("nets.cpu_max_images", n.cpu_max_images, 1, 65536, "networks on the CPU: images per forward pass (the lesser of this and max_images)");
   i("nets.cpu_threads", n.cpu_threads, 0, 1024, "networks on the CPU: LibTorch's threads (process-wide; 0 every core)");
   i("nets.bucket_shapes", n.bucket_shapes, 0, 2, "pad passes to a few sizes: 0 never, 1 on CUDA, 2 always");
   i("nets.channels_last", n.channels_last, 0, 2, "NHWC weights and inputs: 0 never, 1 on CUDA, 2 always");

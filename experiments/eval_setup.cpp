@@ -122,14 +122,14 @@ std::string shippedModel(const std::string& file) {
   return path;
 }
 
-void addEvalOptions(cxxopts::Options& opts, const std::string& gpn_default) {
+void addEvalOptions(cxxopts::Options& opts, const std::string& gpn_default, const std::string& ppn_default) {
   opts.add_options("evaluation")
       ("gpn", "grasp evaluator: 'oracle' (geometric stand-in), 'shipped' (the project's trained GPN, "
        "data/models/" + std::string(kShippedGpn) + ") or a GPN checkpoint",
        cxxopts::value<std::string>()->default_value(gpn_default))
-      ("ppn", "push evaluator: 'constant' (stand-in prior), 'shipped' (data/models/ppn.pt) or a PPN "
-       "checkpoint",
-       cxxopts::value<std::string>()->default_value("constant"))
+      ("ppn", "push evaluator: 'constant' (stand-in prior), 'shipped' (the project's trained PPN, "
+       "data/models/" + std::string(kShippedPpn) + ") or a PPN checkpoint",
+       cxxopts::value<std::string>()->default_value(ppn_default))
       ("device", "cpu | cuda | cuda:N (networks)", cxxopts::value<std::string>()->default_value("cpu"))
       ("devices", "several devices for the networks, one replica and server thread each (times "
        "--server-threads), sharing one queue: e.g. cuda:0,cuda:1, or all (every visible GPU, else the "
@@ -148,7 +148,7 @@ EvalOptions evalOptions(const cxxopts::ParseResult& a) {
   o.gpn = a["gpn"].as<std::string>();
   o.ppn = a["ppn"].as<std::string>();
   if (o.gpn == "shipped") o.gpn = shippedModel(kShippedGpn);
-  if (o.ppn == "shipped") o.ppn = shippedModel("ppn.pt");
+  if (o.ppn == "shipped") o.ppn = shippedModel(kShippedPpn);
   o.device = a["device"].as<std::string>();
   o.precision = a["precision"].as<std::string>();
   o.server = a["server"].as<std::string>();

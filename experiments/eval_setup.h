@@ -66,8 +66,10 @@ class EvalStack {
 
 /// Adds --gpn, --ppn, --device, --devices, --precision, --server and --server-threads.
 /// `gpn_default` is --gpn's default: "oracle",
-/// or "shipped" (solve and demo: the project's trained GPN, shippedModel(kShippedGpn)).
-void addEvalOptions(cxxopts::Options& opts, const std::string& gpn_default = "oracle");
+/// or "shipped" (solve and demo: the project's trained GPN, shippedModel(kShippedGpn));
+/// `ppn_default` --ppn's: "constant", or "shipped" (solve and demo: shippedModel(kShippedPpn)).
+void addEvalOptions(cxxopts::Options& opts, const std::string& gpn_default = "oracle",
+                    const std::string& ppn_default = "constant");
 /// The flags' values; --gpn/--ppn "shipped" become the shipped checkpoint's path.
 EvalOptions evalOptions(const cxxopts::ParseResult& args);
 
@@ -80,5 +82,11 @@ std::string shippedModel(const std::string& file);
 /// on grasps at leaning targets (docs/training.md, "Session 35"). Round 0, gpn.pt, was the shipped
 /// GPN before; it stays for the tests and benchmarks that name it.
 inline constexpr const char* kShippedGpn = "gpn_l3.pt";
+/// The shipped PPN (--ppn shipped, the default of solve and demo): session 39's PPN v6, the epoch
+/// of the lowest held-out loss, trained on the first MCTS records labelled by the fixed fp16 GPN
+/// (data/records/mcts_s39.txz; docs/training.md, "Session 39"). With it MORE-50 took 2.48 actions
+/// on Table I's cases (the constant prior 2.52, PPN v2 2.68). ppn.pt and ppn_v2.pt stay for the
+/// results that name them.
+inline constexpr const char* kShippedPpn = "ppn_v6.pt";
 
 }  // namespace experiments

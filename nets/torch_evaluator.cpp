@@ -315,7 +315,12 @@ TorchEvaluator::TorchEvaluator(std::shared_ptr<Network> gpn, std::shared_ptr<Net
   if (cfg.device != "cpu" && !torch::cuda::is_available())
     throw std::runtime_error("device " + cfg.device + ": no CUDA device is visible to LibTorch");
   impl_->device = torch::Device(cfg.device);
-  if (impl_->device.is_cpu()) setCpuThreads(cfg.cpu_threads);
+  if (cfg.max_images < 1 || cfg.cpu_max_images < 1)
+    throw std::invalid_argument("max_images and cpu_max_images: expected at least 1");
+  if (impl_->device.is_cpu()) {
+    setCpuThreads(cfg.cpu_threads);
+    impl_->cfg.max_images = std::min(cfg.max_images, cfg.cpu_max_images);
+  }
 #ifdef MORE_TORCH_CUDA
   if (cfg.own_stream && impl_->device.is_cuda())
     impl_->stream = c10::cuda::getStreamFromPool(false, impl_->device.index());

@@ -40,6 +40,12 @@ struct TorchEvalConfig {
   double eta = 1.2;                ///< push values are clipped to [0, eta]
   bool clip_pushes = true;         ///< false: raw push values (inspection and tests only)
   int max_images = 512;            ///< images per forward pass (larger batches are split)
+  /// On the CPU the passes hold at most this many images (the lesser of the two limits). A PPN
+  /// node's pushes in one pass of 320 x 320 frames take activations of hundreds of MB, which
+  /// glibc maps and unmaps at every pass from a thread's arena: MORE-20 with 2 threads on
+  /// data/cases/case001.txt planned its first push in 46.7 s with passes of 512, 37.5 s of 64,
+  /// 19.2 s of 32 and 15.6 s of 16 (session 39). On CUDA it does nothing.
+  int cpu_max_images = 16;
   /// On the CPU: the threads LibTorch runs the passes on (nets::setCpuThreads, process-wide; 0
   /// every core). Set when an evaluator is made on the CPU.
   int cpu_threads = 0;

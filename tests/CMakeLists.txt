@@ -85,8 +85,9 @@ set_tests_properties(cli.unknown_key PROPERTIES WILL_FAIL TRUE)
 add_test(NAME cli.unknown_key_message COMMAND ${MT} config show --set sim.no_such_key=1)
 set_tests_properties(cli.unknown_key_message PROPERTIES PASS_REGULAR_EXPRESSION "unknown key 'sim.no_such_key'")
 add_test(NAME cli.demo COMMAND ${MT} demo --out ${RUNS}/demo)
-# The main job runs the shipped GPN (data/models/gpn_l3.pt, experiments::kShippedGpn) by default.
-set_tests_properties(cli.demo PROPERTIES PASS_REGULAR_EXPRESSION "grasps: gpn resnet18 w0.250 cpu.*demo generated-seed1: more-50, 1 thread.*: retrieved after")
+# The main job runs the shipped GPN and PPN (data/models/gpn_l3.pt and ppn_v6.pt,
+# experiments::kShippedGpn and kShippedPpn) by default.
+set_tests_properties(cli.demo PROPERTIES PASS_REGULAR_EXPRESSION "gpn resnet18 w0.250 \\+ ppn resnet34 w0.250 cpu.*demo generated-seed1: more-50, 1 thread.*: retrieved after")
 add_test(NAME cli.demo_no_shipped_gpn COMMAND ${MT} demo --out ${RUNS}/demo_no_gpn)
 set_tests_properties(cli.demo_no_shipped_gpn PROPERTIES ENVIRONMENT "MORETREE_MODELS=${RUNS}/no_models"
                      PASS_REGULAR_EXPRESSION "shipped checkpoint .*no_models/gpn_l3.pt: no such file \\(set MORETREE_MODELS")

@@ -172,6 +172,7 @@ TEST(TorchEvaluator, BucketedPassesGiveTheSameResults) {
   plain.bucket_shapes = 0;
   padded.bucket_shapes = 2;  // also on the CPU
   padded.max_images = 20;    // 3 states x 16 rotations: passes of 20, 20 and 8
+  plain.cpu_max_images = padded.cpu_max_images = 65536;  // the passes as on CUDA
   TorchEvaluator a = tiny(plain), b = tiny(padded);
   const auto obs = crop(*clutter());
   const auto ga = a.evaluateGrasps({{obs, true}, {obs, false}, {obs, false}});
@@ -184,10 +185,33 @@ TEST(TorchEvaluator, BucketedPassesGiveTheSameResults) {
   for (size_t i = 0; i < 5; ++i) EXPECT_NEAR(pa[0][i], pb[0][i], 1e-5);
 }
 
+TEST(TorchEvaluator, TheCpuPassLimitGivesTheSameResults) {
+  TorchEvalConfig whole, capped;
+  whole.pad = capped.pad = 16;
+  whole.cpu_max_images = 65536;
+  capped.cpu_max_images = 3;  // 40 pushes in passes of 3; 2 states' 32 rotations in passes of 16
+  TorchEvaluator a = tiny(whole), b = tiny(capped);
+  const auto o = clutter();
+  const auto obs = crop(*o);
+  PushQuery q{obs, {}};
+  for (int i = 0; i < 40; ++i) q.pushes.push_back({10 + i, 20 + (7 * i) % 30, 0.3 * i - 6.0});
+  const auto pa = a.evaluatePushes({q}), pb = b.evaluatePushes({q});
+  ASSERT_EQ(pb[0].size(), 40u);
+  for (size_t i = 0; i < 40; ++i) EXPECT_NEAR(pa[0][i], pb[0][i], 1e-5) << i;
+  const auto ga = a.evaluateGrasps({{obs, true}, {crop(*o, 64, 4, -3), false}});
+  const auto gb = b.evaluateGrasps({{obs, true}, {crop(*o, 64, 4, -3), false}});
+  for (int k = 0; k < 2; ++k) EXPECT_NEAR(ga[k].value, gb[k].value, 1e-5) << k;
+  ASSERT_EQ(ga[0].map.size(), gb[0].map.size());
+  for (size_t i = 0; i < ga[0].map.size(); ++i) ASSERT_NEAR(ga[0].map[i], gb[0].map[i], 1e-5) << i;
+  capped.cpu_max_images = 0;
+  EXPECT_THROW(tiny(capped), std::invalid_argument);
+}
+
 TEST(TorchEvaluator, ChunkedBatchesAndChannelsLastGiveTheSameResults) {
   TorchEvalConfig plain, other;
   plain.pad = other.pad = 16;
   other.max_images = 32;    // 5 states in chunks of 2, 2 and 1
+  plain.cpu_max_images = other.cpu_max_images = 65536;  // the passes as on CUDA
   other.channels_last = 2;  // NHWC also on the CPU
   other.profile = true;
   TorchEvaluator a = tiny(plain), b = tiny(other);
