@@ -112,13 +112,13 @@ std::string EvalStack::describe() const {
   return gpn_ == ppn_ ? gpn_->name() : "grasps: " + gpn_->name() + "; pushes: " + ppn_->name();
 }
 
-std::string shippedModel(const std::string& file) {
+std::string shippedModel(const std::string& file, const std::string& stand_ins) {
   const char* env = std::getenv("MORETREE_MODELS");
   const std::string dir = env && *env ? env : MORE_MODELS_DIR;
   const std::string path = dir + "/" + file;
   if (!std::filesystem::is_regular_file(path))
     throw std::invalid_argument("shipped checkpoint " + path + ": no such file (set MORETREE_MODELS to the folder "
-                                "holding it, or give --gpn oracle / --gpn FILE)");
+                                "holding it, or give " + stand_ins + ")");
   return path;
 }
 
@@ -148,7 +148,7 @@ EvalOptions evalOptions(const cxxopts::ParseResult& a) {
   o.gpn = a["gpn"].as<std::string>();
   o.ppn = a["ppn"].as<std::string>();
   if (o.gpn == "shipped") o.gpn = shippedModel(kShippedGpn);
-  if (o.ppn == "shipped") o.ppn = shippedModel(kShippedPpn);
+  if (o.ppn == "shipped") o.ppn = shippedModel(kShippedPpn, "--ppn constant / --ppn FILE");
   o.device = a["device"].as<std::string>();
   o.precision = a["precision"].as<std::string>();
   o.server = a["server"].as<std::string>();

@@ -75,8 +75,8 @@ EvalOptions evalOptions(const cxxopts::ParseResult& args);
 
 /// The path of a checkpoint shipped with the project (data/models/`file`): under
 /// $MORETREE_MODELS when set, else the source tree's data/models. A missing file is an error
-/// that names the path and the stand-in flags.
-std::string shippedModel(const std::string& file);
+/// that names the path and the stand-in flags (`stand_ins`, e.g. "--ppn constant / --ppn FILE").
+std::string shippedModel(const std::string& file, const std::string& stand_ins = "--gpn oracle / --gpn FILE");
 
 /// The shipped GPN (--gpn shipped, the default of solve and demo): session 35's fine-tune of round 1
 /// on grasps at leaning targets (docs/training.md, "Session 35"). Round 0, gpn.pt, was the shipped

@@ -91,6 +91,9 @@ set_tests_properties(cli.demo PROPERTIES PASS_REGULAR_EXPRESSION "gpn resnet18 w
 add_test(NAME cli.demo_no_shipped_gpn COMMAND ${MT} demo --out ${RUNS}/demo_no_gpn)
 set_tests_properties(cli.demo_no_shipped_gpn PROPERTIES ENVIRONMENT "MORETREE_MODELS=${RUNS}/no_models"
                      PASS_REGULAR_EXPRESSION "shipped checkpoint .*no_models/gpn_l3.pt: no such file \\(set MORETREE_MODELS")
+add_test(NAME cli.demo_no_shipped_ppn COMMAND ${MT} demo --gpn oracle --out ${RUNS}/demo_no_ppn)
+set_tests_properties(cli.demo_no_shipped_ppn PROPERTIES ENVIRONMENT "MORETREE_MODELS=${RUNS}/no_models"
+                     PASS_REGULAR_EXPRESSION "shipped checkpoint .*no_models/ppn_v6.pt: no such file \\(set MORETREE_MODELS to the folder holding it, or give --ppn constant")
 # eval gpn: the shipped GPN's best grasps against the physics, and how many states its gate
 # leaves a successful grasp (--gate-cap).
 # Fresh scene 0 of seed 1000 after one push has a feasible grasp; its 4 successful grasps pass
