@@ -1,5 +1,6 @@
-// `moretree nets info|init|predict`: what a network checkpoint holds, freshly initialised
-// (untrained) networks for benchmarks and pipeline checks, and the networks' maps of one case.
+// `moretree nets info|init|average|predict`: what a network checkpoint holds, freshly initialised
+// (untrained) networks for benchmarks and pipeline checks, the mean of networks of one spec, and
+// the networks' maps of one case.
 #include <cstdio>
 
 #include "engine/planner.h"
@@ -53,6 +54,39 @@ int netsInfo(int argc, char** argv) {
   printCounts("PPN (paper)", nets::ppnSpec(1.0), nets::countParams(nets::ppnSpec(1.0)));
   printCounts("GPN (width 0.25)", nets::gpnSpec(0.25), nets::countParams(nets::gpnSpec(0.25)));
   printCounts("PPN (width 0.25)", nets::ppnSpec(0.25), nets::countParams(nets::ppnSpec(0.25)));
+  return 0;
+}
+
+int netsAverage(int argc, char** argv) {
+  cxxopts::Options opts("moretree nets average",
+                        "Write the weighted mean of networks of one spec and normalisation, "
+                        "parameter by parameter (a model soup of fine-tunings of one network)");
+  opts.add_options()("models", "checkpoint files, comma-separated (at least two)",
+                     cxxopts::value<std::string>())
+      ("weights", "one weight a model, comma-separated (default: equal)",
+       cxxopts::value<std::string>()->default_value(""))
+      ("out", "checkpoint file", cxxopts::value<std::string>());
+  addCommonOptions(opts);
+  cxxopts::ParseResult args;
+  if (!parseOrHelp(opts, argc, argv, args)) return 0;
+  if (!args.count("models")) throw std::invalid_argument("--models is required");
+  if (!args.count("out")) throw std::invalid_argument("--out is required");
+  const std::vector<std::string> files = splitList(args["models"].as<std::string>());
+  if (files.size() < 2) throw std::invalid_argument("--models: name at least two checkpoints");
+  const std::string wtext = args["weights"].as<std::string>();
+  const std::vector<double> weights = wtext.empty() ? std::vector<double>{} : parseDoubleList(wtext, "--weights");
+  if (!weights.empty() && weights.size() != files.size())
+    throw std::invalid_argument("--weights: " + std::to_string(weights.size()) + " weights for " +
+                                std::to_string(files.size()) + " models");
+  std::vector<nets::Network> loaded;
+  for (const std::string& f : files) loaded.push_back(nets::Network::load(f));
+  std::vector<const nets::Network*> ptrs;
+  for (const nets::Network& n : loaded) ptrs.push_back(&n);
+  nets::Network mean = nets::averageNetworks(ptrs, files, weights);
+  mean.setCommand(commandLine("nets", argc, argv));
+  mean.save(args["out"].as<std::string>());
+  printCounts(args["out"].as<std::string>().c_str(), mean.spec(), mean.params());
+  std::printf("the mean of %zu networks: %s\n", files.size(), args["models"].as<std::string>().c_str());
   return 0;
 }
 
@@ -154,6 +188,7 @@ int runNets(int argc, char** argv) {
   return dispatchVerbs("nets",
                        {{"info", "a checkpoint's network, or the paper's architectures", netsInfo},
                         {"init", "write an untrained network (benchmarks, pipeline checks)", netsInit},
+                        {"average", "the weighted mean of networks of one spec (a model soup)", netsAverage},
                         {"predict", "grasp and push maps of one case as images and JSON", netsPredict}},
                        argc, argv);
 }

@@ -4,6 +4,7 @@
 
 #include <torch/serialize.h>
 
+#include <cmath>
 #include <filesystem>
 #include <fstream>
 #include <nlohmann/json.hpp>
@@ -183,6 +184,68 @@ Network Network::load(const std::string& path) {
     throw fail("holds " + std::to_string(tensors.size()) + " tensors, the network " +
                std::to_string(expected));
   return n;
+}
+
+Network averageNetworks(const std::vector<const Network*>& nets, const std::vector<std::string>& names,
+                        const std::vector<double>& weights) {
+  if (nets.empty()) throw std::invalid_argument("averageNetworks: no networks");
+  if (names.size() != nets.size())
+    throw std::invalid_argument("averageNetworks: one name a network");
+  std::vector<double> w = weights.empty() ? std::vector<double>(nets.size(), 1.0) : weights;
+  if (w.size() != nets.size())
+    throw std::invalid_argument("averageNetworks: " + std::to_string(w.size()) + " weights for " +
+                                std::to_string(nets.size()) + " networks");
+  double total = 0;
+  for (size_t i = 0; i < w.size(); ++i) {
+    if (!(w[i] >= 0) || !std::isfinite(w[i]))
+      throw std::invalid_argument("averageNetworks: weight " + std::to_string(i + 1) + " of " +
+                                  names[i] + " must be finite and non-negative");
+    total += w[i];
+  }
+  if (!(total > 0)) throw std::invalid_argument("averageNetworks: the weights sum to zero");
+  const Network& first = *nets.front();
+  const NetSpec& s0 = first.spec();
+  for (size_t i = 1; i < nets.size(); ++i) {
+    const NetSpec& s = nets[i]->spec();
+    if (s.kind != s0.kind || s.depth != s0.depth || s.width != s0.width || s.channels != s0.channels)
+      throw std::invalid_argument(names[i] + ": a " + s.kind + " ResNet-" + std::to_string(s.depth) +
+                                  " of width " + std::to_string(s.width) + " and " +
+                                  std::to_string(s.channels) + " channels, but " + names[0] +
+                                  " is a " + s0.kind + " ResNet-" + std::to_string(s0.depth) +
+                                  " of width " + std::to_string(s0.width) + " and " +
+                                  std::to_string(s0.channels) + " channels: only networks of one "
+                                  "spec can be averaged");
+    if (nets[i]->normalisation().mean != first.normalisation().mean ||
+        nets[i]->normalisation().stdev != first.normalisation().stdev)
+      throw std::invalid_argument(names[i] + ": its input normalisation differs from " + names[0] +
+                                  "'s: the weights of networks fed differently scaled inputs "
+                                  "cannot be averaged");
+  }
+  Network out(s0, 0);
+  out.setNormalisation(first.normalisation());
+  torch::NoGradGuard no_grad;
+  auto mix = [&](torch::Tensor& dst, const std::vector<torch::Tensor>& srcs) {
+    if (!dst.is_floating_point()) {
+      dst.copy_(srcs.front());
+      return;
+    }
+    torch::Tensor acc = torch::zeros(dst.sizes(), dst.options().dtype(torch::kFloat64));
+    for (size_t i = 0; i < srcs.size(); ++i) acc.add_(srcs[i].to(torch::kFloat64), w[i] / total);
+    dst.copy_(acc);
+  };
+  auto params = out.impl().net->named_parameters();
+  for (auto& p : params) {
+    std::vector<torch::Tensor> srcs;
+    for (const Network* n : nets) srcs.push_back(n->impl().net->named_parameters()[p.key()]);
+    mix(p.value(), srcs);
+  }
+  auto buffers = out.impl().net->named_buffers();
+  for (auto& b : buffers) {
+    std::vector<torch::Tensor> srcs;
+    for (const Network* n : nets) srcs.push_back(n->impl().net->named_buffers()[b.key()]);
+    mix(b.value(), srcs);
+  }
+  return out;
 }
 
 }  // namespace nets

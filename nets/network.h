@@ -73,4 +73,13 @@ class Network {
 /// The parameter counts of a spec without building weights into a file.
 ParamCounts countParams(const NetSpec& spec);
 
+/// The weighted mean of networks of one spec and one normalisation, parameter by parameter and
+/// batch-norm statistic by statistic (a "model soup" of fine-tunings of one network): every
+/// floating-point tensor is sum_i w_i t_i / sum_i w_i, integer buffers (batch norm's step
+/// counts) are the first network's. `names` label the networks in errors (e.g. their files);
+/// weights are non-negative with a positive sum (empty: all equal). The result's command is
+/// empty: the caller records the one that made it.
+Network averageNetworks(const std::vector<const Network*>& nets, const std::vector<std::string>& names,
+                        const std::vector<double>& weights = {});
+
 }  // namespace nets

@@ -36,8 +36,8 @@ for part in "$@"; do
         echo "== ppn_f$p (--fraction $frac, stop after $m min, ${r[*]:-fresh})"
         $B train ppn --data runs/mcts_s39 --width 0.25 --device cuda --min-visits 2 --batch 64,224 \
           --lr 2.8e-4,2.8e-5 --epochs 8,2 --fraction $frac --out $n.pt --best ${n}_best.pt \
-          --stop-after $m --curve ${n}_curve.csv "${r[@]}" > ${n}_train.txt 2>&1
-        grep -vE "^\s*(step|\[)" ${n}_train.txt | tail -6
+          --stop-after $m --curve ${n}_curve.csv "${r[@]}" >> ${n}_train.txt 2>&1
+        tail -n 40 ${n}_train.txt | grep -vE "^\s*(step|\[)" | tail -6
         [ -f ${n}_best.pt ] && timeout 60 $B eval ppn --model ${n}_best.pt --data $H --min-visits 2 \
           --device cuda --out ${n}_best_eval.json 2>&1 | tail -3
         echo "== trained at $(( $(date +%s) - T0 )) s"
@@ -47,6 +47,7 @@ for part in "$@"; do
       for p in 10 25 50; do
         [ -f $R/ppn_f${p}_best.pt ] || { echo "host-fig8.sh: no $R/ppn_f${p}_best.pt (run the train part)"; exit 2; }
       done
+      mkdir -p "$OUT"
       GPN=${GPN:-data/models/gpn_l3.pt} CONFIG=${CONFIG:-configs/fingers_soft.json} \
         PPN=${PPN:-data/models/ppn_v6.pt} PPN10=$R/ppn_f10_best.pt PPN25=$R/ppn_f25_best.pt \
         PPN50=$R/ppn_f50_best.pt OUT=$OUT bash scripts/host-paper.sh f8 tables ;;
