@@ -335,6 +335,14 @@ add_test(NAME cli.nets_predict COMMAND ${MT} nets predict --model ${PROJECT_SOUR
          --ppn ${RUNS}/ppn_init.pt --out ${RUNS}/predict)
 set_tests_properties(cli.nets_predict PROPERTIES DEPENDS cli.nets_init
                      PASS_REGULAR_EXPRESSION "GPN: max R [0-9.]+ at pixel.*PPN: [0-9]+ pushes.*prediction.json, grasp.png, push.png")
+add_test(NAME cli.nets_average COMMAND ${MT} nets average --models ${PROJECT_SOURCE_DIR}/data/models/gpn_r1.pt,${PROJECT_SOURCE_DIR}/data/models/gpn_l3.pt
+         --out ${RUNS}/gpn_mean.pt)
+set_tests_properties(cli.nets_average PROPERTIES PASS_REGULAR_EXPRESSION "gpn_mean.pt +gpn ResNet-18 FPN, width 0.250.*the mean of 2 networks")
+add_test(NAME cli.nets_info_average COMMAND ${MT} nets info --model ${RUNS}/gpn_mean.pt)
+set_tests_properties(cli.nets_info_average PROPERTIES DEPENDS cli.nets_average PASS_REGULAR_EXPRESSION "command: moretree nets average --models")
+add_test(NAME cli.nets_average_mismatch COMMAND ${MT} nets average --models ${PROJECT_SOURCE_DIR}/data/models/gpn_l3.pt,${RUNS}/ppn_init.pt
+         --out ${RUNS}/gpn_ppn_mean.pt)
+set_tests_properties(cli.nets_average_mismatch PROPERTIES DEPENDS cli.nets_init PASS_REGULAR_EXPRESSION "ppn_init.pt: a ppn ResNet-34 .*only networks of one spec can be averaged")
 add_test(NAME cli.nets_info_bad COMMAND ${MT} nets info --model ${PROJECT_SOURCE_DIR}/data/cases/case000.txt)
 set_tests_properties(cli.nets_info_bad PROPERTIES PASS_REGULAR_EXPRESSION "case000.txt: not a readable checkpoint")
 add_test(NAME cli.collect_grasps COMMAND ${MT} collect grasps --scenes 2 --pushes 1 --out ${RUNS}/collect_grasps)
