@@ -47,7 +47,6 @@ for part in "$@"; do
       for p in 10 25 50; do
         [ -f $R/ppn_f${p}_best.pt ] || { echo "host-fig8.sh: no $R/ppn_f${p}_best.pt (run the train part)"; exit 2; }
       done
-      mkdir -p "$OUT"
       GPN=${GPN:-data/models/gpn_l3.pt} CONFIG=${CONFIG:-configs/fingers_soft.json} \
         PPN=${PPN:-data/models/ppn_v6.pt} PPN10=$R/ppn_f10_best.pt PPN25=$R/ppn_f25_best.pt \
         PPN50=$R/ppn_f50_best.pt OUT=$OUT bash scripts/host-paper.sh f8 tables ;;

@@ -17,6 +17,7 @@ set -uo pipefail
 cd "$(dirname "$0")/.."
 B=${BIN:-build-cuda/moretree}
 CASES=${CASES:-offline/cases}
+mkdir -p "$OUT" || exit 2
 DB=$OUT/study.db
 [ -n "${PPN:-}" ] && [ -f "$PPN" ] || { echo "host-paper.sh: PPN=$PPN: no such checkpoint"; exit 2; }
 GPN=${GPN:-data/models/gpn.pt}
