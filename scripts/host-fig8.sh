@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# Fig. 8 with the shipped PPN's records (docs/cuda-host.md, "The next device calls", item 2), on
+# Fig. 8 with the shipped PPN's records (run in session 40: docs/results/s40/fig8/), on
 # the CUDA host after a build in build-cuda. Parts, in the order given:
 #   train  unpack data/records/mcts_s39.txz into runs/ where it is not there yet, hold out every
 #          6th scene (index % 6 == 3, into runs/held39, as host-s29-ppn.sh does for v6), then train
