@@ -2,7 +2,7 @@
 # Fig. 8 with the shipped PPN's records (run in session 40: docs/results/s40/fig8/), on
 # the CUDA host after a build in build-cuda. Parts, in the order given:
 #   train  unpack data/records/mcts_s39.txz into runs/ where it is not there yet, hold out every
-#          6th scene (index % 6 == 3, into runs/held39, as host-s29-ppn.sh does for v6), then train
+#          6th scene (index % 6 == 3, into runs/held39: host-budget.sh's hold_out, as for v6), then train
 #          the 10%, 25% and 50% PPNs with v6's flags and --best (runs/f8/ppn_f<P>[_best].pt), each
 #          resumable (a run stopped by the budget goes on with --resume the next time), and
 #          `eval ppn` of each best epoch on the held-out scenes
@@ -21,14 +21,10 @@ for part in "$@"; do
   case $part in
     train)
       [ -d runs/mcts_s39 ] || tar xJf data/records/mcts_s39.txz -C runs || exit 2
-      for f in runs/mcts_s39/scene_*.shard; do
-        [ -f "$f" ] || continue
-        i=$(basename $f .shard); i=$((10#${i#scene_}))
-        [ $((i % 6)) = 3 ] && mv $f $H/
-      done
+      hold_out runs/mcts_s39 $H
       echo "records: $(ls runs/mcts_s39 | wc -l) files, held: $(ls $H | wc -l)"
-      for p in 10 25 50; do
-        frac=$(printf '0.%02d' $p); [ $p = 10 ] && frac=0.1; [ $p = 50 ] && frac=0.5
+      for pf in 10:0.1 25:0.25 50:0.5; do
+        p=${pf%%:*} frac=${pf#*:}
         n=$R/ppn_f$p
         r=(); [ -f $n.pt.train.json ] && r=(--resume)
         m=$(( ($(left) - 30) / 60 ))

@@ -29,11 +29,7 @@ for r in $RECS; do
   fi
   DATA=${DATA:+$DATA,}runs/$r
 done
-for f in runs/$HELD/scene_*.shard; do
-  [ -f "$f" ] || continue
-  i=$(basename $f .shard); i=$((10#${i#scene_}))
-  [ $((i % 6)) = 3 ] && mv $f $H/
-done
+hold_out runs/$HELD $H
 echo "records: $(for r in $RECS; do ls runs/$r | wc -l; done | paste -sd+) files, held: $(ls $H | wc -l)"
 P=(--data $DATA --width 0.25 --device cuda --min-visits 2 --batch 64,224 --lr 2.8e-4,2.8e-5 --epochs 8,2 ${EXTRA:-})
 r=(); [ -f runs/$V/ppn_$V.pt.train.json ] && r=(--resume)
