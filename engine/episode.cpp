@@ -2,11 +2,11 @@
 
 namespace engine {
 
-EpisodeResult runEpisode(Planner& planner, robot::Executor& executor, int action_cap,
+EpisodeResult runEpisode(Planner& planner, robot::Executor& executor, const EpisodeRules& rules,
                          const StepCallback& on_step) {
   EpisodeResult ep;
   ep.end = "action-cap";
-  for (int step = 1; step <= action_cap; ++step) {
+  for (int step = 1; step <= rules.action_cap; ++step) {
     const robot::Observed before = executor.observe();
     StepRecord rec;
     rec.step = step;
@@ -32,12 +32,15 @@ EpisodeResult runEpisode(Planner& planner, robot::Executor& executor, int action
     bool over = false;
     if (rec.outcome.fault || (!rec.outcome.executed && !rec.outcome.error.empty() && grasp)) {
       ep.end = "fault", over = true;
-    } else if (grasp) {
-      ep.success = rec.outcome.target_held;
-      ep.end = ep.success ? "retrieved" : "grasp-failed";
-      over = true;
+    } else if (grasp && rec.outcome.target_held) {
+      ep.success = true;
+      ep.end = "retrieved", over = true;
     } else if (rec.outcome.target_lost) {
       ep.end = "target-lost", over = true;
+    } else if (grasp && (!rules.retry_grasps || rec.outcome.unchanged)) {
+      // A failed grasp that ends it: by the rules, or since the scene is as it was (the fingers
+      // stopped on an object on the way down), so the next decision would be this one again.
+      ep.end = "grasp-failed", over = true;
     }
     if (on_step) on_step(rec, before, planner);
     ep.steps.push_back(std::move(rec));

@@ -47,6 +47,10 @@ struct SearchConfig {
   int min_rollouts = 50;            ///< collection mode's minimum, [0, 100000]
 
   int action_cap = 16;              ///< actions per episode, [1, 1000]
+  /// A failed grasp is followed by more actions from the scene it left, as in the paper's
+  /// metrics, where completion (trials retrieved) and grasp success (grasps held / attempts)
+  /// differ; false: a failed grasp ends the episode (every study before session 41).
+  bool retry_grasps = true;
   /// The PPN policy pushes at the best PPN value among the pushes the tree would keep: the
   /// sampled candidates in value order, each simulated from the observed state (through the
   /// transition cache) until one is not rejected (its start blocked, nothing moved, or an

@@ -64,8 +64,11 @@ int evalGrid(int argc, char** argv) {
   const std::vector<EpisodeRow> eps = db.episodes(true);
   std::cout << formatTable(summarize(eps, defaultGroup()), defaultGroup(), "md");
   const std::vector<FailureSummary> failures = summarizeFailures(eps, defaultGroup());
-  if (std::any_of(failures.begin(), failures.end(), [](const FailureSummary& f) { return f.not_retrieved > 0; }))
-    std::cout << "\nWhere the target was not retrieved:\n\n" << formatFailures(failures, defaultGroup(), "md");
+  if (std::any_of(failures.begin(), failures.end(), [](const FailureSummary& f) {
+        return f.not_retrieved > 0 || f.collision + f.empty + f.wrong_object + f.cause_unrecorded > 0;
+      }))
+    std::cout << "\nFailed grasps, and where the target was not retrieved:\n\n"
+              << formatFailures(failures, defaultGroup(), "md");
   std::printf("eval: %zu episodes in the grid (%d were already there); study %s\n", grid.size(), already,
               db_path.c_str());
   return 0;
@@ -82,9 +85,9 @@ int tablesCommand(int argc, char** argv) {
        "per-case tables of Fig. 6 and 7)",
        cxxopts::value<std::string>()->default_value(defaultGroupText()))
       ("no-reference", "leave the paper's rows out")
-      ("failures", "instead, why the episodes that did not retrieve the target ended: each failed grasp by "
-       "its outcome in the executing world (collision, empty, wrong object) with GPN's max R where it "
-       "grasped, target lost, action cap (md or csv)");
+      ("failures", "instead, what failed: each failed grasp (retried ones too) by its outcome in the executing "
+       "world (collision, empty, wrong object) with GPN's max R where it grasped, and how the episodes that "
+       "did not retrieve the target ended: at a failed grasp, target lost, action cap (md or csv)");
   cxxopts::ParseResult args;
   if (!parseOrHelp(opts, argc, argv, args)) return 0;
   const std::string path = requireExistingFile(args, "db");

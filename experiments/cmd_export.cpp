@@ -168,9 +168,9 @@ int exportNotebook(int argc, char** argv) {
                      "(means over trials with 95% intervals; the paper's rows where the study holds its cases).\n\n" +
                      formatTable(summarize(eps, main_group), main_group, "md"));
   sections.push_back("## Per case (Fig. 6 and 7)\n\n" + formatTable(summarize(eps, case_group), case_group, "md", false));
-  sections.push_back("## Where the target was not retrieved\n\nEach failed grasp by its outcome in the executing "
-                     "world, with the max R GPN gave the state it grasped in (not recorded by version-1 studies), "
-                     "and the episodes' other ends.\n\n" +
+  sections.push_back("## Failed grasps, and where the target was not retrieved\n\nEach failed grasp by its outcome "
+                     "in the executing world (retried ones too), with the max R GPN gave the state it grasped in (not "
+                     "recorded by version-1 studies), and how the episodes that did not retrieve the target ended.\n\n" +
                      formatFailures(summarizeFailures(eps, main_group), main_group, "md"));
   std::vector<nbexport::NotebookFigure> figs;
   for (const nbexport::Figure& f : studyFigures(eps)) {

@@ -111,6 +111,8 @@ std::vector<Field> fields(Config& c) {
                "collection mode: early stops only after min_rollouts"});
   i("search.min_rollouts", e.min_rollouts, 0, 100000, "collection mode's minimum rollouts");
   i("search.action_cap", e.action_cap, 1, 1000, "actions per episode");
+  f.push_back({"search.retry_grasps", Field::Bool, &e.retry_grasps, 0, 1, false, {},
+               "a failed grasp is followed by more actions (the paper's metrics); false: it ends the episode"});
   f.push_back({"search.ppn_valid_pushes", Field::Bool, &e.ppn_valid_pushes, 0, 1, false, {},
                "the PPN policy pushes at the best value among the pushes the tree keeps (each simulated, at most rollout_tries)"});
   i("search.rollout_tries", e.rollout_tries, 1, 1000, "candidates tried per rollout step");

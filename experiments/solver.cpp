@@ -26,7 +26,7 @@ engine::EpisodeResult Solver::solveOn(robot::Executor& executor, uint64_t seed,
   ctx.transitions = &transitions;
   ctx.grasps = &grasps;
   auto planner = engine::makePlanner(cfg_.search, ctx, seed);
-  return engine::runEpisode(*planner, executor, cfg_.search.action_cap, on_step);
+  return engine::runEpisode(*planner, executor, {cfg_.search.action_cap, cfg_.search.retry_grasps}, on_step);
 }
 
 nlohmann::json stepJson(const engine::StepRecord& r, const sim::Workspace& ws) {

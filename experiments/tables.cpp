@@ -300,19 +300,19 @@ std::vector<FailureSummary> summarizeFailures(const std::vector<EpisodeRow>& eps
     f.key = key;
     f.episodes = static_cast<int>(members.size());
     for (const EpisodeRow* e : members) {
+      // Every failed grasp, in the episodes that went on after it too.
+      for (const StepRow& s : e->steps) {
+        if (s.action != "grasp" || s.outcome == "success") continue;
+        if (s.outcome == "collision") ++f.collision;
+        else if (s.outcome == "empty") ++f.empty;
+        else if (s.outcome == "wrong-object") ++f.wrong_object;
+        else ++f.cause_unrecorded;
+        if (!std::isnan(s.max_r)) f.failed_max_r.push_back(s.max_r);
+      }
       if (e->success) continue;
       ++f.not_retrieved;
       if (e->end == "grasp-failed") {
-        // The episode ends at its failed grasp: its last grasp step.
-        const StepRow* g = nullptr;
-        for (const StepRow& s : e->steps)
-          if (s.action == "grasp") g = &s;
-        const std::string cause = g && !g->outcome.empty() ? g->outcome : "";
-        if (cause == "collision") ++f.collision;
-        else if (cause == "empty") ++f.empty;
-        else if (cause == "wrong-object") ++f.wrong_object;
-        else ++f.cause_unrecorded;
-        if (g && !std::isnan(g->max_r)) f.failed_max_r.push_back(g->max_r);
+        ++f.grasp_failed;
       } else if (e->end == "target-lost") {
         ++f.target_lost;
       } else if (e->end == "action-cap") {
@@ -344,14 +344,14 @@ std::string formatFailures(const std::vector<FailureSummary>& rows, const std::v
   std::ostringstream o;
   const bool csv = format == "csv";
   std::vector<std::string> head = group;
-  for (const char* h : {"episodes", "not retrieved", "grasp: collision", "grasp: empty", "grasp: wrong object",
-                        "grasp: cause not recorded", "max R of the failed grasps, mean (range)", "target lost",
-                        "action cap", "stuck or fault"})
+  for (const char* h : {"episodes", "not retrieved", "failed grasps: collision", "empty", "wrong object",
+                        "cause not recorded", "max R of the failed grasps, mean (range)",
+                        "ended: at a failed grasp", "target lost", "action cap", "stuck or fault"})
     head.push_back(h);
   if (csv) {
     for (const std::string& f : group) o << f << ",";
     o << "episodes,not_retrieved,grasp_collision,grasp_empty,grasp_wrong_object,grasp_cause_unrecorded,"
-         "failed_grasp_max_r_mean,failed_grasp_max_r_min,target_lost,action_cap,other\n";
+         "failed_grasp_max_r_mean,failed_grasp_max_r_min,end_grasp_failed,target_lost,action_cap,other\n";
   } else {
     for (const std::string& h : head) o << "| " << h << " ";
     o << "|\n";
@@ -363,7 +363,7 @@ std::string formatFailures(const std::vector<FailureSummary>& rows, const std::v
     o << (csv ? "" : "| ");
     for (const std::string& v : f.key) o << v << sep;
     o << f.episodes << sep << f.not_retrieved << sep << f.collision << sep << f.empty << sep << f.wrong_object << sep
-      << f.cause_unrecorded << sep << maxR(f.failed_max_r, csv) << sep << f.target_lost << sep << f.action_cap << sep
+      << f.cause_unrecorded << sep << maxR(f.failed_max_r, csv) << sep << f.grasp_failed << sep << f.target_lost << sep << f.action_cap << sep
       << f.other << (csv ? "\n" : " |\n");
   }
   return o.str();

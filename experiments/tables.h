@@ -62,14 +62,16 @@ std::optional<PaperRow> paperReference(const std::string& case_set, const std::s
 std::string formatTable(const std::vector<GroupSummary>& groups, const std::vector<std::string>& group,
                         const std::string& format, bool references = true);
 
-/// Why a group's episodes did not retrieve the target: each failed grasp by its outcome in the
-/// executing world (a version-1 study did not record it), with the max R GPN gave the state it
-/// grasped in, and the other ends.
+/// What failed in a group's episodes: every failed grasp, of episodes that went on after it too,
+/// by its outcome in the executing world (a version-1 study did not record it), with the max R
+/// GPN gave the state it grasped in; and how the episodes that did not retrieve the target
+/// ended.
 struct FailureSummary {
   std::vector<std::string> key;
   int episodes = 0, not_retrieved = 0;
-  int collision = 0, empty = 0, wrong_object = 0, cause_unrecorded = 0;  ///< grasp-failed episodes
+  int collision = 0, empty = 0, wrong_object = 0, cause_unrecorded = 0;  ///< failed grasps
   std::vector<double> failed_max_r;  ///< of the recorded failed grasps
+  int grasp_failed = 0;              ///< episodes that ended at a failed grasp
   int target_lost = 0, action_cap = 0, other = 0;  ///< other: stuck or fault
 };
 

@@ -26,7 +26,9 @@ struct Outcome {
   std::string error;          ///< why, when not executed or faulted
   bool fault = false;         ///< the executor stopped (protective stop, e-stop, lost link): the episode ends
   bool target_held = false;   ///< a grasp lifted the target alone
-  bool target_lost = false;   ///< the target left the workspace
+  bool unchanged = false;     ///< the executor knows the scene is as it was before (a simulated
+                              ///< grasp that moved nothing)
+  bool target_lost = false;   ///< the target left the workspace (a push, or a failed grasp that lifted it with a neighbour)
   sim::PushReport push;       ///< for pushes
   sim::GraspReport grasp;     ///< for grasps
   double seconds = 0;         ///< execution time

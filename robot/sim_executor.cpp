@@ -22,9 +22,16 @@ Outcome SimExecutor::execute(const Action& action) {
     if (out.push.start_blocked) out.error = "the push start overlaps an object";
     out.target_lost = out.push.target_left;
   } else {
-    out.grasp = world_.grasp(action.grasp);
+    sim::State after;
+    out.grasp = world_.grasp(action.grasp, &after);
     out.executed = true;
     out.target_held = out.grasp.success();
+    // The scene goes on as the grasp left it: what the hand lifted is set down outside the
+    // workspace, so a failed grasp that lifted the target with a neighbour loses it.
+    state_ = after;
+    out.unchanged = out.grasp.moved.empty();
+    const sim::Pose t = state_.pose(0);
+    out.target_lost = !out.target_held && !world_.config().workspace.contains(t.x, t.y);
   }
   out.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   return out;

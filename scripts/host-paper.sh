@@ -46,7 +46,7 @@ for part in "$@"; do
 EOF
         $B sweep --spec "$spec" --db "$DB" "${CFG[@]}" 2>&1 | grep -v "episodes done" | tail -12 ;;
     tables) $B tables --db "$DB" | tee "$OUT/tables.md"
-            { echo; echo "Where the target was not retrieved:"; echo; $B tables --db "$DB" --failures; } | tee -a "$OUT/tables.md"
+            { echo; echo "Failed grasps, and where the target was not retrieved:"; echo; $B tables --db "$DB" --failures; } | tee -a "$OUT/tables.md"
             $B export figures --db "$DB" --out "$OUT/results/figures" 2>&1 | tail -2
             $B export notebook --db "$DB" --out "$OUT/results/study.ipynb" 2>&1 | tail -2 ;;
     bench) $B bench all --device "${DEVICE:-cuda}" --cases "$CASES/hard" --gpn "$GPN" "${CFG[@]}" --out "$OUT/bench_all" 2>&1 | tail -20 ;;

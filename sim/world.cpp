@@ -370,9 +370,24 @@ struct World::Impl {
   }
 
   PushReport push(const Push& p, const std::atomic<bool>* cancel);
-  GraspReport grasp(const Grasp& g);
+  GraspReport grasp(const Grasp& g, State* after);
+  State setAside(const State& before, const std::vector<int>& lifted);
+  std::vector<int> movedBetween(const State& before, const State& after) const;
   int descentCollision(const Grasp& g) const;
 };
+
+std::vector<int> World::Impl::movedBetween(const State& before, const State& after) const {
+  std::vector<int> moved;
+  for (int i = 0; i < after.numObjects(); ++i) {
+    const Pose a = before.pose(i), b = after.pose(i);
+    const double dist = std::sqrt((a.x - b.x) * (a.x - b.x) + (a.y - b.y) * (a.y - b.y) +
+                                  (a.z - b.z) * (a.z - b.z));
+    const double dot = std::abs(a.qx * b.qx + a.qy * b.qy + a.qz * b.qz + a.qw * b.qw);
+    const double angle = 2 * std::acos(std::min(1.0, dot));
+    if (dist > cfg.moved_distance || angle > cfg.moved_angle) moved.push_back(i);
+  }
+  return moved;
+}
 
 PushReport World::Impl::push(const Push& p, const std::atomic<bool>* cancel) {
   PushReport rep;
@@ -431,14 +446,13 @@ PushReport World::Impl::push(const Push& p, const std::atomic<bool>* cancel) {
 
   const State after = snapshot();
   const Workspace& ws = cfg.workspace;
+  rep.moved = movedBetween(before, after);
   for (int i = 0; i < after.numObjects(); ++i) {
-    Pose a = before.pose(i), b = after.pose(i);
-    double dist = std::sqrt((a.x - b.x) * (a.x - b.x) + (a.y - b.y) * (a.y - b.y) +
-                            (a.z - b.z) * (a.z - b.z));
-    double dot = std::abs(a.qx * b.qx + a.qy * b.qy + a.qz * b.qz + a.qw * b.qw);
-    double angle = 2 * std::acos(std::min(1.0, dot));
-    if (dist > cfg.moved_distance || angle > cfg.moved_angle) rep.moved.push_back(i);
-    if (!ws.contains(b.x, b.y) || b.z < -0.05) rep.left_workspace.push_back(i);
+    const Pose a = before.pose(i), b = after.pose(i);
+    // Only an object that was in the workspace can leave it (a grasp sets lifted ones down
+    // outside).
+    const bool was_in = ws.contains(a.x, a.y) && a.z >= -0.05;
+    if (was_in && (!ws.contains(b.x, b.y) || b.z < -0.05)) rep.left_workspace.push_back(i);
   }
   rep.target_left = !rep.left_workspace.empty() && rep.left_workspace.front() == 0;
   return rep;
@@ -464,7 +478,7 @@ int World::Impl::descentCollision(const Grasp& g) const {
   return -1;
 }
 
-GraspReport World::Impl::grasp(const Grasp& g) {
+GraspReport World::Impl::grasp(const Grasp& g, State* after) {
   GraspReport rep;
   if (!scene) throw std::logic_error("World::grasp: no scene loaded");
   const State before = snapshot();
@@ -474,6 +488,7 @@ GraspReport World::Impl::grasp(const Grasp& g) {
   rep.collided_object = descentCollision(g);
   if (rep.collided_object >= 0) {
     rep.outcome = GraspOutcome::CollisionOnDescent;
+    if (after) *after = before;
     return rep;
   }
   // Two finger pads, servoed every step: along the closing axis a constant force (the
@@ -571,9 +586,9 @@ GraspReport World::Impl::grasp(const Grasp& g) {
     ++rep.steps;
   }
   rep.finger_gap = gap();
-  const State after = snapshot();
-  for (int i = 0; i < after.numObjects(); ++i)
-    if (after.pose(i).z - before.pose(i).z > cfg.grasp_lift / 2) rep.lifted.push_back(i);
+  const State held = snapshot();
+  for (int i = 0; i < held.numObjects(); ++i)
+    if (held.pose(i).z - before.pose(i).z > cfg.grasp_lift / 2) rep.lifted.push_back(i);
   if (rep.lifted.empty())
     rep.outcome = GraspOutcome::Empty;
   else if (rep.lifted.size() == 1 && rep.lifted[0] == 0)
@@ -582,8 +597,47 @@ GraspReport World::Impl::grasp(const Grasp& g) {
     rep.outcome = GraspOutcome::WrongObject;
 
   for (auto& f : fingers) world->removeRigidBody(f.get());
+  if (after) {
+    *after = setAside(held, rep.lifted);
+    rep.moved = movedBetween(before, *after);
+  }
   restore(before);
   return rep;
+}
+
+State World::Impl::setAside(const State& held, const std::vector<int>& lifted) {
+  // The lifted objects go down outside the workspace, in a row along +x beyond x_max, each on
+  // the orientation its case line gives it (a resting pose) and at the case's height; a slot
+  // is taken where an earlier grasp set an object down already.
+  std::vector<float> d = held.data();
+  const State cased = stateFromScene(held.scene());
+  const Workspace& ws = cfg.workspace;
+  const double slot = 0.25;  // m between set-down objects: wider than any object here
+  int next = 0;
+  for (int i = 0; i < held.numObjects(); ++i) {
+    const Pose p = held.pose(i);
+    if (!ws.contains(p.x, p.y) && std::find(lifted.begin(), lifted.end(), i) == lifted.end()) ++next;
+  }
+  for (int i : lifted) {
+    float* v = &d[i * State::kFloatsPerObject];
+    const float* c = &cased.data()[i * State::kFloatsPerObject];
+    const Pose pc = cased.pose(i);
+    // Keep the case pose's offset from the origin to the centre of mass.
+    const double x = ws.x_max + slot * (next + 1), y = 0.5 * (ws.y_min + ws.y_max);
+    v[0] = static_cast<float>(c[0] - pc.x + x);
+    v[1] = static_cast<float>(c[1] - pc.y + y);
+    v[2] = c[2];
+    for (int k = 3; k < State::kFloatsPerObject; ++k) v[k] = k < 12 ? c[k] : 0.0f;
+    ++next;
+  }
+  restore(State(held.scene(), std::move(d)));
+  bool settled = false;
+  settle(cfg.load_settle_steps, settled);
+  // Keep the poses, drop the residual velocities (as a loaded case).
+  std::vector<float> r = snapshot().data();
+  for (int i = 0; i < held.numObjects(); ++i)
+    for (int k = 12; k < State::kFloatsPerObject; ++k) r[i * State::kFloatsPerObject + k] = 0;
+  return State(held.scene(), std::move(r));
 }
 
 World::World(const SimConfig& config) : impl_(std::make_unique<Impl>(config)) {}
@@ -627,7 +681,7 @@ State World::gather(double x, double y, double accel, int steps) {
 void World::restore(const State& state) { impl_->restore(state); }
 State World::state() const { return impl_->snapshot(); }
 PushReport World::push(const Push& p, const std::atomic<bool>* cancel) { return impl_->push(p, cancel); }
-GraspReport World::grasp(const Grasp& g) { return impl_->grasp(g); }
+GraspReport World::grasp(const Grasp& g, State* after) { return impl_->grasp(g, after); }
 
 bool World::tipBlocked(double x, double y) const {
   const btTransform saved = impl_->tip->getWorldTransform();

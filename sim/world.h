@@ -27,7 +27,7 @@ struct PushReport {
   int steps = 0;                    ///< physics steps taken (push + settle)
   bool settled = false;             ///< every object came to rest before settle_max_steps
   std::vector<int> moved;           ///< objects that moved (see moved_distance / moved_angle)
-  std::vector<int> left_workspace;  ///< objects whose origin is now outside the workspace
+  std::vector<int> left_workspace;  ///< objects whose origin the push took out of the workspace
   bool target_left = false;         ///< the target left the workspace: the episode fails
   bool cancelled = false;           ///< cut short by its cancel flag: the world holds no valid result
   bool failed() const { return target_left; }
@@ -50,6 +50,7 @@ struct GraspReport {
   int collided_object = -1;       ///< first object hit on the way down (collision outcome)
   double finger_gap = 0;          ///< distance between the finger pads after closing, m
   double depth = 0;               ///< height of the fingertips above the table, m
+  std::vector<int> moved;         ///< with World::grasp's `after`: the objects it moved there
   int steps = 0;
   bool success() const { return outcome == GraspOutcome::Success; }
 };
@@ -87,8 +88,13 @@ class World {
     return push(p, cancel);
   }
 
-  /// Attempts a grasp from the current state; the state is left unchanged.
-  GraspReport grasp(const Grasp& grasp);
+  /// Attempts a grasp from the current state; the state is left unchanged. With `after`, it
+  /// also receives the scene as the grasp leaves it: the hand carries whatever it lifted out of
+  /// the workspace and sets it down there, beside anything set down before (on its case pose's
+  /// orientation, x beyond x_max), and the rest comes to rest without the fingers. A collision
+  /// on the way down stops the hand before it moves anything, so then `after` is the state
+  /// itself.
+  GraspReport grasp(const Grasp& grasp, State* after = nullptr);
 
   /// True when the push tip standing at (x, y) would overlap an object.
   bool tipBlocked(double x, double y) const;

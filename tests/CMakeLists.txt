@@ -3,6 +3,7 @@ include(GoogleTest)
 
 add_executable(moretree_tests
   test_paths.cpp
+  engine/episode_test.cpp
   engine/push_sampler_test.cpp
   engine/recording_test.cpp
   engine/search_test.cpp
@@ -210,7 +211,7 @@ add_test(NAME cli.study_tables_latex COMMAND ${MT} tables --db ${RUNS}/study/stu
 set_tests_properties(cli.study_tables_latex PROPERTIES FIXTURES_REQUIRED study PASS_REGULAR_EXPRESSION "begin\\{tabular\\}.*cases/case000.txt")
 add_test(NAME cli.study_tables_failures COMMAND ${MT} tables --db ${RUNS}/study/study.db --failures)
 set_tests_properties(cli.study_tables_failures PROPERTIES FIXTURES_REQUIRED study PASS_REGULAR_EXPRESSION
-                     "grasp: wrong object.*\\| cases \\| mcts \\| 5 \\| - \\| 4 \\| [0-4] \\|.*\\| cases \\| ppn \\| - \\| - \\| 4 \\|")
+                     "failed grasps: collision.*wrong object.*\\| cases \\| mcts \\| 5 \\| - \\| 4 \\| [0-4] \\|.*\\| cases \\| ppn \\| - \\| - \\| 4 \\|")
 add_test(NAME cli.study_tables_missing COMMAND ${MT} tables --db ${RUNS}/study/none.db)
 set_tests_properties(cli.study_tables_missing PROPERTIES PASS_REGULAR_EXPRESSION "none.db: no such file")
 add_test(NAME cli.study_figures COMMAND ${MT} export figures --db ${RUNS}/study/study.db --out ${RUNS}/study/figures)

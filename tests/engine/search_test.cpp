@@ -26,10 +26,10 @@ using sim::testing::object;
 
 // A planning set-up over the geometric oracle.
 struct Rig {
-  explicit Rig(SearchConfig c, bool batched = false)
+  explicit Rig(SearchConfig c, bool batched = false, double wait_ms = 1.0)
       : cfg(c), pool(c.threads, sim::SimConfig{}), renderer(sim::Workspace{}), direct(oracle) {
     if (batched) server = std::make_unique<nets::BatchingServer>(
-                     std::vector<nets::Evaluator*>{&oracle}, nets::ServerConfig{16, 1.0});
+                     std::vector<nets::Evaluator*>{&oracle}, nets::ServerConfig{16, wait_ms});
     ctx.pool = &pool;
     ctx.renderer = &renderer;
     ctx.gpn = ctx.ppn = server ? static_cast<nets::AsyncEvaluator*>(server.get()) : &direct;
@@ -78,7 +78,7 @@ TEST(Search, SingleCubeIsGraspedAtOnce) {
     robot::SimExecutor exec(sim::testing::scene({object(ShapeType::Cube, 0.5, 0.0)}),
                             sim::SimConfig{});
     auto planner = makePlanner(rig.cfg, rig.ctx, 7);
-    const EpisodeResult ep = runEpisode(*planner, exec, 16);
+    const EpisodeResult ep = runEpisode(*planner, exec, {16});
     EXPECT_TRUE(ep.success) << m;
     EXPECT_EQ(ep.actions, 1) << m;
     EXPECT_EQ(ep.pushes, 0) << m;
@@ -268,7 +268,7 @@ TEST(Search, OneThreadAndASeedRepeatExactly) {
       robot::SimExecutor exec(blockedCase(), sim::SimConfig{});
       auto planner = makePlanner(rig.cfg, rig.ctx, 5);
       std::vector<double> seq;
-      runEpisode(*planner, exec, 4, [&](const StepRecord& r, const robot::Observed&, const Planner&) {
+      runEpisode(*planner, exec, {4}, [&](const StepRecord& r, const robot::Observed&, const Planner&) {
         const robot::Action& a = r.plan.action;
         seq.insert(seq.end(), {double(a.kind == robot::Action::Kind::Push), a.push.x0, a.push.y0,
                                a.push.x1, a.push.y1, a.grasp.x, a.grasp.y, a.grasp.theta,
@@ -308,7 +308,9 @@ TEST(Search, CandidatesSampledAheadChangeNoSearch) {
   for (const char* m : {"mcts", "more"}) {
     SearchConfig pon = config(m, 30), poff = pon;
     poff.sample_ahead = false;
-    Rig x(pon, true), y(poff, true);
+    // A 20 ms wait for a fuller batch: the root's value cannot come back before the sampling
+    // starts, even on a loaded machine (with 1 ms it did once, under ctest -j2).
+    Rig x(pon, true, 20.0), y(poff, true);
     robot::SimExecutor exec(blockedCase(), sim::SimConfig{});
     const robot::Observed o = exec.observe();
     const Plan px = makePlanner(pon, x.ctx, 6)->plan(o), py = makePlanner(poff, y.ctx, 6)->plan(o);

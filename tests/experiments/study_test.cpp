@@ -210,8 +210,8 @@ TEST(Study, AVersionOneStudyIsReadAsItIsAndMigratedByItsFirstWrite) {
   EXPECT_DOUBLE_EQ(eps[1].steps[1].max_r, 0.85);
 }
 
-// Why episodes failed: each failed grasp by its recorded outcome, with its max R, and the
-// other ends, per group.
+// What failed: each failed grasp by its recorded outcome, with its max R, in retrieved episodes
+// too, and how the others ended, per group.
 TEST(Tables, FailuresCountEachCauseAndTheMaxROfTheFailedGrasps) {
   std::vector<EpisodeRow> eps;
   eps.push_back(episode("hard/test01.txt", "more", 50, 0, 3, true, 1, 0.5, 1.0));
@@ -226,26 +226,33 @@ TEST(Tables, FailuresCountEachCauseAndTheMaxROfTheFailedGrasps) {
   EpisodeRow cap = episode("hard/test05.txt", "more", 50, 0, 16, false, 0, 0.5, 1.0);
   cap.end = "action-cap";
   eps.push_back(cap);
+  // Retrieved at its second grasp, after one that closed on nothing.
+  EpisodeRow retried = episode("hard/test06.txt", "more", 50, 0, 3, true, 2, 0.5, 1.0);
+  StepRow miss = retried.steps.back();
+  miss.step = 2, miss.outcome = "empty", miss.max_r = 0.90;
+  retried.steps.insert(retried.steps.end() - 1, miss);
+  eps.push_back(retried);
   eps.push_back(episode("hard/test01.txt", "mcts", 50, 0, 3, true, 1, 0.5, 1.0));
   const auto f = summarizeFailures(eps, defaultGroup());
   ASSERT_EQ(f.size(), 2u);  // mcts-50 first, then more-50
   EXPECT_EQ(f[0].not_retrieved, 0);
   const FailureSummary& m = f[1];
-  EXPECT_EQ(m.episodes, 5);
+  EXPECT_EQ(m.episodes, 6);
   EXPECT_EQ(m.not_retrieved, 4);
   EXPECT_EQ(m.wrong_object, 1);
   EXPECT_EQ(m.collision, 1);
-  EXPECT_EQ(m.empty, 0);
+  EXPECT_EQ(m.empty, 1);  // of the retrieved episode
   EXPECT_EQ(m.cause_unrecorded, 0);
+  EXPECT_EQ(m.grasp_failed, 2);
   EXPECT_EQ(m.target_lost, 1);
   EXPECT_EQ(m.action_cap, 1);
   EXPECT_EQ(m.other, 0);
-  ASSERT_EQ(m.failed_max_r.size(), 2u);
+  ASSERT_EQ(m.failed_max_r.size(), 3u);
   const std::string md = formatFailures(f, defaultGroup(), "md");
-  EXPECT_NE(md.find("| hard | more | 50 | - | 5 | 4 | 1 | 0 | 1 | 0 | 0.83 (0.81-0.85) | 1 | 1 | 0 |"),
+  EXPECT_NE(md.find("| hard | more | 50 | - | 6 | 4 | 1 | 1 | 1 | 0 | 0.85 (0.81-0.90) | 2 | 1 | 1 | 0 |"),
             std::string::npos) << md;
   const std::string csv = formatFailures(f, defaultGroup(), "csv");
-  EXPECT_NE(csv.find("hard,more,50,-,5,4,1,0,1,0,0.8300,0.8100,1,1,0\n"), std::string::npos) << csv;
+  EXPECT_NE(csv.find("hard,more,50,-,6,4,1,1,1,0,0.8533,0.8100,2,1,1,0\n"), std::string::npos) << csv;
   EXPECT_THROW(formatFailures(f, defaultGroup(), "latex"), std::invalid_argument);
 }
 

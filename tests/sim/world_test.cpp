@@ -289,5 +289,51 @@ TEST(World, AGraspClosingOnTwoTouchingObjectsFails) {
   EXPECT_TRUE(w.grasp({0.5, 0.0, M_PI / 2}).success());
 }
 
+// A failed grasp leaves the scene as the hand left it: a lifted neighbour is set down outside
+// the workspace (not counted as pushed out later), and a grasp that moved nothing says so.
+TEST(World, AFailedGraspSetsWhatItLiftedDownOutsideTheWorkspace) {
+  World w;
+  const State s = w.load(testing::scene({object(ShapeType::Cube, 0.5, 0.0), object(ShapeType::Cube, 0.5, 0.07),
+                                         object(ShapeType::Cube, 0.36, 0.0)}));
+  const Workspace& ws = w.config().workspace;
+  State after;
+  // Centred on the neighbour at y = 0.07: it is lifted instead of the target.
+  const GraspReport r = w.grasp({0.5, 0.07, 0.0}, &after);
+  ASSERT_EQ(r.outcome, GraspOutcome::WrongObject);
+  EXPECT_EQ(r.lifted, std::vector<int>{1});
+  EXPECT_EQ(w.state(), s);  // the world itself is as it was
+  EXPECT_EQ(r.moved, std::vector<int>{1});
+  const Pose set = after.pose(1);
+  EXPECT_GT(set.x, ws.x_max);
+  EXPECT_NEAR(set.z, 0.0225, 0.002);  // resting on the table, on a face
+  EXPECT_LT(leanDegrees(set), 1.0);
+  for (int i : {0, 2}) {
+    EXPECT_NEAR(after.pose(i).x, s.pose(i).x, 1e-3) << i;
+    EXPECT_NEAR(after.pose(i).y, s.pose(i).y, 1e-3) << i;
+  }
+  // A second one is set down beside the first, not on it.
+  State twice;
+  w.restore(after);
+  ASSERT_EQ(w.grasp({0.36, 0.0, 0.0}, &twice).outcome, GraspOutcome::WrongObject);
+  EXPECT_GT(twice.pose(2).x, twice.pose(1).x + 0.1);
+  EXPECT_NEAR(twice.pose(1).x, set.x, 1e-3);
+  // A push from that state does not count the set-down objects as leaving the workspace.
+  w.restore(twice);
+  const PushReport p = w.push({0.5, -0.08, 0.5, 0.02});
+  EXPECT_TRUE(p.left_workspace.empty());
+  EXPECT_FALSE(p.moved.empty());
+  // Beside the target, closing on nothing: nothing moves.
+  State empty;
+  w.restore(s);
+  ASSERT_EQ(w.grasp({0.5, -0.06, 0.0}, &empty).outcome, GraspOutcome::Empty);
+  EXPECT_TRUE(empty.valid());
+  EXPECT_NEAR(empty.pose(0).x, s.pose(0).x, 1e-3);
+  // A collision on the way down (a finger on the neighbour) stops before anything moves.
+  State hit;
+  ASSERT_EQ(w.grasp({0.5, 0.0, M_PI / 2}, &hit).outcome, GraspOutcome::CollisionOnDescent);
+  EXPECT_EQ(hit, s);
+  EXPECT_TRUE(w.grasp({0.5, 0.0, M_PI / 2}, &hit).moved.empty());
+}
+
 }  // namespace
 }  // namespace sim
