@@ -371,7 +371,7 @@ struct World::Impl {
 
   PushReport push(const Push& p, const std::atomic<bool>* cancel);
   GraspReport grasp(const Grasp& g, State* after);
-  State setAside(const State& before, const std::vector<int>& lifted);
+  State setAside(const State& held, const std::vector<int>& lifted);
   std::vector<int> movedBetween(const State& before, const State& after) const;
   int descentCollision(const Grasp& g) const;
 };
