@@ -114,6 +114,14 @@ struct Profile {
   }
 };
 
+// The same poses at rest: every object's velocities zeroed.
+State withoutVelocities(const State& s) {
+  std::vector<float> d = s.data();
+  for (int i = 0; i < s.numObjects(); ++i)
+    for (int k = 12; k < State::kFloatsPerObject; ++k) d[i * State::kFloatsPerObject + k] = 0;
+  return State(s.scene(), std::move(d));
+}
+
 }  // namespace
 
 const char* graspOutcomeName(GraspOutcome o) {
@@ -634,10 +642,7 @@ State World::Impl::setAside(const State& held, const std::vector<int>& lifted) {
   bool settled = false;
   settle(cfg.load_settle_steps, settled);
   // Keep the poses, drop the residual velocities (as a loaded case).
-  std::vector<float> r = snapshot().data();
-  for (int i = 0; i < held.numObjects(); ++i)
-    for (int k = 12; k < State::kFloatsPerObject; ++k) r[i * State::kFloatsPerObject + k] = 0;
-  return State(held.scene(), std::move(r));
+  return withoutVelocities(snapshot());
 }
 
 World::World(const SimConfig& config) : impl_(std::make_unique<Impl>(config)) {}
@@ -653,10 +658,7 @@ State World::load(std::shared_ptr<const Scene> scene) {
 
 State World::restAt(const State& s) {
   // Keep the settled poses, drop the residual velocities.
-  std::vector<float> d = s.data();
-  for (int i = 0; i < s.numObjects(); ++i)
-    for (int k = 12; k < State::kFloatsPerObject; ++k) d[i * State::kFloatsPerObject + k] = 0;
-  State rest(s.scene(), std::move(d));
+  State rest = withoutVelocities(s);
   impl_->restore(rest);
   return rest;
 }
