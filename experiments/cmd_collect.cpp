@@ -212,6 +212,11 @@ int collectGrasps(int argc, char** argv) {
                   "10 degrees from its nearest face), found with up to K random valid pushes from the state "
                   "before; that object becomes the target (the colours stay) and the chain goes on from it "
                   "(0: off)", cxxopts::value<int>()->default_value("0"))
+      ("regrasp", "every state after the first is the scene a failed grasp left (the state a planner "
+                  "retries in): the first of up to K grasps on the target, tried from the state before (with "
+                  "--gpn, the network's best distinct grasps first, then random ones), that descends freely, "
+                  "fails, moves something and leaves the target in the workspace; a random valid push where "
+                  "none does (0: off)", cxxopts::value<int>()->default_value("0"))
       ("robust", "a grasp that holds counts as a success only if the same grasp moved 1..K px either "
                  "way along its closing axis holds too; else it gets the first failing one's outcome "
                  "(0: off)", cxxopts::value<int>()->default_value("0"))
@@ -242,8 +247,13 @@ int collectGrasps(int argc, char** argv) {
   const int leaning = args["leaning"].as<int>();
   if (leaning < 0 || leaning > 100000) throw std::invalid_argument("--leaning: expected 0..100000 pushes");
   if (leaning > 0 && pick > 1) throw std::invalid_argument("--leaning: not with --pick (each finds its own pushes)");
+  const int regrasp = args["regrasp"].as<int>();
+  if (regrasp < 0 || regrasp > 1000) throw std::invalid_argument("--regrasp: expected 0..1000 grasps");
+  if (regrasp > 0 && (pick > 1 || leaning > 0))
+    throw std::invalid_argument("--regrasp: not with --pick or --leaning (each finds its own states)");
   // One evaluator (behind the batching server) for every worker.
-  std::unique_ptr<EvalStack> evals = top > 0 || pick > 1 ? std::make_unique<EvalStack>(cfg, eo) : nullptr;
+  const bool networked = top > 0 || pick > 1 || (regrasp > 0 && eo.gpn != "oracle");
+  std::unique_ptr<EvalStack> evals = networked ? std::make_unique<EvalStack>(cfg, eo) : nullptr;
   int workers = args["workers"].as<int>();
   const std::string out = args["out"].as<std::string>();
   makeOutputDir(out);
@@ -254,6 +264,7 @@ int collectGrasps(int argc, char** argv) {
   std::atomic<long long> robust_checked{0}, robust_relabelled{0}, robust_physics{0};
   std::atomic<long long> picked_pushes{0}, candidate_pushes{0};
   std::atomic<long long> leaning_states{0}, leaning_retargeted{0}, leaning_pushes{0};
+  std::atomic<long long> regrasp_states{0}, regrasp_tried{0}, regrasp_pushes{0};
   const auto t0 = std::chrono::steady_clock::now();
   auto elapsed = [&] { return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count(); };
   const int skipped = forEachMissingShard(scenes, workers, out, "grasps", [&]() -> SceneWork {
@@ -270,12 +281,89 @@ int collectGrasps(int argc, char** argv) {
         world.load(std::make_shared<const sim::Scene>(scene));
         std::mt19937_64 rng(cfg.seed * 7919ULL + static_cast<uint64_t>(i));
         std::vector<nets::GraspSample> samples;
+        const int n = ws.size;
+        auto graspAt = [&](int px, int a) {
+          sim::Grasp g;
+          sim::pixelToWorld(ws, {px / n, px % n}, g.x, g.y);
+          g.theta = 2 * kPi * a / nets::kGraspAngles;
+          return g;
+        };
+        // The network's K best grasps as (pixel, angle): the K largest values of its (gated)
+        // map, each at least 4 px or 2 angles away from those picked before.
+        auto bestGrasps = [&](const sim::Observation& o, int k) {
+          const auto obs = std::make_shared<const sim::Observation>(o);
+          const nets::GraspResult g = evals->gpn().submitGrasp({obs, true}).get();
+          std::vector<int> order;
+          for (size_t j = 0; j < g.map.size(); ++j)
+            if (g.map[j] > 0) order.push_back(static_cast<int>(j));
+          const size_t keep = std::min<size_t>(order.size(), 4096);
+          std::partial_sort(order.begin(), order.begin() + keep, order.end(),
+                            [&](int a, int b) { return g.map[a] > g.map[b]; });
+          std::vector<std::array<int, 3>> picked;  // angle, row, col
+          std::vector<std::pair<int, int>> best;
+          for (size_t j = 0; j < keep && static_cast<int>(picked.size()) < k; ++j) {
+            const int a = order[j] / (n * n), r = (order[j] / n) % n, c = order[j] % n;
+            bool close = false;
+            for (const auto& q : picked) {
+              const int da = std::abs(q[0] - a), dang = std::min(da, nets::kGraspAngles - da);
+              close = close || (dang < 2 && std::abs(q[1] - r) < 4 && std::abs(q[2] - c) < 4);
+            }
+            if (close) continue;
+            picked.push_back({a, r, c});
+            best.emplace_back(r * n + c, a);
+          }
+          return best;
+        };
         for (int p = 0; p <= pushes; ++p) {
           auto targetLeft = [&] {
             const sim::Pose t = world.state().pose(0);
             return t.x < ws.x_min || t.x > ws.x_max || t.y < ws.y_min || t.y > ws.y_max;
           };
-          if (leaning > 0) {
+          if (p > 0 && regrasp > 0) {
+            // The scene a failed grasp left: of the grasps on the target whose descent is free,
+            // the network's best first, then the others in random order (every stride-th
+            // pixel, all angles), up to `regrasp` run with physics, until one fails, moves
+            // something and leaves the target inside.
+            const sim::State from = world.state();
+            const sim::Observation o = renderer.render(from);
+            std::vector<std::pair<int, int>> cands;
+            if (evals) cands = bestGrasps(o, regrasp);
+            std::vector<std::pair<int, int>> free_on;
+            for (int j = 0; j < n * n; ++j)
+              if (o.maskAt(j / n, j % n) == 1 && (j / n) % stride == 0 && (j % n) % stride == 0)
+                for (int a = 0; a < nets::kGraspAngles; ++a)
+                  if (world.graspDescentCollision(graspAt(j, a)) < 0) free_on.emplace_back(j, a);
+            std::shuffle(free_on.begin(), free_on.end(), rng);
+            cands.insert(cands.end(), free_on.begin(), free_on.end());
+            bool found = false;
+            int tried = 0;
+            for (const auto& [px, a] : cands) {
+              if (tried == regrasp) break;
+              const sim::Grasp g = graspAt(px, a);
+              if (world.graspDescentCollision(g) >= 0) continue;
+              ++tried;
+              ++regrasp_tried;
+              sim::State after;
+              const sim::GraspReport rep = world.grasp(g, &after);
+              if (rep.success() || rep.moved.empty()) continue;
+              world.restore(after);
+              if (targetLeft()) {
+                world.restore(from);
+                continue;
+              }
+              found = true;
+              break;
+            }
+            if (found) {
+              ++regrasp_states;
+            } else {
+              const auto push = sim::randomValidPush(world, rng);
+              if (!push) break;
+              world.push(*push);
+              ++regrasp_pushes;
+              if (targetLeft()) break;
+            }
+          } else if (leaning > 0) {
             // A state in which some object leans on a neighbour, that object the target.
             long long simulated = 0;
             const int j = sim::pushUntilLeaning(world, rng, leaning, sim::kLeaningDegrees, &simulated);
@@ -309,7 +397,6 @@ int collectGrasps(int argc, char** argv) {
           smp.state_hash = st.hash();
           // Target pixels, and pixels within 8 px of the target but off it.
           std::vector<int> on_px, near_px;
-          const int n = smp.obs.size;
           for (int r = 0; r < n; ++r)
             for (int c = 0; c < n; ++c) {
               if (smp.obs.maskAt(r, c) == 1) {
@@ -325,12 +412,6 @@ int collectGrasps(int argc, char** argv) {
               if (near) near_px.push_back(r * n + c);
             }
           if (on_px.empty()) break;
-          auto graspAt = [&](int px, int a) {
-            sim::Grasp g;
-            sim::pixelToWorld(ws, {px / n, px % n}, g.x, g.y);
-            g.theta = 2 * kPi * a / nets::kGraspAngles;
-            return g;
-          };
           auto record = [&](const nets::GraspAttempt& at) {
             smp.attempts.push_back(at);
             ++attempts;
@@ -380,35 +461,16 @@ int collectGrasps(int argc, char** argv) {
             std::swap(free[k], free[k + rng() % (free.size() - k)]);
             runPhysics(free[k].first, free[k].second);
           }
-          // The network's own best grasps: the K largest values of its (gated) map, each at
-          // least 4 px or 2 angles away from those picked before.
-          if (evals) {
-            const auto obs = std::make_shared<const sim::Observation>(smp.obs);
-            const nets::GraspResult g = evals->gpn().submitGrasp({obs, true}).get();
-            std::vector<int> order;
-            for (size_t j = 0; j < g.map.size(); ++j)
-              if (g.map[j] > 0) order.push_back(static_cast<int>(j));
-            const size_t keep = std::min<size_t>(order.size(), 4096);
-            std::partial_sort(order.begin(), order.begin() + keep, order.end(),
-                              [&](int a, int b) { return g.map[a] > g.map[b]; });
-            std::vector<std::array<int, 3>> picked;  // angle, row, col
-            for (size_t j = 0; j < keep && static_cast<int>(picked.size()) < top; ++j) {
-              const int a = order[j] / (n * n), r = (order[j] / n) % n, c = order[j] % n;
-              bool close = false;
-              for (const auto& q : picked) {
-                const int da = std::abs(q[0] - a), dang = std::min(da, nets::kGraspAngles - da);
-                close = close || (dang < 2 && std::abs(q[1] - r) < 4 && std::abs(q[2] - c) < 4);
-              }
-              if (close) continue;
-              picked.push_back({a, r, c});
-              const int px = r * n + c;
+          // The network's own best grasps.
+          if (evals && top > 0) {
+            for (const auto& [px, a] : bestGrasps(smp.obs, top)) {
               ++top_run;
               if (world.graspDescentCollision(graspAt(px, a)) < 0) {
                 const size_t before = smp.attempts.size();
                 runPhysics(px, a);
                 top_held += smp.attempts[before].success();
               } else {
-                record({r, c, a, static_cast<uint8_t>(sim::GraspOutcome::CollisionOnDescent)});
+                record({px / n, px % n, a, static_cast<uint8_t>(sim::GraspOutcome::CollisionOnDescent)});
               }
             }
           }
@@ -446,6 +508,8 @@ int collectGrasps(int argc, char** argv) {
                          {"leaning", leaning}, {"leaning_states", leaning_states.load()},
                          {"leaning_retargeted", leaning_retargeted.load()},
                          {"leaning_pushes", leaning_pushes.load()},
+                         {"regrasp", regrasp}, {"regrasp_states", regrasp_states.load()},
+                         {"regrasp_tried", regrasp_tried.load()}, {"regrasp_pushes", regrasp_pushes.load()},
                          {"seconds", elapsed()}};
   writeText(out + "/manifest.json", manifest.dump(2) + "\n");
   std::printf("collect grasps: %d scenes (%d already there), %lld new attempts (%lld successful, "
@@ -463,6 +527,10 @@ int collectGrasps(int argc, char** argv) {
     std::printf("collect grasps: %lld states with an object leaning on a neighbour (%lld of them with that "
                 "object made the target), %lld random pushes simulated to find them (up to %d a state)\n",
                 leaning_states.load(), leaning_retargeted.load(), leaning_pushes.load(), leaning);
+  if (regrasp > 0)
+    std::printf("collect grasps: %lld states left by a failed grasp (%lld grasps run to find them, up to %d a "
+                "state), %lld random pushes where none failed that way\n",
+                regrasp_states.load(), regrasp_tried.load(), regrasp, regrasp_pushes.load());
   if (top > 0)
     std::printf("collect grasps: the network's %d best per state: %lld of %lld held (%.1f%%)\n", top,
                 top_held.load(), top_run.load(), top_run ? 100.0 * top_held / top_run : 0.0);

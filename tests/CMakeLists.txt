@@ -388,6 +388,18 @@ add_test(NAME cli.collect_grasps_leaning COMMAND ${MT} collect grasps --scenes 6
          --leaning 300 --seed 201 --out ${RUNS}/grasps_leaning)
 set_tests_properties(cli.collect_grasps_leaning PROPERTIES FIXTURES_REQUIRED grasps_leaning_fresh PASS_REGULAR_EXPRESSION
                      "collect grasps: [1-9][0-9]* states with an object leaning on a neighbour \\([0-9]+ of them with that object made the target\\), [0-9]+ random pushes")
+# --regrasp: every state after the first is the scene a failed grasp left behind (the state a
+# planner retries in); the shipped GPN's best grasps are tried first.
+add_test(NAME cli.collect_grasps_regrasp_clean COMMAND ${CMAKE_COMMAND} -E rm -rf ${RUNS}/grasps_regrasp)
+set_tests_properties(cli.collect_grasps_regrasp_clean PROPERTIES FIXTURES_SETUP grasps_regrasp_fresh)
+add_test(NAME cli.collect_grasps_regrasp COMMAND ${MT} collect grasps --scenes 2 --pushes 2 --physics 4 --around 0
+         --regrasp 8 --gpn ${PROJECT_SOURCE_DIR}/data/models/gpn_l3.pt --config ${PROJECT_SOURCE_DIR}/configs/fingers_soft.json
+         --seed 4 --out ${RUNS}/grasps_regrasp)
+set_tests_properties(cli.collect_grasps_regrasp PROPERTIES FIXTURES_REQUIRED grasps_regrasp_fresh PASS_REGULAR_EXPRESSION
+                     "collect grasps: [1-9][0-9]* states left by a failed grasp \\([1-9][0-9]* grasps run to find them, up to 8 a state\\)")
+add_test(NAME cli.collect_grasps_regrasp_not_with_leaning COMMAND ${MT} collect grasps --scenes 1 --regrasp 4 --leaning 10
+         --out ${RUNS}/collect_grasps_bad)
+set_tests_properties(cli.collect_grasps_regrasp_not_with_leaning PROPERTIES PASS_REGULAR_EXPRESSION "--regrasp: not with --pick or --leaning")
 add_test(NAME cli.collect_grasps_leaning_not_with_pick COMMAND ${MT} collect grasps --scenes 1 --leaning 10 --pick 2
          --gpn ${PROJECT_SOURCE_DIR}/data/models/gpn.pt --out ${RUNS}/collect_grasps_bad)
 set_tests_properties(cli.collect_grasps_leaning_not_with_pick PROPERTIES PASS_REGULAR_EXPRESSION "--leaning: not with --pick")

@@ -1,0 +1,54 @@
+#!/usr/bin/env bash
+# A GPN round on the states a failed grasp leaves behind (issue 8: since session 41 an episode
+# goes on after a failed grasp, and test10's first empty close knocks the leaning target onto its
+# side, where l3 rates grasps across it 0.91-0.98 that fail; docs/training.md "Session 42"), on the
+# CUDA host after a build in build-cuda:
+#   1. random grasp attempts in states each left by a failed grasp (collect grasps --regrasp 16,
+#      random failing grasps on the target);
+#   2. l3's own 8 best grasps in states left by l3's own failed best grasps (--regrasp 8 --gpn l3);
+#   3. l3 fine-tuned on both and on session 35's leaning sets (data/records/grasps_lean_s35.txz),
+#      l3's own recipe (2 epochs, lr 2e-4);
+#   4. eval gpn of the new round on fresh scenes (seeds 1000 and 3000) and fresh leaning states,
+#      as session 35 ran l3 (scripts/host-gpn-eval.sh).
+# Parts, in the order given: collect (1 and 2; the shards as OUT/grasps_regrasp_s42.txz), train
+# (3: OUT/gpn_V.pt, also runs/gpn_V.pt), eval (4: OUT/eval_V.tgz). The parts resume from runs/ on a
+# warm machine, and `collect` resumes the shards of offline/grasps_regrasp_s42.txz where it is there.
+#   OUT=dir [CAP_RAND=75] [CAP_TOP=90] [MINUTES=3] [LR=2e-4] [CONFIG=configs/fingers_soft.json] [V=l4] \
+#     scripts/host-gpn-regrasp.sh collect train eval
+set -uo pipefail
+cd "$(dirname "$0")/.."
+B=${BIN:-build-cuda/moretree}
+CONFIG=${CONFIG:-configs/fingers_soft.json}
+V=${V:-l4}
+T0=$(date +%s)
+stamp() { echo "== $1 at $(( $(date +%s) - T0 )) s"; }
+mkdir -p runs
+[ -d runs/grasps_lean_s34 ] || { tar xJf data/records/grasps_lean_s35.txz -C runs && stamp "unpacked lean"; }
+if [ -f offline/grasps_regrasp_s42.txz ] && [ ! -d runs/grasps_regrasp_s42 ]; then
+  tar xJf offline/grasps_regrasp_s42.txz -C runs && stamp "unpacked regrasp"
+fi
+for part in "$@"; do
+  case $part in
+    collect)
+      timeout "${CAP_RAND:-75}" $B collect grasps --config "$CONFIG" --regrasp 16 --scenes 3000 --physics 48 \
+        --seed 421 --out runs/grasps_regrasp_s42 2>/dev/null | tail -2
+      stamp "regrasp, random grasps"
+      timeout "${CAP_TOP:-90}" $B collect grasps --config "$CONFIG" --regrasp 8 --scenes 1500 --physics 8 \
+        --around 0 --top 8 --gpn data/models/gpn_l3.pt --device cuda --precision fp16 --seed 422 \
+        --out runs/grasps_regrasptop_s42 2>/dev/null | tail -3
+      stamp "regrasp, l3's best grasps"
+      tar cf - -C runs grasps_regrasp_s42 grasps_regrasptop_s42 | xz -T0 -6 > "$OUT/grasps_regrasp_s42.txz"
+      ls -la "$OUT/grasps_regrasp_s42.txz"; stamp shards ;;
+    train)
+      DATA=runs/grasps_lean_s34,runs/grasps_leantop_s34,runs/grasps_regrasp_s42,runs/grasps_regrasptop_s42
+      $B train gpn --data "$DATA" --init data/models/gpn_l3.pt --out "$OUT/gpn_$V.pt" --device cuda --epochs 2 \
+        --minutes "${MINUTES:-3}" --batch 64 --lr "${LR:-2e-4}" --seed 42 2>&1 | grep -v "^  step" | tail -4
+      cp "$OUT/gpn_$V.pt" "runs/gpn_$V.pt"  # for later calls on the same machine (OUT is new each call)
+      stamp train ;;
+    eval)
+      MODELS="runs/gpn_$V.pt" DIR=/tmp/eval_$V CONFIG="$CONFIG" BIN=$B bash scripts/host-gpn-eval.sh
+      stamp eval
+      tar czf "$OUT/eval_$V.tgz" -C /tmp "eval_$V" ;;
+    *) echo "host-gpn-regrasp.sh: unknown part '$part' (collect, train, eval)"; exit 2 ;;
+  esac
+done
