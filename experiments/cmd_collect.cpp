@@ -322,38 +322,17 @@ int collectGrasps(int argc, char** argv) {
           if (p > 0 && regrasp > 0) {
             // The scene a failed grasp left: of the grasps on the target whose descent is free,
             // the network's best first, then the others in random order (every stride-th
-            // pixel, all angles), up to `regrasp` run with physics, until one fails, moves
-            // something and leaves the target inside.
-            const sim::State from = world.state();
-            const sim::Observation o = renderer.render(from);
-            std::vector<std::pair<int, int>> cands;
-            if (evals) cands = bestGrasps(o, regrasp);
-            std::vector<std::pair<int, int>> free_on;
-            for (int j = 0; j < n * n; ++j)
-              if (o.maskAt(j / n, j % n) == 1 && (j / n) % stride == 0 && (j % n) % stride == 0)
-                for (int a = 0; a < nets::kGraspAngles; ++a)
-                  if (world.graspDescentCollision(graspAt(j, a)) < 0) free_on.emplace_back(j, a);
+            // pixel, all angles).
+            const sim::Observation o = renderer.render(world.state());
+            std::vector<sim::Grasp> cands;
+            if (evals)
+              for (const auto& [px, a] : bestGrasps(o, regrasp)) cands.push_back(graspAt(px, a));
+            std::vector<sim::Grasp> free_on = sim::freeTargetGrasps(world, o, stride, nets::kGraspAngles);
             std::shuffle(free_on.begin(), free_on.end(), rng);
             cands.insert(cands.end(), free_on.begin(), free_on.end());
-            bool found = false;
-            int tried = 0;
-            for (const auto& [px, a] : cands) {
-              if (tried == regrasp) break;
-              const sim::Grasp g = graspAt(px, a);
-              if (world.graspDescentCollision(g) >= 0) continue;
-              ++tried;
-              ++regrasp_tried;
-              sim::State after;
-              const sim::GraspReport rep = world.grasp(g, &after);
-              if (rep.success() || rep.moved.empty()) continue;
-              world.restore(after);
-              if (targetLeft()) {
-                world.restore(from);
-                continue;
-              }
-              found = true;
-              break;
-            }
+            long long run = 0;
+            const bool found = sim::failedGraspState(world, cands, regrasp, &run) >= 0;
+            regrasp_tried += run;
             if (found) {
               ++regrasp_states;
             } else {

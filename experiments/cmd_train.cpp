@@ -2,6 +2,7 @@
 // grasp attempts, and its checks against the physics.
 #include <spdlog/spdlog.h>
 
+#include <algorithm>
 #include <cmath>
 #include <chrono>
 #include <cstdio>
@@ -413,6 +414,11 @@ int evalGpn(int argc, char** argv) {
       ("leaning", "every state one in which a push tipped an object onto a neighbour (more than 10 degrees "
                   "from its nearest face), found with up to K random valid pushes, that object the target "
                   "(as `collect grasps --leaning`; 0: off)", cxxopts::value<int>()->default_value("0"))
+      ("regrasp", "every state after the first is the scene a failed grasp left (the state an episode "
+                  "retries in): the first of up to K random collision-free grasps on the target, tried from the "
+                  "state before, that fails, moves something and leaves the target inside (the same states for "
+                  "every model); a random valid push where none does (0: off)",
+       cxxopts::value<int>()->default_value("0"))
       ("cases", "folder of cases whose initial states must not look graspable", cxxopts::value<std::string>()->default_value(""))
       ("device", "cpu | cuda", cxxopts::value<std::string>()->default_value("cpu"))
       ("gating", "the published finger-window gating of the map (default: nets.gating)", cxxopts::value<bool>())
@@ -484,6 +490,15 @@ int evalGpn(int argc, char** argv) {
   if (leaning_tries < 0 || leaning_tries > 100000) throw std::invalid_argument("--leaning: expected 0..100000 pushes");
   if (leaning_tries > 0 && pick > 1) throw std::invalid_argument("--leaning: not with --pick (each finds its own pushes)");
   long long leaning_pushes = 0;
+  const int regrasp_tries = args["regrasp"].as<int>();
+  if (regrasp_tries < 0 || regrasp_tries > 1000) throw std::invalid_argument("--regrasp: expected 0..1000 grasps");
+  if (regrasp_tries > 0 && (pick > 1 || leaning_tries > 0))
+    throw std::invalid_argument("--regrasp: not with --pick or --leaning (each finds its own states)");
+  long long regrasp_run = 0;
+  // States left by a failed grasp (of all, and the feasible ones), where the best grasp held, and
+  // those above R_g*; and where max R > R_g* though no grasp holds.
+  int regrasp_states = 0, regrasp_feasible = 0, regrasp_held = 0, regrasp_sure = 0, regrasp_sure_held = 0;
+  int regrasp_infeasible_sure = 0;
   // A grasp pose's orientation as the map's index, in [0, kGraspAngles).
   auto angleIndex = [](const sim::Grasp& s) {
     const int k = nets::kGraspAngles;
@@ -504,7 +519,17 @@ int evalGpn(int argc, char** argv) {
     world.load(std::make_shared<const sim::Scene>(sim::generateCase(cfg.seed, i, gen, cfg.sim).scene));
     std::mt19937_64 rng(cfg.seed * 31 + i);
     for (int p = 0; p <= args["pushes"].as<int>(); ++p) {
-      if (leaning_tries > 0) {
+      bool after_failed = false;
+      if (p > 0 && regrasp_tries > 0) {
+        std::vector<sim::Grasp> cands = sim::freeTargetGrasps(world, renderer.render(world.state()), 2, nets::kGraspAngles);
+        std::shuffle(cands.begin(), cands.end(), rng);
+        after_failed = sim::failedGraspState(world, cands, regrasp_tries, &regrasp_run) >= 0;
+        if (!after_failed) {
+          const auto push = sim::randomValidPush(world, rng);
+          if (!push) break;
+          world.push(*push);
+        }
+      } else if (leaning_tries > 0) {
         const int j = sim::pushUntilLeaning(world, rng, leaning_tries, sim::kLeaningDegrees, &leaning_pushes);
         if (j < 0) break;
         if (j != 0) world.restore(sim::withTarget(world.state(), j));
@@ -524,6 +549,7 @@ int evalGpn(int argc, char** argv) {
       ++states;
       const double lean = sim::leanDegrees(st.pose(0));
       leaning_states += lean > sim::kLeaningDegrees;
+      regrasp_states += after_failed;
       // With --gate-cap every successful grasp of the state, else the first one found.
       const std::vector<sim::Grasp> good = sim::searchTargetGrasps(world, *obs, exhaustive, !gate_cap).successes;
       if (good.empty()) {
@@ -531,6 +557,7 @@ int evalGpn(int argc, char** argv) {
         if (ev.evaluateGrasps({{obs, false}}).front().value > thr) {
           ++infeasible_sure;
           leaning_infeasible_sure += lean > sim::kLeaningDegrees;
+          regrasp_infeasible_sure += after_failed;
         }
         world.restore(st);
         continue;
@@ -546,6 +573,10 @@ int evalGpn(int argc, char** argv) {
         ++leaning, leaning_held += outcome == sim::GraspOutcome::Success;
         if (g.value > thr) ++leaning_sure, leaning_sure_held += outcome == sim::GraspOutcome::Success;
       }
+      if (after_failed) {
+        ++regrasp_feasible, regrasp_held += outcome == sim::GraspOutcome::Success;
+        if (g.value > thr) ++regrasp_sure, regrasp_sure_held += outcome == sim::GraspOutcome::Success;
+      }
       if (!pictures.empty() && outcome != sim::GraspOutcome::Success) {
         const std::string name = "scene" + std::to_string(i) + "_push" + std::to_string(p) + "_" +
                                  (g.angle >= 0 ? sim::graspOutcomeName(outcome) : "none") + ".png";
@@ -558,7 +589,7 @@ int evalGpn(int argc, char** argv) {
       per_state.push_back({{"scene", i}, {"pushes", p}, {"max_r", g.value}, {"row", g.row}, {"col", g.col},
                            {"angle", g.angle}, {"outcome", g.angle >= 0 ? sim::graspOutcomeName(outcome) : "none"},
                            {"holds", {{"row", gp.row}, {"col", gp.col}, {"angle", ga}}},
-                           {"target_lean_deg", lean}});
+                           {"target_lean_deg", lean}, {"after_failed_grasp", after_failed}});
       if (outcome != sim::GraspOutcome::Success && g.angle >= 0) {
         // Both grasps again from the restored state: the physics gives each the same outcome.
         const sim::Grasp best = engine::graspFromResult(g, cfg.sim.workspace);
@@ -612,6 +643,11 @@ int evalGpn(int argc, char** argv) {
                  {"infeasible_above_threshold", infeasible_sure},
                  {"leaning_infeasible_above_threshold", leaning_infeasible_sure},
                  {"leaning_tries", leaning_tries}, {"leaning_pushes", leaning_pushes},
+                 {"regrasp_tries", regrasp_tries}, {"regrasp_grasps_run", regrasp_run},
+                 {"states_after_failed_grasp", regrasp_states}, {"feasible_after_failed_grasp", regrasp_feasible},
+                 {"after_failed_grasp_held", regrasp_held}, {"after_failed_grasp_above_threshold", regrasp_sure},
+                 {"after_failed_grasp_above_threshold_held", regrasp_sure_held},
+                 {"after_failed_grasp_infeasible_above_threshold", regrasp_infeasible_sure},
                  {"feasible", per_state}};
   std::printf("eval gpn: %d states, %d with a feasible grasp; the GPN's best grasp held the "
               "target in %d (%.1f%%)\n", states, feasible, held, feasible ? 100.0 * held / feasible : 0.0);
@@ -629,6 +665,12 @@ int evalGpn(int argc, char** argv) {
               leaning_infeasible_sure,
               leaning_tries > 0 ? (", each state found with up to " + std::to_string(leaning_tries) +
                                    " random pushes (" + std::to_string(leaning_pushes) + " simulated)").c_str() : "");
+  if (regrasp_tries > 0)
+    std::printf("eval gpn: %d states left by a failed grasp (%lld grasps run to find them), %d of them feasible; "
+                "the best grasp held in %d, and in %d of the %d of them with max R > %.2f; %d more with max R > "
+                "%.2f have no grasp that holds\n",
+                regrasp_states, regrasp_run, regrasp_feasible, regrasp_held, regrasp_sure_held, regrasp_sure, thr,
+                regrasp_infeasible_sure, thr);
   if (gate_cap) {
     report["gate_admits"] = admitted;
     std::printf("eval gpn: the gate admits a successful grasp in %d of the %d (%.1f%%: the most the best grasp "

@@ -8,8 +8,8 @@
 #   2. l3's own 8 best grasps in states left by l3's own failed best grasps (--regrasp 8 --gpn l3);
 #   3. l3 fine-tuned on both and on session 35's leaning sets (data/records/grasps_lean_s35.txz),
 #      l3's own recipe (2 epochs, lr 2e-4);
-#   4. eval gpn of the new round on fresh scenes (seeds 1000 and 3000) and fresh leaning states,
-#      as session 35 ran l3 (scripts/host-gpn-eval.sh).
+#   4. eval gpn of l3 and the new round on fresh scenes (seeds 1000 and 3000), fresh leaning
+#      states and states left by a failed grasp (scripts/host-gpn-eval.sh).
 # Parts, in the order given: collect (1 and 2; the shards as OUT/grasps_regrasp_s42.txz), train
 # (3: OUT/gpn_V.pt, also runs/gpn_V.pt), eval (4: OUT/eval_V.tgz). The parts resume from runs/ on a
 # warm machine, and `collect` resumes the shards of offline/grasps_regrasp_s42.txz where it is there.
@@ -46,7 +46,7 @@ for part in "$@"; do
       cp "$OUT/gpn_$V.pt" "runs/gpn_$V.pt"  # for later calls on the same machine (OUT is new each call)
       stamp train ;;
     eval)
-      MODELS="runs/gpn_$V.pt" DIR=/tmp/eval_$V CONFIG="$CONFIG" BIN=$B bash scripts/host-gpn-eval.sh
+      MODELS="data/models/gpn_l3.pt runs/gpn_$V.pt" DIR=/tmp/eval_$V CONFIG="$CONFIG" BIN=$B bash scripts/host-gpn-eval.sh
       stamp eval
       tar czf "$OUT/eval_$V.tgz" -C /tmp "eval_$V" ;;
     *) echo "host-gpn-regrasp.sh: unknown part '$part' (collect, train, eval)"; exit 2 ;;

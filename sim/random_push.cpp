@@ -76,6 +76,44 @@ int pushUntilLeaning(World& world, std::mt19937_64& rng, int tries, double min_l
   return -1;
 }
 
+std::vector<Grasp> freeTargetGrasps(const World& world, const Observation& obs, int stride, int angles) {
+  if (stride < 1 || angles < 1) throw std::invalid_argument("freeTargetGrasps: stride and angles must be positive");
+  const Workspace& ws = world.config().workspace;
+  const int n = obs.size;
+  std::vector<Grasp> free;
+  for (int r = 0; r < n; r += stride)
+    for (int c = 0; c < n; c += stride) {
+      if (obs.maskAt(r, c) != 1) continue;
+      for (int a = 0; a < angles; ++a) {
+        Grasp g;
+        pixelToWorld(ws, {r, c}, g.x, g.y);
+        g.theta = 2 * 3.14159265358979323846 * a / angles;
+        if (world.graspDescentCollision(g) < 0) free.push_back(g);
+      }
+    }
+  return free;
+}
+
+int failedGraspState(World& world, const std::vector<Grasp>& candidates, int tries, long long* run) {
+  const State before = world.state();
+  const Workspace& ws = world.config().workspace;
+  int tried = 0;
+  for (size_t k = 0; k < candidates.size() && tried < tries; ++k) {
+    if (world.graspDescentCollision(candidates[k]) >= 0) continue;
+    ++tried;
+    if (run) ++*run;
+    State after;
+    const GraspReport rep = world.grasp(candidates[k], &after);
+    if (rep.success() || rep.moved.empty()) continue;
+    const Pose t = after.pose(0);
+    if (!ws.contains(t.x, t.y)) continue;
+    world.restore(after);
+    return static_cast<int>(k);
+  }
+  world.restore(before);
+  return -1;
+}
+
 State withTarget(const State& s, int target) {
   if (target < 0 || target >= s.numObjects())
     throw std::out_of_range("withTarget: object " + std::to_string(target) + " of " +

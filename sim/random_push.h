@@ -6,7 +6,9 @@
 #include <functional>
 #include <optional>
 #include <random>
+#include <vector>
 
+#include "sim/observation.h"
 #include "sim/world.h"
 
 namespace sim {
@@ -32,6 +34,18 @@ bool pushBestOfRandom(World& world, std::mt19937_64& rng, int k,
 /// as it was. `simulated`, where given, is increased by the pushes simulated.
 int pushUntilLeaning(World& world, std::mt19937_64& rng, int tries, double min_lean_deg,
                      long long* simulated = nullptr);
+
+/// The grasps on the target whose open fingers descend freely: every `stride`-th row and column
+/// of the target's pixels in `obs` (a render of the world's current state), each at `angles`
+/// orientations (theta = 2 pi a / angles), in that order.
+std::vector<Grasp> freeTargetGrasps(const World& world, const Observation& obs, int stride, int angles);
+
+/// The scene a failed grasp leaves, as an episode that goes on after it meets it: of
+/// `candidates`, those whose descent is free are run in order, at most `tries` of them, until one
+/// fails, moves something and leaves the target inside the workspace. The world is then left in
+/// the scene that grasp left (World::grasp's `after`) and the grasp's index returned; -1 leaves the
+/// world as it was. `run`, where given, is increased by the grasps run.
+int failedGraspState(World& world, const std::vector<Grasp>& candidates, int tries, long long* run = nullptr);
 
 /// The same arrangement with object `target` as the target: its row and row 0 swapped, in the
 /// scene and in the state, and the colours left where they were (the target stays the blue

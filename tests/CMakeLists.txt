@@ -139,6 +139,17 @@ set_tests_properties(cli.eval_gpn_leaning PROPERTIES PASS_REGULAR_EXPRESSION
 add_test(NAME cli.eval_gpn_leaning_json COMMAND /usr/bin/python3 -c
          "import json; r = json.load(open('${RUNS}/eval_gpn_leaning.json')); assert r['states'] >= 1 and r['states_leaning'] == r['states'], r; assert all(f['target_lean_deg'] > 10 for f in r['feasible']); assert r['leaning_pushes'] >= r['states']; print('leaning ok', r['states'])")
 set_tests_properties(cli.eval_gpn_leaning_json PROPERTIES DEPENDS cli.eval_gpn_leaning PASS_REGULAR_EXPRESSION "leaning ok")
+# --regrasp: every state after the first is the scene a random failed grasp left (the states an
+# episode retries in since session 41), counted apart.
+add_test(NAME cli.eval_gpn_regrasp COMMAND ${MT} eval gpn --model ${PROJECT_SOURCE_DIR}/data/models/gpn_l3.pt --seed 4
+         --scenes 2 --pushes 2 --regrasp 16 --config ${PROJECT_SOURCE_DIR}/configs/fingers_soft.json --out ${RUNS}/eval_gpn_regrasp.json)
+set_tests_properties(cli.eval_gpn_regrasp PROPERTIES PASS_REGULAR_EXPRESSION
+                     "eval gpn: [1-9][0-9]* states left by a failed grasp \\([1-9][0-9]* grasps run to find them\\), [1-9][0-9]* of them feasible")
+add_test(NAME cli.eval_gpn_regrasp_json COMMAND /usr/bin/python3 -c
+         "import json; r = json.load(open('${RUNS}/eval_gpn_regrasp.json')); f = [s for s in r['feasible'] if s['after_failed_grasp']]; assert len(f) == r['feasible_after_failed_grasp'] >= 1, r; assert all(s['pushes'] > 0 for s in f), f; assert r['after_failed_grasp_held'] == sum(s['outcome'] == 'success' for s in f), r; assert r['states_after_failed_grasp'] <= r['states'] - 2, r; print('regrasp ok', len(f))")
+set_tests_properties(cli.eval_gpn_regrasp_json PROPERTIES DEPENDS cli.eval_gpn_regrasp PASS_REGULAR_EXPRESSION "regrasp ok")
+add_test(NAME cli.eval_gpn_regrasp_bad COMMAND ${MT} eval gpn --model ${PROJECT_SOURCE_DIR}/data/models/gpn_l3.pt --regrasp 4 --pick 2)
+set_tests_properties(cli.eval_gpn_regrasp_bad PROPERTIES PASS_REGULAR_EXPRESSION "--regrasp: not with --pick or --leaning")
 add_test(NAME cli.eval_gpn_pick_bad COMMAND ${MT} eval gpn --model ${PROJECT_SOURCE_DIR}/data/models/gpn_r1.pt --pick 0)
 set_tests_properties(cli.eval_gpn_pick_bad PROPERTIES PASS_REGULAR_EXPRESSION "--pick: expected 1..100")
 # --pair-angles min: the same states (random pushes), each best grasp's value at most the

@@ -7,6 +7,7 @@
 #include <random>
 
 #include "sim/random_push.h"
+#include "sim/renderer.h"
 #include "tests/sim/test_scenes.h"
 #include "tests/test_paths.h"
 
@@ -107,6 +108,36 @@ TEST(World, PushUntilLeaningFindsATippedSlabOrLeavesTheWorldAsItWas) {
   EXPECT_EQ(pushUntilLeaning(w, rng, 20, kLeaningDegrees, &simulated), -1);
   EXPECT_EQ(simulated, 20);
   EXPECT_EQ(w.state(), lone);
+}
+
+TEST(World, FailedGraspStateGoesOnFromTheFirstGraspThatFailsAndMovesSomething) {
+  World w;
+  const State s = w.load(testing::scene({object(ShapeType::Cube, 0.5, 0.0), object(ShapeType::Cube, 0.5, 0.07),
+                                         object(ShapeType::Cube, 0.36, 0.0)}));
+  // The free descents on the target: all on it, none colliding, the one across the neighbour
+  // (theta = pi / 2 at the target's centre) not among them.
+  const std::vector<Grasp> free = freeTargetGrasps(w, Renderer(w.config().workspace).render(s), 2, 16);
+  ASSERT_FALSE(free.empty());
+  for (const Grasp& g : free) {
+    EXPECT_LT(w.graspDescentCollision(g), 0);
+    EXPECT_LT(std::max(std::abs(g.x - 0.5), std::abs(g.y)), 0.0235);  // within the 45 mm cube, a pixel's centre
+  }
+  // In order: a colliding descent (skipped, not run), an empty close beside the target (moves
+  // nothing), the neighbour lifted instead (the target stays inside): the third is the one.
+  const std::vector<Grasp> cands = {{0.5, 0.0, M_PI / 2}, {0.5, -0.06, 0.0}, {0.5, 0.07, 0.0}};
+  long long run = 0;
+  EXPECT_EQ(failedGraspState(w, cands, 1, &run), -1);  // only one may run: the empty close
+  EXPECT_EQ(run, 1);
+  EXPECT_EQ(w.state(), s);
+  run = 0;
+  ASSERT_EQ(failedGraspState(w, cands, 8, &run), 2);
+  EXPECT_EQ(run, 2);
+  const State after = w.state();
+  EXPECT_GT(after.pose(1).x, w.config().workspace.x_max);  // set down outside
+  EXPECT_NEAR(after.pose(0).x, 0.5, 1e-3);
+  // From there no candidate fails that way any more (the neighbour is gone): -1, as it was.
+  EXPECT_EQ(failedGraspState(w, {{0.5, 0.07, 0.0}, {0.5, -0.06, 0.0}}, 8), -1);
+  EXPECT_EQ(w.state(), after);
 }
 
 TEST(World, WithTargetSwapsTheRowsAndKeepsTheColoursInPlace) {
