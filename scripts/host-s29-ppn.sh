@@ -9,8 +9,9 @@
 # defaults are session 29's run. RECS= names other record folders under runs/ (each unpacked from
 # data/records/NAME.tgz or .txz where it is not there yet; default "mcts_s24 mcts_s28") and HELD=
 # the one whose every 6th scene is held out (default mcts_s28), e.g. RECS=mcts_s39 HELD=mcts_s39
-# for records collected on the same machine by host-train-ppn.sh.
-#   SHA=<commit> OUT=dir [BUDGET=seconds] [V=v4] [S29=1] [EXTRA="flags"] [RECS="a b"] [HELD=a] scripts/host-s29-ppn.sh
+# for records collected on the same machine by host-train-ppn.sh. BASE= names the checkpoint judged
+# beside the new ones (default data/models/ppn_v2.pt; BASE= with nothing judges only the new ones).
+#   SHA=<commit> OUT=dir [BUDGET=seconds] [V=v4] [S29=1] [EXTRA="flags"] [RECS="a b"] [HELD=a] [BASE=ckpt] scripts/host-s29-ppn.sh
 set -uo pipefail
 cd "$(dirname "$0")/.."
 source scripts/host-budget.sh
@@ -38,7 +39,7 @@ echo "== ppn_$V (stop after $m min, ${r[*]:-fresh}; ${EXTRA:-no extra flags})"
 $B train ppn "${P[@]}" --out runs/$V/ppn_$V.pt --best runs/$V/ppn_${V}_best.pt --stop-after $m \
   --curve runs/$V/ppn_${V}_curve.csv "${r[@]}" 2>&1 | grep -vE "^\s*(step|\[)" | tail -16
 echo "== trained at $(( $(date +%s) - T0 )) s"
-for m in data/models/ppn_v2.pt runs/$V/ppn_$V.pt runs/$V/ppn_${V}_best.pt; do
+for m in ${BASE-data/models/ppn_v2.pt} runs/$V/ppn_$V.pt runs/$V/ppn_${V}_best.pt; do
   [ -f $m ] && timeout 60 $B eval ppn --model $m --data $H --min-visits 2 --device cuda \
     --out runs/$V/eval_$(basename $m .pt).json 2>&1 | tail -3
 done
