@@ -12,7 +12,7 @@
 #      states and states left by a failed grasp (scripts/host-gpn-eval.sh).
 # Parts, in the order given: collect (1 and 2; the shards as OUT/grasps_regrasp_s42.txz), train
 # (3: OUT/gpn_V.pt, also runs/gpn_V.pt), eval (4: OUT/eval_V.tgz). The parts resume from runs/ on a
-# warm machine, and `collect` resumes the shards of offline/grasps_regrasp_s42.txz where it is there.
+# warm machine, and `collect` goes on from session 42's shards (data/records/grasps_regrasp_s42.txz).
 #   OUT=dir [CAP_RAND=75] [CAP_TOP=90] [MINUTES=3] [LR=2e-4] [CONFIG=configs/fingers_soft.json] [V=l4] \
 #     scripts/host-gpn-regrasp.sh collect train eval
 set -uo pipefail
@@ -24,8 +24,8 @@ T0=$(date +%s)
 stamp() { echo "== $1 at $(( $(date +%s) - T0 )) s"; }
 mkdir -p runs
 [ -d runs/grasps_lean_s34 ] || { tar xJf data/records/grasps_lean_s35.txz -C runs && stamp "unpacked lean"; }
-if [ -f offline/grasps_regrasp_s42.txz ] && [ ! -d runs/grasps_regrasp_s42 ]; then
-  tar xJf offline/grasps_regrasp_s42.txz -C runs && stamp "unpacked regrasp"
+if [ -f data/records/grasps_regrasp_s42.txz ] && [ ! -d runs/grasps_regrasp_s42 ]; then
+  tar xJf data/records/grasps_regrasp_s42.txz -C runs && stamp "unpacked regrasp"
 fi
 for part in "$@"; do
   case $part in
