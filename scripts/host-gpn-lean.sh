@@ -22,6 +22,7 @@ CONFIG=${CONFIG:-configs/fingers_soft.json}
 V=${V:-l1}
 T0=$(date +%s)
 stamp() { echo "== $1 at $(( $(date +%s) - T0 )) s"; }
+source scripts/host-gpn-parts.sh
 mkdir -p runs
 if [ -f offline/grasps_s31.txz ] && [ ! -d runs/grasps_random_s31 ]; then
   tar xJf offline/grasps_s31.txz -C runs && stamp "unpacked s31"
@@ -44,14 +45,9 @@ for part in "$@"; do
     train)
       DATA=runs/grasps_lean_s34,runs/grasps_leantop_s34
       [ -d runs/grasps_random_s31 ] && DATA=runs/grasps_random_s31,$DATA
-      $B train gpn --data "$DATA" --init data/models/gpn_r1.pt --out "$OUT/gpn_$V.pt" --device cuda --epochs 2 \
-        --minutes "${MINUTES:-2.5}" --batch 64 --lr "${LR:-5e-4}" --seed 5 2>&1 | grep -v "^  step" | tail -4
-      cp "$OUT/gpn_$V.pt" "runs/gpn_$V.pt"  # for later calls on the same machine (OUT is new each call)
-      stamp train ;;
+      gpn_train "$DATA" data/models/gpn_r1.pt 5 "${MINUTES:-2.5}" "${LR:-5e-4}" ;;
     eval)
-      MODELS="data/models/gpn_r1.pt runs/gpn_$V.pt" DIR=/tmp/eval_$V CONFIG="$CONFIG" BIN=$B bash scripts/host-gpn-eval.sh
-      stamp eval
-      tar czf "$OUT/eval_$V.tgz" -C /tmp "eval_$V" ;;
+      gpn_eval "data/models/gpn_r1.pt runs/gpn_$V.pt" ;;
     *) echo "host-gpn-lean.sh: unknown part '$part' (collect, train, eval)"; exit 2 ;;
   esac
 done

@@ -22,6 +22,7 @@ CONFIG=${CONFIG:-configs/fingers_soft.json}
 V=${V:-l4}
 T0=$(date +%s)
 stamp() { echo "== $1 at $(( $(date +%s) - T0 )) s"; }
+source scripts/host-gpn-parts.sh
 mkdir -p runs
 [ -d runs/grasps_lean_s34 ] || { tar xJf data/records/grasps_lean_s35.txz -C runs && stamp "unpacked lean"; }
 if [ -f data/records/grasps_regrasp_s42.txz ] && [ ! -d runs/grasps_regrasp_s42 ]; then
@@ -41,14 +42,9 @@ for part in "$@"; do
       ls -la "$OUT/grasps_regrasp_s42.txz"; stamp shards ;;
     train)
       DATA=runs/grasps_lean_s34,runs/grasps_leantop_s34,runs/grasps_regrasp_s42,runs/grasps_regrasptop_s42
-      $B train gpn --data "$DATA" --init data/models/gpn_l3.pt --out "$OUT/gpn_$V.pt" --device cuda --epochs 2 \
-        --minutes "${MINUTES:-3}" --batch 64 --lr "${LR:-2e-4}" --seed 42 2>&1 | grep -v "^  step" | tail -4
-      cp "$OUT/gpn_$V.pt" "runs/gpn_$V.pt"  # for later calls on the same machine (OUT is new each call)
-      stamp train ;;
+      gpn_train "$DATA" data/models/gpn_l3.pt 42 "${MINUTES:-3}" "${LR:-2e-4}" ;;
     eval)
-      MODELS="data/models/gpn_l3.pt runs/gpn_$V.pt" DIR=/tmp/eval_$V CONFIG="$CONFIG" BIN=$B bash scripts/host-gpn-eval.sh
-      stamp eval
-      tar czf "$OUT/eval_$V.tgz" -C /tmp "eval_$V" ;;
+      gpn_eval "data/models/gpn_l3.pt runs/gpn_$V.pt" ;;
     *) echo "host-gpn-regrasp.sh: unknown part '$part' (collect, train, eval)"; exit 2 ;;
   esac
 done
